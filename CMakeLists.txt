@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.20)
+project(flextune VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(FLEXTUNE_BUILD_TESTS "Build the test suite" ON)
+option(FLEXTUNE_BUILD_BENCHMARKS "Build the benchmarks (needs Google Benchmark)" ON)
+set(FLEXTUNE_SANITIZE "" CACHE STRING "Sanitizers, e.g. address,undefined")
+
+if(FLEXTUNE_SANITIZE)
+  add_compile_options(-fsanitize=${FLEXTUNE_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${FLEXTUNE_SANITIZE})
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvodes arkode nvecserial sunmatrixdense sunlinsoldense)
+# Debian ships two NLopt configs (C and C++ builds); either serves nlopt.hpp, and
+# NLOPT_LIBRARIES names the target of whichever was found.
+find_package(NLopt 2.7 REQUIRED)
+find_package(Ceres 2.1 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_subdirectory(lib)
+add_subdirectory(apps)
+
+if(FLEXTUNE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(FLEXTUNE_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(benchmarks)
+endif()

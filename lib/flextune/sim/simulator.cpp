@@ -1,0 +1,260 @@
+#include <flextune/sim/arm_dynamics.hpp>
+#include <flextune/sim/simulator.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+// Integrator choice, by measurement (2-core Debian 12 VM, N = 2, criterion only; 16 tasks
+// across the default domain against a DP5 run at rtol 1e-13; README "Simulator
+// performance" has the table):
+//  - Debian's SUNDIALS is built without optimisation, so vector kernels dominated the
+//    cost; util/fast_nvector replaces them (8 ms -> 2 ms for the same run).
+//  - CVODE Adams (fixed point) needs the fewest RHS evaluations (~19 000 at rtol 1e-8)
+//    but its per-step overhead (unoptimised library code) made it ~8 ms; BDF is worse.
+//  - ARKODE ERK pairs have little per-step overhead. The |δ|δ̇ term has a kink at δ = 0
+//    that caps the benefit of high order: Verner 6(5) and Fehlberg 8(7) were slower and
+//    less accurate than the 5th-order pairs. Cash–Karp 5(4) at rtol 1e-8 and absolute
+//    tolerance 1e-10 per radian of move gave a worst error of 5.8e-7 (Dormand–Prince at
+//    the same settings: 1.3e-6, and 40 % slower). It is the default.
+// All three integrators stay available (IntegratorSettings::method) for cross-checking.
+
+namespace flextune::sim {
+
+IntegratorSettings IntegratorSettings::tightened(double factor) const {
+  IntegratorSettings s = *this;
+  s.relative_tolerance /= factor;
+  s.absolute_tolerance /= factor;
+  return s;
+}
+
+namespace {
+
+void require(bool ok, const std::string& name, double value, const char* rule) {
+  if (!ok) {
+    std::ostringstream out;
+    out.precision(10);
+    out << "invalid simulation option " << name << " = " << value << ": must be " << rule;
+    throw std::invalid_argument(out.str());
+  }
+}
+
+}  // namespace
+
+void SimulationOptions::validate(const plant::ArmModel& model) const {
+  require(std::isfinite(theta_ref_rad), "theta_ref_rad", theta_ref_rad, "finite");
+  require(std::isfinite(t_final_s) && t_final_s > 0, "t_final_s", t_final_s, "finite and > 0");
+  require(max_abs_error_rad > 0, "max_abs_error_rad", max_abs_error_rad, "> 0");
+  require(max_abs_deflection_fraction_of_length > 0, "max_abs_deflection_fraction_of_length",
+          max_abs_deflection_fraction_of_length, "> 0");
+  require(max_abs_command_V > 0, "max_abs_command_V (u_max)", max_abs_command_V, "> 0");
+  require(std::isfinite(sample_interval_s) && sample_interval_s >= 0, "sample_interval_s",
+          sample_interval_s, "finite and >= 0");
+  require(std::isfinite(metrics_interval_s) && metrics_interval_s > 0, "metrics_interval_s",
+          metrics_interval_s, "finite and > 0");
+  require(settling_band_fraction > 0 && settling_band_fraction < 1, "settling_band_fraction",
+          settling_band_fraction, "in (0, 1)");
+  require(integrator.relative_tolerance > 0 && integrator.relative_tolerance < 1,
+          "relative_tolerance", integrator.relative_tolerance, "in (0, 1)");
+  require(integrator.absolute_tolerance > 0, "absolute_tolerance", integrator.absolute_tolerance,
+          "> 0");
+  const auto check_initial = [&](const std::vector<double>& v, const char* name) {
+    if (!v.empty() && static_cast<int>(v.size()) != model.dof()) {
+      throw std::invalid_argument(std::string("invalid simulation option ") + name + ": has " +
+                                  std::to_string(v.size()) + " entries, the arm has " +
+                                  std::to_string(model.dof()) + " coordinates");
+    }
+    for (double x : v) require(std::isfinite(x), name, x, "finite");
+  };
+  check_initial(initial_positions, "initial_positions");
+  check_initial(initial_rates, "initial_rates");
+}
+
+namespace {
+
+// Tracks settling time, overshoot, peak |u| and the trajectory from observed states.
+class Observer {
+ public:
+  Observer(const plant::ArmModel& model, const ArmDynamics& dynamics,
+           const SimulationOptions& options, SimulationResult& result)
+      : model_(model), dynamics_(dynamics), options_(options), result_(result) {
+    band_ = options.settling_band_fraction * std::max(std::fabs(options.theta_ref_rad), 1e-12);
+    direction_ = options.theta_ref_rad >= 0 ? 1.0 : -1.0;
+  }
+
+  void observe(double t, const double* y, bool store) {
+    const control::Signals s = signals_of(model_, options_.theta_ref_rad, t, y);
+    const double u = dynamics_.command(t, y);
+    if (options_.time_domain_metrics) {
+      if (std::fabs(s.e_rad) > band_) last_outside_band_s_ = t;
+      peak_excursion_ = std::max(peak_excursion_, direction_ * s.theta_rad);
+      peak_abs_u_ = std::max(peak_abs_u_, std::fabs(u));
+      last_error_ = s.e_rad;
+      observed_ = true;
+    }
+    if (store) {
+      Trajectory& tr = result_.trajectory;
+      tr.t_s.push_back(t);
+      tr.theta_rad.push_back(s.theta_rad);
+      tr.theta_dot_rad_s.push_back(s.theta_dot_rad_s);
+      tr.delta_m.push_back(s.delta_m);
+      tr.delta_dot_m_s.push_back(s.delta_dot_m_s);
+      tr.u_V.push_back(u);
+      tr.y_tip_m.push_back(model_.params.link_length_m * s.theta_rad + s.delta_m);
+      const int n = model_.dof();
+      tr.positions.emplace_back(y, y + n);
+      tr.rates.emplace_back(y + n, y + 2 * n);
+    }
+  }
+
+  void finish(Criteria& c) const {
+    if (!observed_) return;
+    const double ref = std::fabs(options_.theta_ref_rad);
+    c.settling_time_s = last_outside_band_s_;
+    c.peak_theta_rad = direction_ * peak_excursion_;
+    c.overshoot_percent = ref > 0 ? std::max(0.0, 100.0 * (peak_excursion_ - ref) / ref) : 0.0;
+    c.peak_abs_command_V = peak_abs_u_;
+    c.final_error_rad = last_error_;
+  }
+
+ private:
+  const plant::ArmModel& model_;
+  const ArmDynamics& dynamics_;
+  const SimulationOptions& options_;
+  SimulationResult& result_;
+  double band_ = 0, direction_ = 1;
+  double last_outside_band_s_ = 0, peak_excursion_ = -INFINITY, peak_abs_u_ = 0, last_error_ = 0;
+  bool observed_ = false;
+};
+
+bool all_finite(const double* y, int n) {
+  for (int i = 0; i < n; ++i) {
+    if (!std::isfinite(y[i])) return false;
+  }
+  return true;
+}
+
+std::string describe_divergence(const char* what, double t) {
+  std::ostringstream out;
+  out.precision(4);
+  out << "diverged: " << what << " at t = " << t << " s";
+  return out.str();
+}
+
+}  // namespace
+
+SimulationResult simulate(const plant::ArmModel& model, const control::ControlLaw& law,
+                          const SimulationOptions& options) {
+  options.validate(model);
+  const auto start = std::chrono::steady_clock::now();
+  const int n = model.dof();
+
+  const ArmDynamics::Limits limits{options.max_abs_error_rad,
+                                   options.max_abs_deflection_fraction_of_length *
+                                       model.params.link_length_m,
+                                   options.max_abs_command_V};
+  ArmDynamics dynamics(model, law, options.theta_ref_rad, limits, options.secondary_criteria);
+
+  std::vector<double> y0(dynamics.size(), 0.0);
+  for (int i = 0; i < n; ++i) {
+    if (!options.initial_positions.empty()) y0[i] = options.initial_positions[i];
+    if (!options.initial_rates.empty()) y0[n + i] = options.initial_rates[i];
+  }
+
+  ode::Options ode_options;
+  ode_options.method = options.integrator.method;
+  ode_options.erk_table = options.integrator.erk_table;
+  ode_options.relative_tolerance = options.integrator.relative_tolerance;
+  // For a linear arm the whole response scales with θref (the criterion with θref²), so
+  // the absolute tolerances scale with it too: the relative accuracy of the criterion is
+  // then the same for a 5° move as for a 25° one.
+  const double move = std::max(std::fabs(options.theta_ref_rad), 1e-2);
+  const double state_atol = options.integrator.absolute_tolerance * move;
+  ode_options.absolute_tolerance.assign(dynamics.size(), state_atol);
+  for (int i = 2 * n; i < dynamics.size(); ++i) {
+    ode_options.absolute_tolerance[i] = state_atol * move * 1e-3;
+  }
+  ode_options.max_steps = options.integrator.max_steps;
+  ode::Integrator integrator(dynamics, 0.0, y0, ode_options);
+
+  SimulationResult result;
+  Observer observer(model, dynamics, options, result);
+  const double t_final = options.t_final_s;
+  const bool store = options.sample_interval_s > 0;
+  const double observe_every =
+      options.time_domain_metrics
+          ? (store ? std::min(options.metrics_interval_s, options.sample_interval_s)
+                   : options.metrics_interval_s)
+          : (store ? options.sample_interval_s : t_final);
+  // Observation k is at k·observe_every (computed, not accumulated, so no drift);
+  // a sample is stored when the observation reaches the next sample time.
+  const double time_eps = 1e-9 * t_final;
+  long k = 0, next_sample = 0;
+  auto sample_time = [&](long i) { return std::min(t_final, i * options.sample_interval_s); };
+  auto observe = [&](double t, const double* y) {
+    const bool take = store && t >= sample_time(next_sample) - time_eps;
+    if (take) ++next_sample;
+    observer.observe(t, y, take);
+  };
+  observe(0.0, y0.data());
+
+  result.stable = true;
+  result.reason = "completed";
+  double t = 0.0;
+  while (t < t_final - time_eps) {
+    const double target = std::min(t_final, (k + 1) * observe_every);
+    const ode::StepResult step = integrator.advance(target);
+    t = step.t;
+    if (step.outcome == ode::Outcome::failure) {
+      result.stable = false;
+      result.reason = "solver failure (" + step.message + ")";
+      break;
+    }
+    if (!all_finite(integrator.state(), dynamics.size())) {
+      result.stable = false;
+      result.reason = describe_divergence("the state became non-finite", t);
+      break;
+    }
+    if (step.outcome == ode::Outcome::root) {
+      if (step.roots_found[0] != 0) {
+        result.stable = false;
+        result.reason = describe_divergence("|theta - theta_ref| exceeded its bound", t);
+        break;
+      }
+      if (step.roots_found[1] != 0) {
+        result.stable = false;
+        result.reason = describe_divergence("|tip deflection| exceeded its bound", t);
+        break;
+      }
+      // A switching function of the law crossed zero: restart past the discontinuity.
+      const double* y = integrator.state();
+      integrator.restart(t, std::vector<double>(y, y + dynamics.size()));
+      continue;
+    }
+    ++k;
+    observe(t, integrator.state());
+  }
+
+  const double* y = integrator.state();
+  const double* q = y + 2 * n;
+  Criteria& c = result.criteria;
+  c.criterion = result.stable ? q[kWeightedDeltaSq] : std::numeric_limits<double>::infinity();
+  if (dynamics.integral_count() == kIntegralCount) {
+    c.integral_delta_sq = q[kDeltaSq];
+    c.integral_t_delta_sq = q[kTimeDeltaSq];
+    c.ise_error = q[kErrorSq];
+    c.itae_error = q[kTimeAbsError];
+  }
+  observer.finish(c);
+  result.t_end_s = t;
+  const ode::Statistics stats = integrator.statistics();
+  result.rhs_evaluations = stats.rhs_evaluations;
+  result.steps = stats.steps;
+  result.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace flextune::sim

@@ -1,0 +1,99 @@
+// The oracle: closed-loop simulation of the flexible arm on the step task (DESIGN §3–§4).
+// Re-entrant: every call owns its SUNDIALS context and memory, so simulations run in
+// parallel threads on a shared (const) ArmModel and ControlLaw.
+#pragma once
+
+#include <flextune/control/law.hpp>
+#include <flextune/plant/arm.hpp>
+#include <flextune/util/ode.hpp>
+
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace flextune::sim {
+
+/// Integrator settings. The defaults were chosen by measurement (see simulator.cpp):
+/// they give the criterion to better than 1e-6 relative against a 100× tighter run.
+struct IntegratorSettings {
+  ode::Method method = ode::Method::arkode_erk;
+  std::string erk_table = "ARKODE_CASH_KARP_6_4_5";
+  double relative_tolerance = 1e-8;
+  /// Absolute tolerance on the states (rad, m, rad/s, m/s) per radian of |θref| (at least
+  /// 0.01 rad); the integrals get it times |θref|·1e-3. Small, because late deflections,
+  /// weighted by eᵗ, decide the criterion.
+  double absolute_tolerance = 1e-10;
+  long max_steps = 1000000;
+
+  /// The same settings with both tolerances divided by `factor` (accuracy studies).
+  IntegratorSettings tightened(double factor) const;
+};
+
+struct SimulationOptions {
+  double theta_ref_rad = 24.0 * 3.14159265358979323846 / 180.0;
+  double t_final_s = 10.0;
+  /// Divergence bounds (DESIGN §3): |θ − θref| > π rad, or |δ| > L/2.
+  double max_abs_error_rad = 3.14159265358979323846;
+  double max_abs_deflection_fraction_of_length = 0.5;
+  /// Actuator saturation |u| ≤ u_max (V); infinity means none.
+  double max_abs_command_V = std::numeric_limits<double>::infinity();
+  /// > 0: record the trajectory every this many seconds (t = 0 and t_final included).
+  double sample_interval_s = 0.0;
+  /// Also integrate ∫δ², ∫tδ², ∫e², ∫t|e| (else they are reported as NaN). Off makes the
+  /// run about a third faster; the oracle turns it off.
+  bool secondary_criteria = true;
+  /// Settling time, overshoot and peak |u| need the response between steps: when true,
+  /// the run is observed every `metrics_interval_s` (also when no trajectory is stored).
+  bool time_domain_metrics = false;
+  double metrics_interval_s = 1e-3;
+  /// Settling band, as a fraction of |θref|.
+  double settling_band_fraction = 0.02;
+  /// Initial generalised coordinates and rates (empty: all zero, the step task).
+  std::vector<double> initial_positions;
+  std::vector<double> initial_rates;
+  IntegratorSettings integrator;
+
+  /// Throws std::invalid_argument naming the offending option.
+  void validate(const plant::ArmModel& model) const;
+};
+
+struct Trajectory {
+  std::vector<double> t_s, theta_rad, theta_dot_rad_s, delta_m, delta_dot_m_s, u_V, y_tip_m;
+  /// Full generalised coordinates and rates per sample (for energy checks).
+  std::vector<std::vector<double>> positions, rates;
+  std::size_t size() const { return t_s.size(); }
+};
+
+/// DESIGN §3 criteria, all from one run. Integrals cover [0, t_end] with t_end the time
+/// the run ended (t_final unless it diverged; then `criterion` is +∞).
+struct Criteria {
+  double criterion = 0;             ///< ∫δ²eᵗ dt, m² s (the objective)
+  double integral_delta_sq = std::numeric_limits<double>::quiet_NaN();    ///< ∫δ² dt
+  double integral_t_delta_sq = std::numeric_limits<double>::quiet_NaN();  ///< ∫tδ² dt
+  double ise_error = std::numeric_limits<double>::quiet_NaN();            ///< ∫e² dt
+  double itae_error = std::numeric_limits<double>::quiet_NaN();           ///< ∫t|e| dt
+  /// From the observed response (time_domain_metrics); NaN when not observed.
+  double settling_time_s = std::numeric_limits<double>::quiet_NaN();
+  double overshoot_percent = std::numeric_limits<double>::quiet_NaN();
+  double peak_theta_rad = std::numeric_limits<double>::quiet_NaN();
+  double peak_abs_command_V = std::numeric_limits<double>::quiet_NaN();
+  double final_error_rad = std::numeric_limits<double>::quiet_NaN();
+};
+
+struct SimulationResult {
+  bool stable = false;
+  std::string reason;  ///< "completed", or why the run diverged or failed
+  double t_end_s = 0;
+  Criteria criteria;
+  long rhs_evaluations = 0;
+  long steps = 0;
+  double wall_time_s = 0;
+  Trajectory trajectory;  ///< empty unless sample_interval_s > 0
+};
+
+/// Runs one closed-loop simulation. Misuse (invalid options) throws
+/// std::invalid_argument; divergence and solver failure are results (stable = false).
+SimulationResult simulate(const plant::ArmModel& model, const control::ControlLaw& law,
+                          const SimulationOptions& options);
+
+}  // namespace flextune::sim

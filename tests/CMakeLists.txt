@@ -1,0 +1,35 @@
+# Plain test executables (no framework): each returns non-zero when a CHECK fails.
+# flextune_add_test(<name> <label> <source>...) builds tests/<module>/<source> and
+# registers it with ctest under that label (unit or integration).
+function(flextune_add_test name label)
+  add_executable(${name} ${ARGN})
+  target_compile_options(${name} PRIVATE -Wall -Wextra)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_link_libraries(${name} PRIVATE flextune::flextune)
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES LABELS ${label} TIMEOUT 300)
+endfunction()
+
+# flextune_add_cli_test(<name> <label> <regex> <args>...): runs the CLI; passes when
+# its output matches <regex> (also for failing commands: the message is what counts).
+set(FLEXTUNE_CLI $<TARGET_FILE:flextune_cli>)
+function(flextune_add_cli_test name label regex)
+  add_test(NAME ${name} COMMAND ${FLEXTUNE_CLI} ${ARGN})
+  set_tests_properties(${name} PROPERTIES LABELS ${label} TIMEOUT 300
+    PASS_REGULAR_EXPRESSION "${regex}")
+endfunction()
+# Same, and additionally requires a non-zero exit (ctest cannot combine WILL_FAIL with a
+# regex, so a small wrapper checks both).
+function(flextune_add_cli_failure_test name label regex)
+  add_test(NAME ${name}
+    COMMAND ${CMAKE_COMMAND} -DCLI=${FLEXTUNE_CLI} "-DARGS=${ARGN}" "-DREGEX=${regex}"
+            -DWORKDIR=${CMAKE_CURRENT_BINARY_DIR} -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
+  set_tests_properties(${name} PROPERTIES LABELS ${label} TIMEOUT 120)
+endfunction()
+
+file(GLOB test_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*")
+foreach(dir IN LISTS test_dirs)
+  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
