@@ -1,0 +1,102 @@
+// flextune dataset: oracle patterns on a space-filling design (DESIGN §5, issue 3).
+#include "cli_common.hpp"
+#include "commands.hpp"
+
+#include <flextune/data/generate.hpp>
+#include <flextune/io/json_file.hpp>
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+
+namespace flextune::cli {
+
+namespace {
+
+struct DatasetOptions {
+  std::size_t n = 220;
+  std::string design = "lhs";
+  std::uint64_t seed = 1;
+  std::string domain_file;
+  std::string out;
+  unsigned threads = 0;
+  std::string law = "mpid";
+  double t_final_s = 10.0;
+  bool json = false;
+  PlantOptions plant;
+};
+
+void run_dataset(const DatasetOptions& opt) {
+  data::GenerateOptions g;
+  g.n = opt.n;
+  g.design = data::parse_design(opt.design);
+  g.seed = opt.seed;
+  if (!opt.domain_file.empty()) {
+    g.domain.apply_json(io::read_json_file(opt.domain_file), opt.domain_file);
+  }
+  g.plant = arm_params(opt.plant, g.domain.variables[1].lower);
+  g.law = opt.law;
+  g.t_final_s = opt.t_final_s;
+  g.threads = opt.threads;
+  g.out = opt.out;
+
+  // Progress goes to a terminal only: a redirected stderr (logs, CI) stays clean.
+  const bool tty = ::isatty(STDERR_FILENO) == 1;
+  data::ProgressCallback progress;
+  if (tty) {
+    progress = [](const data::Progress& p) {
+      std::fprintf(stderr,
+                   "\rflextune dataset: %zu/%zu patterns (%zu unstable, %zu resumed) %.1f s",
+                   p.done, p.total, p.unstable, p.resumed, p.elapsed_s);
+      std::fflush(stderr);
+      return true;
+    };
+  }
+  data::GenerateSummary summary;
+  const data::Dataset d = data::generate(g, progress, &summary);
+  if (tty) std::fprintf(stderr, "\n");
+  const std::size_t unstable = d.size() - d.stable_count();
+  if (opt.json) {
+    print_json({{"out", opt.out},
+                {"n", d.size()},
+                {"unstable", unstable},
+                {"resumed", summary.resumed_rows},
+                {"computed", summary.computed_rows},
+                {"threads", summary.threads},
+                {"wall_time_s", summary.wall_time_s},
+                {"design", opt.design},
+                {"seed", opt.seed}});
+  } else {
+    std::printf(
+        "wrote %s: %zu patterns (%zu unstable), %zu computed, %zu resumed, %.2f s on %u threads\n",
+        opt.out.c_str(), d.size(), unstable, summary.computed_rows, summary.resumed_rows,
+        summary.wall_time_s, summary.threads);
+  }
+}
+
+}  // namespace
+
+void add_dataset_command(CLI::App& app) {
+  auto opt = std::make_shared<DatasetOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "dataset", "run the simulator on a space-filling design of (theta_ref, Mt, Kp, Kd, Kvc)");
+  cmd->add_option("--n", opt->n, "number of patterns")->capture_default_str();
+  cmd->add_option("--design", opt->design, "lhs, sobol or random")->capture_default_str();
+  cmd->add_option("--seed", opt->seed, "seed of the design")->capture_default_str();
+  cmd->add_option("--domain", opt->domain_file,
+                  "JSON object of ranges overriding the default domain, e.g. "
+                  "{\"kvc\": [0, 5e5]}");
+  cmd->add_option("--out", opt->out, "CSV file (resumed if it exists with a matching sidecar)")
+      ->required();
+  cmd->add_option("--threads", opt->threads, "worker threads (0: all cores)")
+      ->capture_default_str();
+  cmd->add_option("--law", opt->law, "control law: pd, mpid, mpid-relay")->capture_default_str();
+  cmd->add_option("--t-final-s", opt->t_final_s, "criterion horizon ts (s)")->capture_default_str();
+  cmd->add_flag("--json", opt->json, "print a JSON summary");
+  add_plant_options(*cmd, opt->plant);
+  cmd->callback([opt] { run_dataset(*opt); });
+}
+
+}  // namespace flextune::cli

@@ -1,0 +1,191 @@
+// flextune train: fits the surrogate network to a data set (DESIGN §5, issue 3).
+#include "cli_common.hpp"
+#include "commands.hpp"
+
+#include <flextune/data/dataset.hpp>
+#include <flextune/io/plot.hpp>
+#include <flextune/surrogate/train.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+
+namespace flextune::cli {
+
+namespace {
+
+struct TrainCliOptions {
+  std::string data_file, out, plot, test_data;
+  std::string hidden = "10,10";
+  std::string classifier_hidden = "8";
+  std::string log_inputs = "kvc:2e4,theta_ref_deg:0";
+  surrogate::TrainOptions train;
+  bool json = false;
+};
+
+std::vector<int> parse_sizes(const std::string& text, const std::string& option) {
+  std::vector<int> sizes;
+  for (double v : parse_number_list(text, option)) {
+    if (v != std::floor(v) || v < 1 || v > surrogate::kMaxLayerWidth) {
+      throw std::invalid_argument(option + ": layer size " + std::to_string(v) +
+                                  " is not an integer in 1.." +
+                                  std::to_string(surrogate::kMaxLayerWidth));
+    }
+    sizes.push_back(static_cast<int>(v));
+  }
+  return sizes;
+}
+
+// "kvc:2e4,theta_ref_deg:0" (or "none") → {name: offset}.
+std::map<std::string, double> parse_log_inputs(const std::string& text) {
+  std::map<std::string, double> out;
+  if (text == "none" || text.empty()) return out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    const auto colon = item.find(':');
+    const std::string name = item.substr(0, colon);
+    double offset = 0;
+    if (colon != std::string::npos) {
+      offset = parse_number_list(item.substr(colon + 1), "--log-inputs " + name).at(0);
+    }
+    if (name.empty())
+      throw std::invalid_argument("--log-inputs: empty input name in '" + text + "'");
+    out[name] = offset;
+  }
+  return out;
+}
+
+void plot_fit(const surrogate::Model& model, const data::Dataset& d, const std::string& path,
+              const std::vector<std::size_t>& test_rows) {
+  io::PlotRequest req;
+  req.output = path;
+  io::PlotData sim{"sim", {}}, net{"net", {}}, test{"test", {}};
+  std::vector<char> is_test(d.size(), 0);
+  for (auto r : test_rows) is_test[r] = 1;
+  int k = 0;
+  for (std::size_t r = 0; r < d.size(); ++r) {
+    if (!d.stable[r]) continue;
+    ++k;
+    sim.rows.push_back({double(k), d.criterion[r]});
+    const double c = model.predict(d.inputs[r].data());
+    (is_test[r] ? test : net).rows.push_back({double(k), c});
+  }
+  req.data = {sim, net};
+  std::string script =
+      "set logscale y\nset format y '10^{%L}'\nset xlabel 'pattern'\n"
+      "set ylabel 'criterion C (m^2 s)'\nset key top left\nset grid\n"
+      "set title 'Simulator and network criterion per pattern (chapter Fig. 15)'\n"
+      "plot $sim with points pt 6 ps 0.8 lc rgb '#1f77b4' title 'simulator', "
+      "$net with points pt 2 ps 0.8 lc rgb '#d62728' title 'network (training)'";
+  if (!test.rows.empty()) {
+    req.data.push_back(test);
+    script += ", $test with points pt 3 ps 0.8 lc rgb '#2ca02c' title 'network (test)'";
+  }
+  req.script = script + "\n";
+  io::render_plot(req);
+}
+
+void run_train(TrainCliOptions& opt) {
+  opt.train.hidden = parse_sizes(opt.hidden, "--hidden");
+  opt.train.classifier_hidden = parse_sizes(opt.classifier_hidden, "--classifier-hidden");
+  opt.train.log_offsets = parse_log_inputs(opt.log_inputs);
+  if (const std::string err = opt.train.validation_error(); !err.empty()) {
+    throw std::invalid_argument("invalid option: " + err);
+  }
+  if (!opt.plot.empty()) io::check_plot_path(opt.plot);
+  const data::Dataset d = data::load_dataset(opt.data_file);
+  if (const std::size_t missing = d.missing_rows(); missing > 0) {
+    throw std::invalid_argument(opt.data_file + ": incomplete data set (" +
+                                std::to_string(missing) +
+                                " rows missing); rerun flextune dataset to resume it");
+  }
+  for (const auto& [name, offset] : opt.train.log_offsets) {
+    (void)offset;
+    d.domain.index(name);  // a misspelt --log-inputs name is an error, not ignored
+  }
+  data::Dataset extra;
+  if (!opt.test_data.empty()) extra = data::load_dataset(opt.test_data);
+
+  surrogate::TrainReport report = surrogate::train(d, opt.train);
+  nlohmann::json result = report.to_json();
+  if (!opt.test_data.empty()) {
+    const auto fit = surrogate::evaluate_fit(report.model, extra);
+    const auto cls = surrogate::evaluate_classifier(report.model, extra);
+    result["test_data"] = {{"file", opt.test_data},
+                           {"fit", surrogate::to_json(fit)},
+                           {"classifier", surrogate::to_json(cls)}};
+    report.model.info()["metrics"]["test_data"] = result["test_data"];
+  }
+  report.model.save(opt.out);
+  if (!opt.plot.empty()) plot_fit(report.model, d, opt.plot, report.test_rows);
+  result["out"] = opt.out;
+  if (opt.json) {
+    print_json(result);
+    return;
+  }
+  std::cout << "trained " << opt.train.trainer << " network "
+            << report.model.info()["trainer"]["layers"].dump() << " on " << opt.data_file
+            << ", wrote " << opt.out << "\n"
+            << report.brief_report();
+  if (!opt.test_data.empty()) {
+    const auto& t = result["test_data"];
+    std::printf(
+        "  %s: %d stable patterns, log C: NMSE %.4g, r %.4g; C: NMSE %.4g, r %.4g; "
+        "classifier: %d/%d unstable flagged, %d/%d stable wrongly flagged\n",
+        opt.test_data.c_str(), t["fit"]["patterns"].get<int>(), t["fit"]["nmse_log"].get<double>(),
+        t["fit"]["r_log"].get<double>(), t["fit"]["nmse"].get<double>(),
+        t["fit"]["r"].get<double>(), t["classifier"]["unstable_flagged_unstable"].get<int>(),
+        t["classifier"]["unstable"].get<int>(),
+        t["classifier"]["stable_flagged_unstable"].get<int>(),
+        t["classifier"]["stable"].get<int>());
+  }
+}
+
+}  // namespace
+
+void add_train_command(CLI::App& app) {
+  auto opt = std::make_shared<TrainCliOptions>();
+  auto& t = opt->train;
+  CLI::App* cmd = app.add_subcommand("train", "train the surrogate network on a data set");
+  cmd->add_option("--data", opt->data_file, "data set CSV (from flextune dataset)")->required();
+  cmd->add_option("--out", opt->out, "model JSON to write")->required();
+  cmd->add_option("--hidden", opt->hidden, "hidden layer sizes; the chapter's is 5,7")
+      ->capture_default_str();
+  cmd->add_option("--trainer", t.trainer, "scg or lm")->capture_default_str();
+  cmd->add_option("--seed", t.seed, "seed (split and initial weights)")->capture_default_str();
+  cmd->add_option("--restarts", t.restarts, "random initialisations, best on validation kept")
+      ->capture_default_str();
+  cmd->add_option("--test-fraction", t.test_fraction, "fraction held out for the test report")
+      ->capture_default_str();
+  cmd->add_option("--validation-fraction", t.validation_fraction,
+                  "fraction of the rest for early stopping and restart choice")
+      ->capture_default_str();
+  cmd->add_option("--max-iterations", t.max_iterations, "iterations per restart")
+      ->capture_default_str();
+  cmd->add_option("--patience", t.patience,
+                  "early stop after this many iterations without a "
+                  "better validation error")
+      ->capture_default_str();
+  cmd->add_option("--log-inputs", opt->log_inputs,
+                  "inputs scaled as log(x + offset), name:offset,... or none")
+      ->capture_default_str();
+  cmd->add_option("--classifier-hidden", opt->classifier_hidden,
+                  "hidden sizes of the feasibility classifier")
+      ->capture_default_str();
+  cmd->add_option("--classifier-decay", t.classifier_weight_decay,
+                  "weight decay of the feasibility classifier")
+      ->capture_default_str();
+  cmd->add_option("--threads", t.threads, "threads for the restarts (0: all cores)")
+      ->capture_default_str();
+  cmd->add_option("--test-data", opt->test_data,
+                  "an independent data set to report the metrics on as well");
+  cmd->add_option("--plot", opt->plot, "PNG/SVG of simulator vs network criterion per pattern");
+  cmd->add_flag("--json", opt->json, "print the metrics as JSON");
+  cmd->callback([opt] { run_train(*opt); });
+}
+
+}  // namespace flextune::cli

@@ -1,0 +1,173 @@
+#include <flextune/data/dataset.hpp>
+
+#include <flextune/io/atomic_file.hpp>
+#include <flextune/io/csv.hpp>
+#include <flextune/io/json_file.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <stdexcept>
+
+namespace flextune::data {
+
+std::size_t Dataset::stable_count() const {
+  return static_cast<std::size_t>(std::count(stable.begin(), stable.end(), 1));
+}
+
+std::size_t Dataset::missing_rows() const {
+  if (!provenance.is_object() || !provenance.contains("n") || !provenance["n"].is_number_integer())
+    return 0;
+  const auto n = provenance["n"].get<std::int64_t>();
+  return n > static_cast<std::int64_t>(size()) ? static_cast<std::size_t>(n) - size() : 0;
+}
+
+std::filesystem::path sidecar_path(const std::filesystem::path& csv_path) {
+  return csv_path.string() + ".meta.json";
+}
+
+std::string format_dataset_csv(const Dataset& data) {
+  io::CsvTable table;
+  table.header = data.domain.names();
+  table.header.insert(table.header.end(), {"criterion", "stable", "index"});
+  table.rows.reserve(data.size());
+  for (std::size_t r = 0; r < data.size(); ++r) {
+    std::vector<std::string> row;
+    row.reserve(table.header.size());
+    for (double x : data.inputs[r]) row.push_back(io::format_number(x));
+    row.push_back(io::format_number(data.criterion[r]));
+    row.push_back(data.stable[r] ? "1" : "0");
+    row.push_back(std::to_string(r < data.index.size() ? data.index[r] : -1));
+    table.rows.push_back(std::move(row));
+  }
+  return io::format_csv(table);
+}
+
+void save_dataset(const Dataset& data, const std::filesystem::path& csv_path) {
+  if (data.provenance.is_object() && !data.provenance.empty()) {
+    io::write_json_file(sidecar_path(csv_path), data.provenance);
+  }
+  io::write_file_atomically(csv_path, format_dataset_csv(data));
+}
+
+Dataset parse_dataset(const std::string& csv_text, const nlohmann::json& sidecar,
+                      const std::string& source, const std::vector<std::string>& default_names) {
+  Dataset data;
+  data.source = source;
+  const io::CsvTable table = io::parse_csv(csv_text, source);
+  std::vector<std::string> names = default_names;
+  const bool have_sidecar = sidecar.is_object() && !sidecar.empty();
+  if (have_sidecar) {
+    const std::string what = source + " sidecar";
+    if (!sidecar.contains("format_version") || !sidecar["format_version"].is_number_integer() ||
+        sidecar["format_version"].get<int>() != kDatasetFormatVersion) {
+      throw std::invalid_argument(
+          what + ": format_version must be " + std::to_string(kDatasetFormatVersion) + ", got " +
+          (sidecar.contains("format_version") ? sidecar["format_version"].dump()
+                                              : std::string("none")));
+    }
+    if (!sidecar.contains("input_names") || !sidecar["input_names"].is_array()) {
+      throw std::invalid_argument(what + ": missing 'input_names' array");
+    }
+    names.clear();
+    for (const auto& n : sidecar["input_names"]) {
+      if (!n.is_string()) throw std::invalid_argument(what + ": 'input_names' must be strings");
+      names.push_back(n.get<std::string>());
+    }
+    if (!sidecar.contains("domain")) throw std::invalid_argument(what + ": missing 'domain'");
+    data.domain = Domain::from_json(sidecar["domain"], names, what);
+    data.provenance = sidecar;
+  }
+  std::vector<std::size_t> input_cols;
+  for (const auto& name : names) input_cols.push_back(table.column(name));
+  const std::size_t c_col = table.column("criterion");
+  const std::size_t s_col = table.column("stable");
+  const bool has_index = table.has_column("index");
+  const std::size_t i_col = has_index ? table.column("index") : 0;
+  // The inputs must be the first columns, in order, then criterion and stable: the
+  // documented layout, which keeps files from different tools unambiguous.
+  for (std::size_t k = 0; k < input_cols.size(); ++k) {
+    if (input_cols[k] != k) {
+      throw std::invalid_argument(source + ": column '" + names[k] + "' must be column " +
+                                  std::to_string(k + 1) + " (expected header starting " +
+                                  "with the inputs, then criterion,stable)");
+    }
+  }
+  if (c_col != names.size() || s_col != names.size() + 1) {
+    throw std::invalid_argument(source + ": 'criterion' and 'stable' must follow the " +
+                                std::to_string(names.size()) + " input columns");
+  }
+  const std::size_t n = table.rows.size();
+  if (n == 0) throw std::invalid_argument(source + ": no data rows");
+  std::set<std::int64_t> seen;
+  for (std::size_t r = 0; r < n; ++r) {
+    const std::string where = source + ": line " + std::to_string(r + 2);
+    std::vector<double> x(names.size());
+    for (std::size_t k = 0; k < names.size(); ++k) x[k] = table.number(r, input_cols[k]);
+    const double c = table.number_or_infinity(r, c_col);
+    const std::string& s_text = table.rows[r][s_col];
+    if (s_text != "0" && s_text != "1") {
+      throw std::invalid_argument(where + ", column 'stable': '" + s_text + "' is not 0 or 1");
+    }
+    const bool stable = s_text == "1";
+    if (stable && !(std::isfinite(c) && c >= 0)) {
+      throw std::invalid_argument(where + ", column 'criterion': a stable row needs a finite " +
+                                  "criterion >= 0, got '" + table.rows[r][c_col] + "'");
+    }
+    if (!stable && !(std::isinf(c) && c > 0)) {
+      throw std::invalid_argument(where + ", column 'criterion': an unstable row has criterion " +
+                                  "inf, got '" + table.rows[r][c_col] + "'");
+    }
+    std::int64_t idx = -1;
+    if (has_index) {
+      const double v = table.number(r, i_col);
+      if (v < 0 || v != std::floor(v) || v > 9e15) {
+        throw std::invalid_argument(where + ", column 'index': '" + table.rows[r][i_col] +
+                                    "' is not a non-negative integer");
+      }
+      idx = static_cast<std::int64_t>(v);
+      if (!seen.insert(idx).second) {
+        throw std::invalid_argument(where + ", column 'index': duplicate index " +
+                                    std::to_string(idx));
+      }
+    }
+    data.inputs.push_back(std::move(x));
+    data.criterion.push_back(c);
+    data.stable.push_back(stable ? 1 : 0);
+    data.index.push_back(idx);
+  }
+  if (!have_sidecar) {
+    data.domain.variables.clear();
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      double lo = data.inputs[0][k], hi = lo;
+      for (const auto& x : data.inputs) {
+        lo = std::min(lo, x[k]);
+        hi = std::max(hi, x[k]);
+      }
+      if (!(lo < hi)) {
+        throw std::invalid_argument(source + ": column '" + names[k] +
+                                    "' is constant; without a sidecar the domain is the data's " +
+                                    "range, which must not be empty");
+      }
+      data.domain.variables.push_back({names[k], lo, hi, ""});
+    }
+  }
+  for (std::size_t r = 0; r < n; ++r) {
+    std::string why;
+    if (!data.domain.contains(data.inputs[r].data(), &why)) {
+      throw std::invalid_argument(source + ": line " + std::to_string(r + 2) + ": " + why);
+    }
+  }
+  return data;
+}
+
+Dataset load_dataset(const std::filesystem::path& csv_path,
+                     const std::vector<std::string>& default_names) {
+  const std::string text = io::read_file(csv_path);
+  nlohmann::json sidecar = nlohmann::json::object();
+  const auto meta = sidecar_path(csv_path);
+  if (std::filesystem::exists(meta)) sidecar = io::read_json_file(meta);
+  return parse_dataset(text, sidecar, csv_path.string(), default_names);
+}
+
+}  // namespace flextune::data

@@ -1,0 +1,295 @@
+#include <flextune/data/generate.hpp>
+
+#include <flextune/control/law.hpp>
+#include <flextune/io/atomic_file.hpp>
+#include <flextune/io/json_file.hpp>
+#include <flextune/sim/simulator.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <exception>
+#include <limits>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+namespace flextune::data {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::string text_of(double v) {
+  std::ostringstream out;
+  out.precision(10);
+  out << v;
+  return out.str();
+}
+
+}  // namespace
+
+void GenerateOptions::validate() const {
+  if (n == 0) throw std::invalid_argument("data set size n = 0: must be > 0");
+  if (n > 10'000'000) {
+    throw std::invalid_argument("data set size n = " + std::to_string(n) + ": at most 1e7");
+  }
+  const auto expected = Domain::arm_default().names();
+  if (domain.names() != expected) {
+    throw std::invalid_argument(
+        "the generator's domain must have the variables theta_ref_deg, payload_kg, kp, kd, "
+        "kvc in this order");
+  }
+  domain.validate();
+  if (domain.variables[1].lower < 0) {
+    throw std::invalid_argument("domain payload_kg lower bound " +
+                                text_of(domain.variables[1].lower) + ": must be >= 0");
+  }
+  if (!(std::isfinite(t_final_s) && t_final_s > 0)) {
+    throw std::invalid_argument("t_final_s = " + text_of(t_final_s) + ": must be finite and > 0");
+  }
+  if (!(checkpoint_interval_s > 0)) {
+    throw std::invalid_argument("checkpoint_interval_s = " + text_of(checkpoint_interval_s) +
+                                ": must be > 0");
+  }
+  if (design == DesignKind::sobol && domain.size() > kSobolMaxDimensions) {
+    throw std::invalid_argument("sobol design: too many dimensions");
+  }
+  plant.validate();
+  (void)control::make_law(law, control::Gains{});  // throws on an unknown name
+}
+
+nlohmann::json plant_provenance(const plant::ArmParams& p) {
+  return {{"L", p.link_length_m},
+          {"EI", p.flexural_rigidity_N_m2},
+          {"rho", p.mass_per_length_kg_m},
+          {"Jh", p.hub_inertia_kg_m2},
+          {"bv", p.hub_damping_N_m_s},
+          {"ku", p.torque_gain_N_m_per_V},
+          {"Jt", p.payload_inertia_kg_m2},
+          {"zeta", p.modal_damping_ratio},
+          {"N", p.modes}};
+}
+
+nlohmann::json generation_provenance(const GenerateOptions& o) {
+  return {{"format_version", kDatasetFormatVersion},
+          {"generator", "flextune dataset"},
+          {"flextune_version", kFlextuneVersion},
+          {"design", design_name(o.design)},
+          {"seed", o.seed},
+          {"n", o.n},
+          {"input_names", o.domain.names()},
+          {"domain", o.domain.to_json()},
+          {"plant", plant_provenance(o.plant)},
+          {"law", o.law},
+          {"t_final_s", o.t_final_s},
+          {"criterion", "integral of delta^2 e^t dt (m^2 s); inf when the run diverged"}};
+}
+
+std::vector<std::vector<double>> design_points(const GenerateOptions& o) {
+  auto points = unit_design(o.design, o.n, o.domain.size(), o.seed);
+  for (auto& p : points) {
+    for (std::size_t d = 0; d < p.size(); ++d) {
+      const Variable& v = o.domain.variables[d];
+      p[d] = v.lower + p[d] * (v.upper - v.lower);
+    }
+  }
+  return points;
+}
+
+namespace {
+
+struct Row {
+  double criterion = 0;
+  bool stable = false;
+  bool done = false;
+};
+
+// Compares the recorded provenance with this run's, naming the first differing field.
+void check_resumable(const nlohmann::json& recorded, const nlohmann::json& wanted,
+                     const std::string& meta) {
+  for (const char* key : {"format_version", "design", "seed", "n", "input_names", "domain", "plant",
+                          "law", "t_final_s"}) {
+    const nlohmann::json a = recorded.contains(key) ? recorded[key] : nlohmann::json();
+    if (a != wanted[key]) {
+      throw std::invalid_argument(meta + ": cannot resume: '" + key + "' is " + a.dump() +
+                                  " there but " + wanted[key].dump() +
+                                  " in this run (delete the data set or choose another --out)");
+    }
+  }
+}
+
+Dataset assemble(const GenerateOptions& o, const nlohmann::json& provenance,
+                 const std::vector<std::vector<double>>& points, const std::vector<Row>& rows) {
+  Dataset d;
+  d.domain = o.domain;
+  d.provenance = provenance;
+  d.source = o.out.string();
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    if (!rows[i].done) continue;
+    d.inputs.push_back(points[i]);
+    d.criterion.push_back(rows[i].criterion);
+    d.stable.push_back(rows[i].stable ? 1 : 0);
+    d.index.push_back(static_cast<std::int64_t>(i));
+  }
+  return d;
+}
+
+}  // namespace
+
+Dataset generate(const GenerateOptions& o, const ProgressCallback& progress,
+                 GenerateSummary* summary) {
+  o.validate();
+  const auto start = std::chrono::steady_clock::now();
+  const nlohmann::json provenance = generation_provenance(o);
+  const auto points = design_points(o);
+  std::vector<Row> rows(o.n);
+
+  std::size_t resumed = 0;
+  const bool to_disk = !o.out.empty();
+  if (to_disk) {
+    const auto meta = sidecar_path(o.out);
+    if (std::filesystem::exists(o.out)) {
+      if (!std::filesystem::exists(meta)) {
+        throw std::invalid_argument(o.out.string() + " exists without its sidecar " +
+                                    meta.string() +
+                                    ": refusing to overwrite it (delete it or choose another "
+                                    "--out)");
+      }
+      const nlohmann::json recorded = io::read_json_file(meta);
+      check_resumable(recorded, provenance, meta.string());
+      const Dataset old = load_dataset(o.out);
+      for (std::size_t r = 0; r < old.size(); ++r) {
+        const std::int64_t idx = old.index[r];
+        if (idx < 0 || idx >= static_cast<std::int64_t>(o.n)) {
+          throw std::invalid_argument(o.out.string() + ": line " + std::to_string(r + 2) +
+                                      ": index " + std::to_string(idx) +
+                                      " is not a design index of this run");
+        }
+        // Exact comparison is right: both come from the same design and CSV numbers are
+        // written in shortest round-trip form.
+        if (old.inputs[r] != points[static_cast<std::size_t>(idx)]) {
+          throw std::invalid_argument(o.out.string() + ": line " + std::to_string(r + 2) +
+                                      ": inputs differ from design point " + std::to_string(idx) +
+                                      " (the file was edited or made by another version)");
+        }
+        rows[static_cast<std::size_t>(idx)] = {old.criterion[r], old.stable[r] == 1, true};
+        ++resumed;
+      }
+    } else {
+      io::write_json_file(meta, provenance);
+    }
+  }
+
+  std::vector<std::size_t> todo;
+  for (std::size_t i = 0; i < o.n; ++i) {
+    if (!rows[i].done) todo.push_back(i);
+  }
+  unsigned threads = o.threads ? o.threads : std::max(1U, std::thread::hardware_concurrency());
+  threads =
+      static_cast<unsigned>(std::min<std::size_t>(threads, std::max<std::size_t>(1, todo.size())));
+
+  std::mutex mutex;
+  std::condition_variable finished_cv;
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> stop{false};
+  std::size_t finished = 0;  // guarded by mutex
+  std::size_t unstable = 0;
+  for (const Row& r : rows) unstable += (r.done && !r.stable) ? 1 : 0;
+  std::exception_ptr failure;
+
+  const auto worker = [&]() {
+    while (!stop.load()) {
+      const std::size_t k = next.fetch_add(1);
+      if (k >= todo.size()) break;
+      const std::size_t i = todo[k];
+      Row row;
+      try {
+        const auto& x = points[i];
+        plant::ArmParams params = o.plant;
+        params.payload_mass_kg = x[1];
+        const plant::ArmModel model = plant::build_arm(params);
+        const auto law = control::make_law(o.law, control::Gains{x[2], x[3], x[4]});
+        sim::SimulationOptions so;
+        so.theta_ref_rad = x[0] * kPi / 180.0;
+        so.t_final_s = o.t_final_s;
+        so.secondary_criteria = false;
+        const sim::SimulationResult r = sim::simulate(model, *law, so);
+        row.stable = r.stable && std::isfinite(r.criteria.criterion);
+        row.criterion = row.stable ? r.criteria.criterion : std::numeric_limits<double>::infinity();
+        row.done = true;
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!failure) failure = std::current_exception();
+        stop = true;
+        finished_cv.notify_all();
+        return;
+      }
+      std::lock_guard<std::mutex> lock(mutex);
+      rows[i] = row;
+      ++finished;
+      if (!row.stable) ++unstable;
+      finished_cv.notify_all();
+    }
+  };
+
+  std::vector<std::thread> pool;
+  pool.reserve(threads);
+  for (unsigned t = 0; t < threads && !todo.empty(); ++t) pool.emplace_back(worker);
+
+  const auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  const auto checkpoint = [&](const std::vector<Row>& snapshot) {
+    if (to_disk) save_dataset(assemble(o, provenance, points, snapshot), o.out);
+  };
+  {
+    std::unique_lock<std::mutex> lock(mutex);
+    std::size_t reported = 0;
+    double last_checkpoint_s = elapsed();
+    std::size_t checkpointed = 0;
+    while (true) {
+      finished_cv.wait_for(lock, std::chrono::milliseconds(200), [&] {
+        return finished != reported || stop.load() || finished == todo.size();
+      });
+      const bool all_done = finished == todo.size();
+      if (finished != reported && progress) {
+        reported = finished;
+        const Progress p{resumed + finished, o.n, resumed, unstable, elapsed()};
+        lock.unlock();
+        const bool go_on = progress(p);
+        lock.lock();
+        if (!go_on) stop = true;
+      }
+      reported = finished;
+      if (stop.load() || all_done) break;
+      if (to_disk && finished != checkpointed &&
+          elapsed() - last_checkpoint_s >= o.checkpoint_interval_s) {
+        const std::vector<Row> snapshot = rows;
+        checkpointed = finished;
+        lock.unlock();
+        checkpoint(snapshot);
+        lock.lock();
+        last_checkpoint_s = elapsed();
+      }
+    }
+  }
+  for (auto& t : pool) t.join();
+  // Written also after a failure or a stop, so no finished row is lost.
+  checkpoint(rows);
+  if (failure) std::rethrow_exception(failure);
+
+  Dataset result = assemble(o, provenance, points, rows);
+  if (summary) {
+    summary->resumed_rows = resumed;
+    summary->computed_rows = finished;
+    summary->complete = result.size() == o.n;
+    summary->wall_time_s = elapsed();
+    summary->threads = threads;
+  }
+  return result;
+}
+
+}  // namespace flextune::data

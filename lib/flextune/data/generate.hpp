@@ -1,0 +1,75 @@
+// Data set generation: runs the oracle (sim::simulate) on a space-filling design over the
+// arm's five inputs, in a pool of threads, checkpointing to disk so that an interrupted
+// run resumes where it stopped.
+#pragma once
+
+#include <flextune/data/dataset.hpp>
+#include <flextune/data/design.hpp>
+#include <flextune/plant/arm.hpp>
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+
+namespace flextune::data {
+
+struct GenerateOptions {
+  std::size_t n = 220;  ///< patterns, > 0
+  DesignKind design = DesignKind::lhs;
+  std::uint64_t seed = 1;
+  /// Must be the arm's five variables, in order (theta_ref_deg, payload_kg, kp, kd, kvc);
+  /// only their ranges may change.
+  Domain domain = Domain::arm_default();
+  /// The arm; its payload_mass_kg is replaced by each pattern's payload_kg.
+  plant::ArmParams plant;
+  std::string law = "mpid";  ///< control::make_law name
+  double t_final_s = 10.0;   ///< criterion horizon (DESIGN §3), > 0
+  /// Worker threads; 0: std::thread::hardware_concurrency() (at least 1).
+  unsigned threads = 0;
+  /// Empty: generate in memory only. Otherwise the CSV (and its sidecar) is written there
+  /// atomically, every `checkpoint_interval_s` of wall time and at the end; when it already
+  /// exists with a matching sidecar, its rows are kept and only missing indices computed.
+  std::filesystem::path out;
+  double checkpoint_interval_s = 1.0;  ///< > 0
+
+  /// Throws std::invalid_argument naming the offending field and value.
+  void validate() const;
+};
+
+struct Progress {
+  std::size_t done = 0;      ///< rows available (resumed + computed)
+  std::size_t total = 0;     ///< n
+  std::size_t resumed = 0;   ///< rows taken from an earlier run
+  std::size_t unstable = 0;  ///< among done
+  double elapsed_s = 0;
+};
+/// Called from the coordinating thread after each finished pattern; returning false
+/// stops the run (a final checkpoint is written, so it can be resumed).
+using ProgressCallback = std::function<bool(const Progress&)>;
+
+struct GenerateSummary {
+  std::size_t resumed_rows = 0;
+  std::size_t computed_rows = 0;
+  bool complete = false;  ///< all n rows present
+  double wall_time_s = 0;
+  unsigned threads = 0;
+};
+
+/// The provenance (sidecar) a run with these options writes and a resume must match.
+nlohmann::json generation_provenance(const GenerateOptions& options);
+
+/// Generates (or completes) the data set; rows are in design-index order. Misuse throws
+/// std::invalid_argument; an existing `out` whose sidecar does not match the options is
+/// refused with the differing field named.
+Dataset generate(const GenerateOptions& options, const ProgressCallback& progress = {},
+                 GenerateSummary* summary = nullptr);
+
+/// The design points of the options, in physical units (row i = design index i).
+std::vector<std::vector<double>> design_points(const GenerateOptions& options);
+
+/// Plant parameters as a JSON object of DESIGN §1 symbols without Mt (which varies per
+/// pattern), for provenance.
+nlohmann::json plant_provenance(const plant::ArmParams& params);
+
+}  // namespace flextune::data

@@ -1,0 +1,327 @@
+#include <flextune/surrogate/model.hpp>
+
+#include <flextune/io/json_file.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace flextune::surrogate {
+
+namespace {
+
+std::string num(double v) {
+  std::ostringstream out;
+  out.precision(10);
+  out << v;
+  return out.str();
+}
+
+double transform(const InputScaling& s, double x) {
+  return s.log ? std::log(x + s.log_offset) : x;
+}
+
+nlohmann::json network_json(const Mlp& net) {
+  return {{"layers", net.sizes()},
+          {"hidden_activation", "tanh"},
+          {"weights",
+           std::vector<double>(net.weights.data(), net.weights.data() + net.weights.size())}};
+}
+
+const nlohmann::json& require(const nlohmann::json& j, const std::string& key,
+                              const std::string& what) {
+  if (!j.is_object() || !j.contains(key)) {
+    throw std::invalid_argument(what + ": missing '" + key + "'");
+  }
+  return j.at(key);
+}
+
+std::string require_string(const nlohmann::json& j, const std::string& key,
+                           const std::string& what) {
+  const auto& v = require(j, key, what);
+  if (!v.is_string()) throw std::invalid_argument(what + ": '" + key + "' must be a string");
+  return v.get<std::string>();
+}
+
+Mlp network_from_json(const nlohmann::json& j, std::size_t inputs, const std::string& what) {
+  const auto& layers = require(j, "layers", what);
+  if (!layers.is_array()) throw std::invalid_argument(what + ": 'layers' must be an array");
+  std::vector<int> sizes;
+  for (const auto& s : layers) {
+    if (!s.is_number_integer()) {
+      throw std::invalid_argument(what + ": 'layers' must hold integers, got " + s.dump());
+    }
+    sizes.push_back(s.get<int>());
+  }
+  if (sizes.empty() || sizes.front() != static_cast<int>(inputs)) {
+    throw std::invalid_argument(what + ": layers " + layers.dump() + " must start with the " +
+                                std::to_string(inputs) + " inputs of the model");
+  }
+  if (require_string(j, "hidden_activation", what) != "tanh") {
+    throw std::invalid_argument(what + ": hidden_activation must be 'tanh'");
+  }
+  Mlp net;
+  try {
+    net = Mlp(sizes);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(what + ": " + e.what());
+  }
+  const auto& w = require(j, "weights", what);
+  if (!w.is_array() || static_cast<Eigen::Index>(w.size()) != net.parameter_count()) {
+    throw std::invalid_argument(what + ": 'weights' must hold " +
+                                std::to_string(net.parameter_count()) + " numbers for layers " +
+                                layers.dump() + ", got " +
+                                (w.is_array() ? std::to_string(w.size()) : w.type_name()));
+  }
+  for (std::size_t k = 0; k < w.size(); ++k) {
+    if (!w[k].is_number() || !std::isfinite(w[k].get<double>())) {
+      throw std::invalid_argument(what + ": weight " + std::to_string(k) +
+                                  " is not a finite number");
+    }
+    net.weights[static_cast<Eigen::Index>(k)] = w[k].get<double>();
+  }
+  return net;
+}
+
+}  // namespace
+
+void InputScaling::validate() const {
+  if (name.empty()) throw std::invalid_argument("an input has an empty name");
+  if (!std::isfinite(lower) || !std::isfinite(upper) || !(lower < upper)) {
+    throw std::invalid_argument("input '" + name + "' has range [" + num(lower) + ", " +
+                                num(upper) + "]: must be finite with lower < upper");
+  }
+  if (log && !(std::isfinite(log_offset) && lower + log_offset > 0)) {
+    throw std::invalid_argument("input '" + name + "' log offset " + num(log_offset) +
+                                ": lower + offset must be > 0");
+  }
+}
+
+Model::Model(std::vector<InputScaling> inputs, TargetScaling target, Mlp regressor, Mlp classifier,
+             double constant_stable_probability, nlohmann::json info)
+    : inputs_(std::move(inputs)),
+      target_(target),
+      regressor_(std::move(regressor)),
+      classifier_(std::move(classifier)),
+      constant_probability_(constant_stable_probability),
+      info_(std::move(info)) {
+  if (inputs_.empty()) throw std::invalid_argument("a model needs at least one input");
+  if (inputs_.size() > static_cast<std::size_t>(kMaxLayerWidth)) {
+    throw std::invalid_argument("a model has at most " + std::to_string(kMaxLayerWidth) +
+                                " inputs");
+  }
+  for (const auto& s : inputs_) {
+    s.validate();
+    names_.push_back(s.name);
+    lower_.push_back(s.lower);
+    upper_.push_back(s.upper);
+    const double z0 = transform(s, s.lower), z1 = transform(s, s.upper);
+    a_.push_back(2.0 / (z1 - z0));
+    b_.push_back(-1.0 - 2.0 * z0 / (z1 - z0));
+  }
+  if (regressor_.sizes().empty() || regressor_.inputs() != static_cast<int>(inputs_.size())) {
+    throw std::invalid_argument("the regressor must have " + std::to_string(inputs_.size()) +
+                                " inputs");
+  }
+  if (!classifier_.sizes().empty() && classifier_.inputs() != static_cast<int>(inputs_.size())) {
+    throw std::invalid_argument("the classifier must have " + std::to_string(inputs_.size()) +
+                                " inputs");
+  }
+  if (!(std::isfinite(target_.mean_log) && std::isfinite(target_.std_log) && target_.std_log > 0 &&
+        target_.min_log <= target_.max_log)) {
+    throw std::invalid_argument("invalid target scaling (mean " + num(target_.mean_log) + ", std " +
+                                num(target_.std_log) + ")");
+  }
+  if (!(constant_probability_ >= 0 && constant_probability_ <= 1)) {
+    throw std::invalid_argument("constant stable probability " + num(constant_probability_) +
+                                ": must be in [0, 1]");
+  }
+}
+
+void Model::scale_inputs(const double* x, double* u) const {
+  for (std::size_t i = 0; i < inputs_.size(); ++i) {
+    u[i] = a_[i] * transform(inputs_[i], x[i]) + b_[i];
+  }
+}
+
+double Model::predict_log(const double* x, double* dlogC_dx) const {
+  double u[kMaxLayerWidth];
+  scale_inputs(x, u);
+  double dt_du[kMaxLayerWidth];
+  const double t = regressor_.evaluate(u, dlogC_dx ? dt_du : nullptr);
+  const double log_c = target_.mean_log + target_.std_log * t;
+  const double bounded = std::clamp(log_c, target_.min_log, target_.max_log);
+  if (dlogC_dx) {
+    const bool active = bounded != log_c;
+    for (std::size_t i = 0; i < inputs_.size(); ++i) {
+      const double du_dx = inputs_[i].log ? a_[i] / (x[i] + inputs_[i].log_offset) : a_[i];
+      dlogC_dx[i] = active ? 0.0 : target_.std_log * dt_du[i] * du_dx;
+    }
+  }
+  return bounded;
+}
+
+double Model::predict(const double* x) const {
+  return std::exp(predict_log(x, nullptr));
+}
+
+double Model::predict_with_gradient(const double* x, double* dC_dx) const {
+  const double c = std::exp(predict_log(x, dC_dx));
+  for (std::size_t i = 0; i < inputs_.size(); ++i) dC_dx[i] *= c;
+  return c;
+}
+
+double Model::stable_probability(const double* x) const {
+  if (classifier_.sizes().empty()) return constant_probability_;
+  double u[kMaxLayerWidth];
+  scale_inputs(x, u);
+  const double z = classifier_.evaluate(u, nullptr);
+  return 1.0 / (1.0 + std::exp(-z));
+}
+
+bool Model::in_domain(const double* x, std::string* why) const {
+  for (std::size_t i = 0; i < inputs_.size(); ++i) {
+    if (!(x[i] >= lower_[i] && x[i] <= upper_[i])) {
+      if (why) {
+        *why = names_[i] + " = " + num(x[i]) + " is outside the model's domain [" + num(lower_[i]) +
+               ", " + num(upper_[i]) + "]";
+      }
+      return false;
+    }
+  }
+  return true;
+}
+
+nlohmann::json Model::to_json() const {
+  nlohmann::json inputs = nlohmann::json::array();
+  for (const auto& s : inputs_) {
+    inputs.push_back({{"name", s.name},
+                      {"lower", s.lower},
+                      {"upper", s.upper},
+                      {"scale", s.log ? "log" : "linear"},
+                      {"log_offset", s.log_offset}});
+  }
+  nlohmann::json classifier;
+  if (classifier_.sizes().empty()) {
+    classifier = {{"kind", "constant"}, {"stable_probability", constant_probability_}};
+  } else {
+    classifier = network_json(classifier_);
+    classifier["kind"] = "mlp";
+    classifier["output"] = "logistic";
+  }
+  nlohmann::json regressor = network_json(regressor_);
+  regressor["output"] = "linear";
+  nlohmann::json j = {{"format", "flextune-surrogate"},
+                      {"format_version", kModelFormatVersion},
+                      {"inputs", inputs},
+                      {"target",
+                       {{"name", "criterion"},
+                        {"transform", "log"},
+                        {"mean_log", target_.mean_log},
+                        {"std_log", target_.std_log},
+                        {"min_log", target_.min_log},
+                        {"max_log", target_.max_log}}},
+                      {"regressor", regressor},
+                      {"classifier", classifier}};
+  for (const auto& [key, value] : info_.items()) j[key] = value;
+  return j;
+}
+
+void Model::save(const std::filesystem::path& path) const {
+  io::write_json_file(path, to_json());
+}
+
+Model Model::from_json(const nlohmann::json& j, const std::string& source) {
+  if (!j.is_object()) throw std::invalid_argument(source + ": a model file holds a JSON object");
+  if (require_string(j, "format", source) != "flextune-surrogate") {
+    throw std::invalid_argument(source + ": not a flextune surrogate model (format '" +
+                                j["format"].get<std::string>() + "')");
+  }
+  const auto& version = require(j, "format_version", source);
+  if (!version.is_number_integer() || version.get<int>() != kModelFormatVersion) {
+    throw std::invalid_argument(source + ": model format_version " + version.dump() +
+                                " is not supported (this flextune reads version " +
+                                std::to_string(kModelFormatVersion) + ")");
+  }
+  const auto& jin = require(j, "inputs", source);
+  if (!jin.is_array() || jin.empty()) {
+    throw std::invalid_argument(source + ": 'inputs' must be a non-empty array");
+  }
+  std::vector<InputScaling> inputs;
+  for (std::size_t i = 0; i < jin.size(); ++i) {
+    const std::string what = source + ": input " + std::to_string(i);
+    InputScaling s;
+    s.name = require_string(jin[i], "name", what);
+    s.lower = io::require_number(jin[i], "lower", what);
+    s.upper = io::require_number(jin[i], "upper", what);
+    const std::string scale = require_string(jin[i], "scale", what);
+    if (scale != "log" && scale != "linear") {
+      throw std::invalid_argument(what + ": scale '" + scale + "' (expected linear or log)");
+    }
+    s.log = scale == "log";
+    s.log_offset = io::require_number(jin[i], "log_offset", what);
+    try {
+      s.validate();
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(source + ": " + e.what());
+    }
+    inputs.push_back(s);
+  }
+  const std::string twhat = source + ": target";
+  const auto& jt = require(j, "target", source);
+  if (require_string(jt, "transform", twhat) != "log") {
+    throw std::invalid_argument(twhat + ": transform must be 'log'");
+  }
+  TargetScaling target;
+  target.mean_log = io::require_number(jt, "mean_log", twhat);
+  target.std_log = io::require_number(jt, "std_log", twhat);
+  target.min_log = io::require_number(jt, "min_log", twhat);
+  target.max_log = io::require_number(jt, "max_log", twhat);
+  const auto& jr = require(j, "regressor", source);
+  if (require_string(jr, "output", source + ": regressor") != "linear") {
+    throw std::invalid_argument(source + ": regressor output must be 'linear'");
+  }
+  Mlp regressor = network_from_json(jr, inputs.size(), source + ": regressor");
+  const auto& jc = require(j, "classifier", source);
+  const std::string kind = require_string(jc, "kind", source + ": classifier");
+  Mlp classifier;
+  double constant = 1.0;
+  if (kind == "mlp") {
+    if (require_string(jc, "output", source + ": classifier") != "logistic") {
+      throw std::invalid_argument(source + ": classifier output must be 'logistic'");
+    }
+    classifier = network_from_json(jc, inputs.size(), source + ": classifier");
+  } else if (kind == "constant") {
+    constant = io::require_number(jc, "stable_probability", source + ": classifier");
+  } else {
+    throw std::invalid_argument(source + ": classifier kind '" + kind +
+                                "' (expected mlp or constant)");
+  }
+  nlohmann::json info = nlohmann::json::object();
+  for (const char* key : {"trainer", "metrics", "provenance"}) {
+    if (!require(j, key, source).is_object()) {
+      throw std::invalid_argument(source + ": '" + key + "' must be a JSON object");
+    }
+    info[key] = j[key];
+  }
+  if (j.contains("flextune_version")) info["flextune_version"] = j["flextune_version"];
+  try {
+    return Model(std::move(inputs), target, std::move(regressor), std::move(classifier), constant,
+                 std::move(info));
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(source + ": " + e.what());
+  }
+}
+
+Model Model::load(const std::filesystem::path& path) {
+  nlohmann::json j;
+  try {
+    j = io::read_json_file(path);
+  } catch (const std::runtime_error& e) {
+    throw std::invalid_argument(e.what());
+  }
+  return from_json(j, path.string());
+}
+
+}  // namespace flextune::surrogate

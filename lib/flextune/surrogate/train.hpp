@@ -1,0 +1,101 @@
+// Training a surrogate from a data set (DESIGN §5): split, scale, fit the regressor on
+// log C of the stable patterns by SCG or Levenberg–Marquardt with restarts and early
+// stopping, fit the feasibility classifier on the stable flag, and report the metrics.
+//
+// Unstable patterns: they have no criterion (+∞), so the regressor never sees them; its
+// output is bounded to the range of log C it was trained on, and the classifier, trained
+// on every pattern, tells where it must not be trusted. The tuner treats p < 0.5 as
+// infeasible.
+#pragma once
+
+#include <flextune/data/dataset.hpp>
+#include <flextune/surrogate/model.hpp>
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace flextune::surrogate {
+
+struct TrainOptions {
+  /// Hidden layer sizes (each 1..256, at least one layer); the chapter's is {5, 7}. The
+  /// default was chosen by measurement (README, issue 3 closing note).
+  std::vector<int> hidden = {10, 10};
+  /// "scg" (Møller 1993) or "lm" (Levenberg–Marquardt, Ceres).
+  std::string trainer = "scg";
+  unsigned seed = 1;
+  /// Random initialisations; the one with the lowest validation error is kept. ≥ 1.
+  int restarts = 8;
+  /// Fraction of the patterns held out for the test report, in [0, 0.9].
+  double test_fraction = 0.2;
+  /// Fraction of the remaining patterns used for early stopping and choosing among
+  /// restarts, in [0, 0.5]; 0 disables both (then training error chooses).
+  double validation_fraction = 0.2;
+  /// Per restart: iteration cap (≥ 1), and stop after this many iterations without a
+  /// new best validation error (≥ 1).
+  int max_iterations = 3000;
+  int patience = 300;
+  /// SCG stops when |E'| falls below this (E is ½ Σ of squared standardised errors).
+  double gradient_tolerance = 1e-8;
+  /// Inputs scaled as log(x + offset) instead of linearly, by name; names not in the
+  /// data are ignored. Default: Kvc, whose effect on C is roughly logarithmic.
+  std::map<std::string, double> log_offsets = {{"kvc", 2e4}, {"theta_ref_deg", 0.0}};
+  /// Bound predictions of log C to [min, max] of the training targets widened by this
+  /// fraction of their range (≥ 0); infinity disables the bound.
+  double output_bound_margin = 0.0;
+  /// Feasibility classifier: hidden sizes, restarts, L2 weight decay (≥ 0) on
+  /// Σ w_class · cross-entropy with classes weighted to equal total weight.
+  std::vector<int> classifier_hidden = {8};
+  int classifier_restarts = 4;
+  double classifier_weight_decay = 1e-3;
+  int classifier_max_iterations = 1000;
+  /// Threads for the restarts (0: hardware concurrency). Results do not depend on it.
+  unsigned threads = 0;
+
+  /// Empty when valid; otherwise names the field, its value and the rule.
+  std::string validation_error() const;
+};
+
+/// Metrics of the regressor on stable patterns, on C and on log C.
+struct FitMetrics {
+  std::size_t count = 0;           ///< stable patterns evaluated
+  double nmse = 0, r = 0;          ///< on C
+  double nmse_log = 0, r_log = 0;  ///< on log C
+};
+
+/// The classifier on a set of patterns.
+struct ClassMetrics {
+  std::size_t stable = 0, stable_flagged = 0;      ///< stable called unstable
+  std::size_t unstable = 0, unstable_flagged = 0;  ///< unstable called unstable
+};
+
+struct TrainReport {
+  Model model;
+  FitMetrics train, validation, test;
+  ClassMetrics class_train, class_test;
+  std::size_t train_patterns = 0, validation_patterns = 0, test_patterns = 0;
+  int best_restart = 0;
+  std::vector<double> restart_validation_nmse;  ///< per restart, on standardised log C
+  double regressor_time_s = 0, classifier_time_s = 0, wall_time_s = 0;
+  std::vector<std::size_t> test_rows;  ///< rows of the data set held out for testing
+
+  nlohmann::json to_json() const;
+  std::string brief_report() const;
+};
+
+/// Trains a model on the data set. Throws std::invalid_argument on bad options or a data
+/// set with too few stable patterns.
+TrainReport train(const data::Dataset& data, const TrainOptions& options);
+
+/// Metrics of a model on (some rows of) a data set; rows empty: all rows. Inputs outside
+/// the model's domain are an error naming the row and variable.
+FitMetrics evaluate_fit(const Model& model, const data::Dataset& data,
+                        const std::vector<std::size_t>& rows = {});
+ClassMetrics evaluate_classifier(const Model& model, const data::Dataset& data,
+                                 const std::vector<std::size_t>& rows = {});
+
+/// Summary JSON of the metrics (used in model files and --json output).
+nlohmann::json to_json(const FitMetrics& m);
+nlohmann::json to_json(const ClassMetrics& m);
+
+}  // namespace flextune::surrogate
