@@ -1,1 +1,10 @@
+# Google Benchmark executables; run them from the build folder, e.g.
+#   ./build/benchmarks/bench_simulation --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+add_executable(bench_simulation bench_simulation.cpp)
+target_link_libraries(bench_simulation PRIVATE flextune::flextune benchmark::benchmark)
+target_compile_options(bench_simulation PRIVATE -Wall -Wextra)
 
+file(GLOB bench_snippets CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
+foreach(snippet IN LISTS bench_snippets)
+  include(${snippet})
+endforeach()

@@ -1,6 +1,7 @@
 # One static library; each module is a folder under flextune/ with its headers and
 # sources side by side. Sources are listed per module so a new file is a visible change.
-set(FLEXTUNE_MODULES plant control sim criterion io util data surrogate tune adaptive)
+set(FLEXTUNE_MODULES plant control sim criterion io util data surrogate tune adaptive
+    CACHE STRING "library modules to build (all, unless working on a subset)")
 
 set(flextune_sources "")
 foreach(module IN LISTS FLEXTUNE_MODULES)

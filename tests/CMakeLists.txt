@@ -27,8 +27,15 @@ function(flextune_add_cli_failure_test name label regex)
   set_tests_properties(${name} PROPERTIES LABELS ${label} TIMEOUT 120)
 endfunction()
 
+# Every tests/<module>/ with a CMakeLists.txt; FLEXTUNE_SKIP_TEST_DIRS (a list of folder
+# names) leaves some out, for working on one module while another is mid-change.
+set(FLEXTUNE_SKIP_TEST_DIRS "" CACHE STRING "test folders to leave out")
 file(GLOB test_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*")
 foreach(dir IN LISTS test_dirs)
+  get_filename_component(dir_name ${dir} NAME)
+  if(dir_name IN_LIST FLEXTUNE_SKIP_TEST_DIRS)
+    continue()
+  endif()
   if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

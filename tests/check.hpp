@@ -52,37 +52,36 @@ inline int report() {
 
 #define CHECK(cond) ::flextune_test::record(static_cast<bool>(cond), __FILE__, __LINE__, #cond)
 
-#define CHECK_NEAR(a, b, rtol, atol)                                                          \
-  do {                                                                                        \
-    const double check_a_ = (a), check_b_ = (b);                                              \
-    ::flextune_test::record(::flextune_test::near(check_a_, check_b_, (rtol), (atol)),        \
-                            __FILE__, __LINE__,                                               \
-                            std::string(#a " ~ " #b ": ") + ::flextune_test::fmt(check_a_) +  \
-                                " vs " + ::flextune_test::fmt(check_b_) + " (rtol " #rtol     \
-                                ", atol " #atol ")");                                         \
+#define CHECK_NEAR(a, b, rtol, atol)                                                   \
+  do {                                                                                 \
+    const double check_a_ = (a), check_b_ = (b);                                       \
+    ::flextune_test::record(                                                           \
+        ::flextune_test::near(check_a_, check_b_, (rtol), (atol)), __FILE__, __LINE__, \
+        std::string(#a " ~ " #b ": ") + ::flextune_test::fmt(check_a_) + " vs " +      \
+            ::flextune_test::fmt(check_b_) + " (rtol " #rtol ", atol " #atol ")");     \
   } while (0)
 
-#define CHECK_THROWS(expr, Exception)                                                     \
-  do {                                                                                    \
-    bool check_thrown_ = false;                                                           \
-    try {                                                                                 \
-      (void)(expr);                                                                       \
-    } catch (const Exception&) {                                                          \
-      check_thrown_ = true;                                                               \
-    } catch (...) {                                                                       \
-    }                                                                                     \
+#define CHECK_THROWS(expr, Exception)                                                        \
+  do {                                                                                       \
+    bool check_thrown_ = false;                                                              \
+    try {                                                                                    \
+      (void)(expr);                                                                          \
+    } catch (const Exception&) {                                                             \
+      check_thrown_ = true;                                                                  \
+    } catch (...) {                                                                          \
+    }                                                                                        \
     ::flextune_test::record(check_thrown_, __FILE__, __LINE__, #expr " throws " #Exception); \
   } while (0)
 
-#define CHECK_THROWS_WITH(expr, text)                                                        \
-  do {                                                                                       \
-    std::string check_msg_ = "<no exception>";                                               \
-    try {                                                                                    \
-      (void)(expr);                                                                          \
-    } catch (const std::exception& check_e_) {                                               \
-      check_msg_ = check_e_.what();                                                          \
-    }                                                                                        \
-    ::flextune_test::record(check_msg_.find(text) != std::string::npos, __FILE__, __LINE__, \
-                            std::string(#expr " throws with '") + (text) + "', got '" +     \
-                                check_msg_ + "'");                                           \
+#define CHECK_THROWS_WITH(expr, text)                                                  \
+  do {                                                                                 \
+    std::string check_msg_ = "<no exception>";                                         \
+    try {                                                                              \
+      (void)(expr);                                                                    \
+    } catch (const std::exception& check_e_) {                                         \
+      check_msg_ = check_e_.what();                                                    \
+    }                                                                                  \
+    ::flextune_test::record(                                                           \
+        check_msg_.find(text) != std::string::npos, __FILE__, __LINE__,                \
+        std::string(#expr " throws with '") + (text) + "', got '" + check_msg_ + "'"); \
   } while (0)

@@ -1,1 +1,30 @@
-int main() { return 0; }
+// flextune command line: tunes controller gains by optimisation (see README.md).
+#include "commands.hpp"
+
+#include <cstdio>
+#include <exception>
+#include <stdexcept>
+
+int main(int argc, char** argv) {
+  CLI::App app{"flextune: tune controller gains of a flexible arm by optimisation"};
+  app.require_subcommand(1);
+  app.fallthrough(false);
+  flextune::cli::add_simulate_command(app);
+  flextune::cli::add_dataset_command(app);
+  flextune::cli::add_train_command(app);
+  flextune::cli::add_predict_command(app);
+  flextune::cli::add_adaptive_command(app);
+  flextune::cli::add_check_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "flextune: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "flextune: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

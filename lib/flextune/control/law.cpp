@@ -47,14 +47,17 @@ double MpidRelayLaw::command(const Signals& s) const {
   return kp_ * s.e_rad + kd_ * s.e_dot_rad_s + kvc_ * sign * std::fabs(s.delta_m * s.delta_dot_m_s);
 }
 
-std::vector<std::string> law_names() { return {"pd", "mpid", "mpid-relay"}; }
+std::vector<std::string> law_names() {
+  return {"pd", "mpid", "mpid-relay"};
+}
 
 std::unique_ptr<ControlLaw> make_law(const std::string& name, const Gains& gains,
                                      double relay_epsilon_rad_s) {
   if (name == "pd") return std::make_unique<PdLaw>(gains.kp_V_per_rad, gains.kd_V_s_per_rad);
   if (name == "mpid") return std::make_unique<MpidLaw>(gains);
   if (name == "mpid-relay") return std::make_unique<MpidRelayLaw>(gains, relay_epsilon_rad_s);
-  throw std::invalid_argument("unknown control law '" + name + "' (expected pd, mpid or mpid-relay)");
+  throw std::invalid_argument("unknown control law '" + name +
+                              "' (expected pd, mpid or mpid-relay)");
 }
 
 }  // namespace flextune::control

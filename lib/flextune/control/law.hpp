@@ -15,7 +15,7 @@ struct Signals {
   double e_dot_rad_s = 0;
   double theta_rad = 0;
   double theta_dot_rad_s = 0;
-  double delta_m = 0;       ///< tip deflection δ = w(L, t)
+  double delta_m = 0;  ///< tip deflection δ = w(L, t)
   double delta_dot_m_s = 0;
 };
 

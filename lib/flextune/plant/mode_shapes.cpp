@@ -9,7 +9,7 @@ namespace flextune::plant {
 namespace {
 
 constexpr std::array<double, kMaxModes> kBeta = {1.8751040687, 4.6940911330, 7.8547574382,
-                                                  10.9955407349, 14.1371683910};
+                                                 10.9955407349, 14.1371683910};
 
 void check_mode(int mode) {
   if (mode < 1 || mode > kMaxModes) {

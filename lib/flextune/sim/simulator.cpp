@@ -139,7 +139,8 @@ bool all_finite(const double* y, int n) {
 std::string describe_divergence(const char* what, double t) {
   std::ostringstream out;
   out.precision(4);
-  out << "diverged: " << what << " at t = " << t << " s";
+  out << (std::string(what).find("chatter") != std::string::npos ? "stopped: " : "diverged: ")
+      << what << " at t = " << t << " s";
   return out.str();
 }
 
@@ -151,10 +152,10 @@ SimulationResult simulate(const plant::ArmModel& model, const control::ControlLa
   const auto start = std::chrono::steady_clock::now();
   const int n = model.dof();
 
-  const ArmDynamics::Limits limits{options.max_abs_error_rad,
-                                   options.max_abs_deflection_fraction_of_length *
-                                       model.params.link_length_m,
-                                   options.max_abs_command_V};
+  const ArmDynamics::Limits limits{
+      options.max_abs_error_rad,
+      options.max_abs_deflection_fraction_of_length * model.params.link_length_m,
+      options.max_abs_command_V};
   ArmDynamics dynamics(model, law, options.theta_ref_rad, limits, options.secondary_criteria);
 
   std::vector<double> y0(dynamics.size(), 0.0);
@@ -202,7 +203,10 @@ SimulationResult simulate(const plant::ArmModel& model, const control::ControlLa
 
   result.stable = true;
   result.reason = "completed";
-  double t = 0.0;
+  double t = 0.0, last_switch_t = -1.0, window_start_t = 0.0;
+  int switches_in_window = 0;
+  constexpr double kChatterWindow_s = 1e-3;
+  constexpr int kMaxSwitchesPerWindow = 200;
   while (t < t_final - time_eps) {
     const double target = std::min(t_final, (k + 1) * observe_every);
     const ode::StepResult step = integrator.advance(target);
@@ -228,9 +232,24 @@ SimulationResult simulate(const plant::ArmModel& model, const control::ControlLa
         result.reason = describe_divergence("|tip deflection| exceeded its bound", t);
         break;
       }
-      // A switching function of the law crossed zero: restart past the discontinuity.
-      const double* y = integrator.state();
-      integrator.restart(t, std::vector<double>(y, y + dynamics.size()));
+      // A switching function of the law crossed zero. A zero exactly at the restart
+      // point (ė = 0 at t = 0, for instance) is reported again; restart only once there.
+      if (t > last_switch_t) {
+        integrator.restart_after_discontinuity();
+        last_switch_t = t;
+      }
+      // An exact sign can make the switching surface attractive (a sliding mode): the
+      // crossings then come ever closer (Zeno) and the run would never end. Detect it.
+      if (t - window_start_t > kChatterWindow_s) {
+        window_start_t = t;
+        switches_in_window = 0;
+      }
+      if (++switches_in_window > kMaxSwitchesPerWindow) {
+        result.stable = false;
+        result.reason = describe_divergence(
+            "the law's switching function chatters (sliding mode; use a smoothed sign)", t);
+        break;
+      }
       continue;
     }
     ++k;

@@ -67,7 +67,7 @@ struct Trajectory {
 /// DESIGN §3 criteria, all from one run. Integrals cover [0, t_end] with t_end the time
 /// the run ended (t_final unless it diverged; then `criterion` is +∞).
 struct Criteria {
-  double criterion = 0;             ///< ∫δ²eᵗ dt, m² s (the objective)
+  double criterion = 0;  ///< ∫δ²eᵗ dt, m² s (the objective)
   double integral_delta_sq = std::numeric_limits<double>::quiet_NaN();    ///< ∫δ² dt
   double integral_t_delta_sq = std::numeric_limits<double>::quiet_NaN();  ///< ∫tδ² dt
   double ise_error = std::numeric_limits<double>::quiet_NaN();            ///< ∫e² dt

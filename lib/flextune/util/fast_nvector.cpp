@@ -7,8 +7,12 @@
 namespace flextune::sundials {
 namespace {
 
-inline double* data(N_Vector v) { return NV_DATA_S(v); }
-inline sunindextype length(N_Vector v) { return NV_LENGTH_S(v); }
+inline double* data(N_Vector v) {
+  return NV_DATA_S(v);
+}
+inline sunindextype length(N_Vector v) {
+  return NV_LENGTH_S(v);
+}
 
 void linear_sum(double a, N_Vector x, double b, N_Vector y, N_Vector z) {
   const double *xd = data(x), *yd = data(y);

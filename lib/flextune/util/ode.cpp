@@ -1,5 +1,5 @@
-#include <flextune/util/ode.hpp>
 #include <flextune/util/fast_nvector.hpp>
+#include <flextune/util/ode.hpp>
 #include <flextune/util/sundials.hpp>
 
 #include <arkode/arkode_erkstep.h>
@@ -9,8 +9,8 @@
 
 #include <cstdlib>
 #include <cstring>
-#include <utility>
 #include <stdexcept>
+#include <utility>
 
 namespace flextune::ode {
 
@@ -47,8 +47,9 @@ struct Integrator::Impl {
   std::unique_ptr<sundials::IntegratorMemory> mem;
   std::exception_ptr pending;  // an exception caught inside a callback
   bool is_cvode;
-  std::string last_error;      // SUNDIALS' own message, kept instead of printed
-  Statistics before_reinit;    // CVodeReInit zeroes CVODE's counters
+  std::string last_error;    // SUNDIALS' own message, kept instead of printed
+  Statistics before_reinit;  // CVodeReInit zeroes CVODE's counters
+  double t_last = 0;         // time of the state in y
 
   static void error_handler(int /*code*/, const char* /*module*/, const char* function,
                             char* message, void* user) {
@@ -64,6 +65,9 @@ struct Integrator::Impl {
 
   static int rhs_callback(sunrealtype t, N_Vector y, N_Vector y_dot, void* user) {
     auto* self = static_cast<Impl*>(user);
+    // Once a callback has failed, every later one fails too: ARKODE's root search keeps
+    // calling back after a fatal right-hand-side failure and would otherwise never stop.
+    if (self->pending) return -1;
     try {
       return self->system.rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(y_dot));
     } catch (...) {
@@ -73,6 +77,7 @@ struct Integrator::Impl {
   }
   static int root_callback(sunrealtype t, N_Vector y, sunrealtype* g, void* user) {
     auto* self = static_cast<Impl*>(user);
+    if (self->pending) return -1;
     try {
       self->system.roots(t, N_VGetArrayPointer(y), g);
       return 0;
@@ -157,6 +162,11 @@ Integrator::Integrator(System& system, double t0, const std::vector<double>& y0,
                     "ERKStepSVtolerances");
     sundials::check(ERKStepSetTableNum(mem, erk_table_id(options.erk_table)), "ERKStepSetTableNum");
     sundials::check(ERKStepSetMaxNumSteps(mem, options.max_steps), "ERKStepSetMaxNumSteps");
+    // ARKODE's default Hermite interpolant (degree 5) costs extra right-hand-side
+    // evaluations at every output time; cubic Hermite needs only the step's end values
+    // and slopes and is accurate to O(h⁴), ample for sampled output (measured: 46 000 ->
+    // 30 000 evaluations with 1 ms output on the default task).
+    sundials::check(ERKStepSetInterpolantDegree(mem, 3), "ERKStepSetInterpolantDegree");
     if (nroots > 0) {
       sundials::check(ERKStepRootInit(mem, nroots, &Impl::root_callback), "ERKStepRootInit");
     }
@@ -174,13 +184,13 @@ Integrator::Integrator(System& system, double t0, const std::vector<double>& y0,
                   "CVodeSVtolerances");
   sundials::check(CVodeSetMaxNumSteps(mem, options.max_steps), "CVodeSetMaxNumSteps");
   if (adams) {
-    m.nonlinear_solver =
-        sundials::check_ptr(SUNNonlinSol_FixedPoint(m.y.get(), 0, m.ctx), "SUNNonlinSol_FixedPoint");
+    m.nonlinear_solver = sundials::check_ptr(SUNNonlinSol_FixedPoint(m.y.get(), 0, m.ctx),
+                                             "SUNNonlinSol_FixedPoint");
     sundials::check(CVodeSetNonlinearSolver(mem, m.nonlinear_solver), "CVodeSetNonlinearSolver");
   } else {
     m.matrix.reset(sundials::check_ptr(SUNDenseMatrix(m.n, m.n, m.ctx), "SUNDenseMatrix"));
-    m.linear_solver.reset(sundials::check_ptr(SUNLinSol_Dense(m.y.get(), m.matrix.get(), m.ctx),
-                                              "SUNLinSol_Dense"));
+    m.linear_solver.reset(
+        sundials::check_ptr(SUNLinSol_Dense(m.y.get(), m.matrix.get(), m.ctx), "SUNLinSol_Dense"));
     sundials::check(CVodeSetLinearSolver(mem, m.linear_solver.get(), m.matrix.get()),
                     "CVodeSetLinearSolver");
   }
@@ -203,6 +213,7 @@ StepResult Integrator::advance(double t_out) {
   }
   m.rethrow_pending();
   result.t = t;
+  m.t_last = t;
   if (flag == CV_ROOT_RETURN || flag == ARK_ROOT_RETURN) {
     result.outcome = Outcome::root;
     result.roots_found.assign(m.system.root_count(), 0);
@@ -220,21 +231,19 @@ StepResult Integrator::advance(double t_out) {
   return result;
 }
 
-void Integrator::restart(double t, const std::vector<double>& y) {
+void Integrator::restart_after_discontinuity() {
   Impl& m = *impl_;
-  std::memcpy(N_VGetArrayPointer(m.y.get()), y.data(), sizeof(double) * m.n);
-  if (m.is_cvode) {
-    const Statistics so_far = statistics();
-    sundials::check(CVodeReInit(m.mem->get(), t, m.y.get()), "CVodeReInit");
-    m.before_reinit = so_far;
-  } else {
-    // ERKStepReset keeps the step-size history and the counters: a one-step method
-    // loses nothing by restarting, and the next step starts at the discontinuity.
-    sundials::check(ERKStepReset(m.mem->get(), t, m.y.get()), "ERKStepReset");
-  }
+  if (!m.is_cvode) return;  // a one-step method carries no history across the switch
+  // CVODE's multistep history spans the discontinuity: restart it (at order 1) from the
+  // state at the switching time. CVodeReInit zeroes the counters, so keep them.
+  const Statistics so_far = statistics();
+  sundials::check(CVodeReInit(m.mem->get(), m.t_last, m.y.get()), "CVodeReInit");
+  m.before_reinit = so_far;
 }
 
-const double* Integrator::state() const { return N_VGetArrayPointer(impl_->y.get()); }
+const double* Integrator::state() const {
+  return N_VGetArrayPointer(impl_->y.get());
+}
 
 Statistics Integrator::statistics() const {
   Statistics s;

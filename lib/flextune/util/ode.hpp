@@ -66,8 +66,10 @@ class Integrator {
 
   /// Integrates to t_out (or to the first root before it); the state is then in state().
   StepResult advance(double t_out);
-  /// Restarts from (t, y): after a discontinuity in the right-hand side.
-  void restart(double t, const std::vector<double>& y);
+  /// Call after advance() stopped at a root where the right-hand side is discontinuous:
+  /// CVODE restarts its multistep history from there; ARKODE's one-step methods need
+  /// nothing (a reset would replace the exact state by its interpolant).
+  void restart_after_discontinuity();
   const double* state() const;
   Statistics statistics() const;
 

@@ -28,7 +28,8 @@ inline void check(int retval, const char* function) {
 /// Throws when a SUNDIALS constructor returned null.
 template <class T>
 T* check_ptr(T* p, const char* function) {
-  if (p == nullptr) throw std::runtime_error(std::string("SUNDIALS ") + function + " returned null");
+  if (p == nullptr)
+    throw std::runtime_error(std::string("SUNDIALS ") + function + " returned null");
   return p;
 }
 

@@ -1,0 +1,41 @@
+// Strict CSV for data sets and predictions: a header line, comma-separated fields, no
+// quoting (flextune's files hold numbers and simple names). Lines starting with '#'
+// are comments. Every malformed input is an error naming the file, line and column.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace flextune::io {
+
+struct CsvTable {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;  ///< each as long as the header
+  std::vector<std::string> comments;           ///< '#' lines, without the '#'
+  std::string source;                          ///< file name, for messages
+
+  /// Index of a column; throws std::invalid_argument naming the column and the file.
+  std::size_t column(const std::string& name) const;
+  bool has_column(const std::string& name) const;
+  /// The field as a finite number; throws std::invalid_argument naming file, line
+  /// (1-based, counting the header) and column when it is text, empty, NaN or infinite.
+  double number(std::size_t row, std::size_t column) const;
+  /// The same but accepting "inf" (e.g. the criterion of an unstable run).
+  double number_or_infinity(std::size_t row, std::size_t column) const;
+};
+
+/// Parses CSV text; `source` names it in messages. Throws std::invalid_argument on an
+/// empty input, a missing header, duplicate column names, or a row whose field count
+/// differs from the header's.
+CsvTable parse_csv(const std::string& text, const std::string& source);
+/// Reads and parses a file (std::runtime_error if it cannot be read).
+CsvTable read_csv(const std::filesystem::path& path);
+
+/// Formats a table (header, rows, optional comment lines first) as CSV text.
+std::string format_csv(const CsvTable& table);
+
+/// Shortest round-trip text of a double ("inf", "-inf", "nan" for the specials).
+std::string format_number(double value);
+
+}  // namespace flextune::io

@@ -1,0 +1,22 @@
+// JSON files with messages that name the file and what is wrong.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <string>
+
+namespace flextune::io {
+
+/// Reads and parses a JSON file; throws std::invalid_argument "<path>: malformed JSON: …"
+/// or std::runtime_error when the file cannot be read.
+nlohmann::json read_json_file(const std::filesystem::path& path);
+
+/// Writes `value` pretty-printed, atomically.
+void write_json_file(const std::filesystem::path& path, const nlohmann::json& value);
+
+/// A required finite number at `key` of object `j`; throws std::invalid_argument naming
+/// `what` (e.g. the file) and the key when it is missing, not a number, or not finite.
+double require_number(const nlohmann::json& j, const std::string& key, const std::string& what);
+
+}  // namespace flextune::io

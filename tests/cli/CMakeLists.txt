@@ -1,0 +1,38 @@
+# The oracle's command line, tested through ctest alone (GeographicLib style).
+set(data ${CMAKE_CURRENT_SOURCE_DIR}/data)
+
+flextune_add_cli_test(cli_simulate_json integration
+  "\"criterion\":0\\.0062430[0-9]*.*\"exact_frequencies_rad_s\":\\[9\\.9765"
+  simulate --theta-ref-deg 24 --payload-kg 0.5 --kp 600 --kd 400 --kvc 0 --json)
+flextune_add_cli_test(cli_simulate_list integration "Kvc = 800000 +criterion 0\\.00072316"
+  simulate --kvc 0,2e5,8e5)
+flextune_add_cli_test(cli_simulate_plant_file integration "\"modes\":3"
+  simulate --plant ${data}/stiff_plant.json --json)
+flextune_add_cli_test(cli_simulate_plot integration "criterion"
+  simulate --kvc 0,2e5 --plot ${CMAKE_CURRENT_BINARY_DIR}/responses.svg
+  --csv ${CMAKE_CURRENT_BINARY_DIR}/responses.csv)
+
+# Bad input: a clear message and a non-zero exit.
+flextune_add_cli_failure_test(cli_bad_nan_gain unit "--kvc: 'nan' is not a finite number"
+  simulate --kvc nan)
+flextune_add_cli_failure_test(cli_bad_negative_payload unit
+  "Mt \\(payload mass, kg\\) = -1: must be non-negative" simulate --payload-kg -1)
+flextune_add_cli_failure_test(cli_bad_negative_rigidity unit "EI \\(flexural rigidity"
+  simulate --plant ${data}/negative_plant.json)
+flextune_add_cli_failure_test(cli_bad_modes_zero unit "N \\(retained modes\\) = 0"
+  simulate --modes 0)
+flextune_add_cli_failure_test(cli_bad_modes_nine unit "N \\(retained modes\\) = 9"
+  simulate --modes 9)
+flextune_add_cli_failure_test(cli_bad_law unit "--law: pid not in" simulate --law pid)
+flextune_add_cli_failure_test(cli_bad_plant_json unit "malformed JSON"
+  simulate --plant ${data}/malformed_plant.json)
+flextune_add_cli_failure_test(cli_bad_plant_key unit "unknown plant parameter 'length'"
+  simulate --plant ${data}/unknown_key_plant.json)
+flextune_add_cli_failure_test(cli_missing_plant_file unit "cannot open"
+  simulate --plant ${data}/does_not_exist.json)
+flextune_add_cli_failure_test(cli_unknown_option unit "--frobnicate" simulate --frobnicate 3)
+flextune_add_cli_failure_test(cli_bad_plot_extension unit "extension must be .png or .svg"
+  simulate --plot out.jpg)
+# An unstable gain is reported as such, with a non-zero exit.
+flextune_add_cli_failure_test(cli_unstable_gain unit "is unstable: diverged"
+  simulate --kp -300 --kd 10)

@@ -1,0 +1,4 @@
+flextune_add_test(test_energy integration test_energy.cpp)
+flextune_add_test(test_criterion_accuracy integration test_criterion_accuracy.cpp)
+flextune_add_test(test_behaviour integration test_behaviour.cpp)
+flextune_add_test(test_simulator_robustness unit test_simulator_robustness.cpp)
