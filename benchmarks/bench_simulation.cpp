@@ -30,7 +30,6 @@ void run(benchmark::State& state, ode::Method method, bool all_criteria, double 
   }
   state.counters["rhs_evaluations"] = static_cast<double>(r.rhs_evaluations);
   state.counters["steps"] = static_cast<double>(r.steps);
-  state.counters["criterion"] = r.criteria.criterion;
 }
 
 void BM_CriterionOnly_Kvc2e5(benchmark::State& s) {

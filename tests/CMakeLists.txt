@@ -21,8 +21,10 @@ endfunction()
 # Same, and additionally requires a non-zero exit (ctest cannot combine WILL_FAIL with a
 # regex, so a small wrapper checks both).
 function(flextune_add_cli_failure_test name label regex)
+  # The arguments travel as one '|'-joined string (a ';' list would be split by add_test).
+  string(JOIN "|" joined_args ${ARGN})
   add_test(NAME ${name}
-    COMMAND ${CMAKE_COMMAND} -DCLI=${FLEXTUNE_CLI} "-DARGS=${ARGN}" "-DREGEX=${regex}"
+    COMMAND ${CMAKE_COMMAND} -DCLI=${FLEXTUNE_CLI} "-DARGS=${joined_args}" "-DREGEX=${regex}"
             -DWORKDIR=${CMAKE_CURRENT_BINARY_DIR} -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
   set_tests_properties(${name} PROPERTIES LABELS ${label} TIMEOUT 120)
 endfunction()

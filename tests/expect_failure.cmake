@@ -1,6 +1,6 @@
-# Runs ${CLI} ${ARGS}; succeeds only when it exits non-zero AND its stderr/stdout match ${REGEX}.
+# Runs ${CLI} with ${ARGS} ('|'-separated); succeeds only when it exits non-zero AND its stderr/stdout match ${REGEX}.
 # Used for bad-input tests, where both the failure and the message are the contract.
-separate_arguments(arg_list UNIX_COMMAND "${ARGS}")
+string(REPLACE "|" ";" arg_list "${ARGS}")
 execute_process(COMMAND ${CLI} ${arg_list}
   WORKING_DIRECTORY ${WORKDIR}
   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 100)

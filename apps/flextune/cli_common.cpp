@@ -83,7 +83,7 @@ plant::ArmParams arm_params(const PlantOptions& plant, double payload_kg) {
   if (!plant.plant_file.empty()) {
     apply_plant_json(io::read_json_file(plant.plant_file), plant.plant_file, params);
   }
-  if (plant.modes != 0) params.modes = plant.modes;
+  if (plant.modes != -1) params.modes = plant.modes;
   params.payload_mass_kg = payload_kg;
   params.validate();
   return params;

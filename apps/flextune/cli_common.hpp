@@ -32,7 +32,7 @@ void add_task_options(CLI::App& cmd, TaskOptions& task);
 /// The arm: --plant plant.json (any subset of DESIGN §1 symbols) and --modes N.
 struct PlantOptions {
   std::string plant_file;
-  int modes = 0;  ///< 0: keep the plant's value
+  int modes = -1;  ///< -1: keep the plant's value
 };
 void add_plant_options(CLI::App& cmd, PlantOptions& plant);
 
