@@ -49,7 +49,8 @@ Eigen::MatrixXd resolve_matrix(const Eigen::MatrixXd& g, double fallback, int m,
   if (g.size() == 0) {
     full = fallback * Eigen::MatrixXd::Identity(m, m);
   } else if (g.rows() == 1 && g.cols() == 1) {
-    full = g(0, 0) * Eigen::MatrixXd::Identity(m, m);
+    full = Eigen::MatrixXd::Zero(m, m);  // not g·I, which would print −0 off the diagonal
+    full.diagonal().setConstant(g(0, 0));
   } else if (g.rows() == m && g.cols() == m) {
     full = g;
   } else {
@@ -105,10 +106,10 @@ std::array<double, 4> GainMatrices::norms() const {
 
 ode::Options AdaptiveOptions::default_integrator() {
   ode::Options o;
-  o.method = ode::Method::cvode_bdf;
+  o.method = ode::Method::cvode_adams;
   o.relative_tolerance = 1e-8;
   o.absolute_tolerance = {1e-10};
-  o.max_steps = 2000000;
+  o.max_steps = 100000;  // per sample interval (CVODE and ARKODE count per call)
   return o;
 }
 
@@ -229,6 +230,13 @@ class ClosedLoop final : public ode::System {
       if (!std::isfinite(y[i])) return 1;  // recoverable: the solver retries a smaller step
     }
     if (!evaluate(t, y, sig_)) return -1;
+    // A state beyond the divergence bounds ends the run here rather than at the next
+    // sample: past them the gains typically escape in finite time and the solver would
+    // otherwise grind through its step budget first.
+    if (const std::string why = beyond_bounds(t, y, sig_.e); !why.empty()) {
+      reason_ = why;
+      return -1;
+    }
     Eigen::Map<Eigen::VectorXd>(y_dot, n_) = sig_.x_dot;
     Eigen::Map<Eigen::VectorXd>(y_dot + n_, n_m_) = sig_.x_M_dot;
     Eigen::Map<Eigen::VectorXd>(y_dot + n_ + n_m_, m_) = sig_.e;
@@ -253,6 +261,25 @@ class ClosedLoop final : public ode::System {
   }
 
   const std::string& reason() const { return reason_; }
+
+  /// Empty, or why (t, y) is beyond the divergence bounds of the options.
+  std::string beyond_bounds(double t, const double* y, const Eigen::VectorXd& e) const {
+    const double e_max = e.cwiseAbs().maxCoeff();
+    if (e_max > options_.max_abs_error) {
+      return "diverged: |e_y| = " + number_text(e_max) + " exceeds " +
+             number_text(options_.max_abs_error) + " at t = " + number_text(t) + " s";
+    }
+    const GainMatrices k = gains(y);
+    const auto norms = k.norms();
+    for (int i = 0; i < 4; ++i) {
+      if (norms[i] > options_.max_gain_norm) {
+        return std::string("diverged: ||") + kGainNames[i] + "|| = " + number_text(norms[i]) +
+               " exceeds " + number_text(options_.max_gain_norm) + " at t = " + number_text(t) +
+               " s";
+      }
+    }
+    return {};
+  }
 
  private:
   const LinearPlant& plant_;
@@ -316,17 +343,7 @@ AdaptiveResult simulate_adaptive(const LinearPlant& plant_in, const ReferenceMod
     const auto norms = k.norms();
     for (int i = 0; i < 4; ++i)
       result.max_gain_norms[i] = std::max(result.max_gain_norms[i], norms[i]);
-    if (abs_e.maxCoeff() > options.max_abs_error) {
-      return "diverged: |e_y| = " + number_text(abs_e.maxCoeff()) + " exceeds " +
-             number_text(options.max_abs_error) + " at t = " + number_text(t) + " s";
-    }
-    for (int i = 0; i < 4; ++i) {
-      if (norms[i] > options.max_gain_norm) {
-        return std::string("diverged: ||") + kGainNames[i] + "|| = " + number_text(norms[i]) +
-               " exceeds " + number_text(options.max_gain_norm) + " at t = " + number_text(t) +
-               " s";
-      }
-    }
+    if (std::string why = loop.beyond_bounds(t, y, sig.e); !why.empty()) return why;
     if (options.plant_limit) {
       std::string why = options.plant_limit(t, tr.x.back());
       if (!why.empty()) return why;
@@ -339,8 +356,11 @@ AdaptiveResult simulate_adaptive(const LinearPlant& plant_in, const ReferenceMod
     const double t_out = std::min(t_final, static_cast<double>(k) * options.sample_interval_s);
     const ode::StepResult step = integrator.advance(t_out);
     if (step.outcome == ode::Outcome::failure) {
-      stop = "solver failure at t = " + number_text(step.t) + " s: " + step.message;
-      if (!loop.reason().empty()) stop += " (" + loop.reason() + ")";
+      // A divergence found inside the right-hand side is the reason; the solver's
+      // complaint about the failed right-hand side is only its consequence.
+      stop = !loop.reason().empty()
+                 ? loop.reason()
+                 : "solver failure at t = " + number_text(step.t) + " s: " + step.message;
       break;
     }
     stop = record(t_out, integrator.state());

@@ -77,8 +77,11 @@ struct AdaptiveOptions {
   /// Divergence: max |e_y| component, and the Frobenius norm of any adjustable gain.
   double max_abs_error = 1e6;
   double max_gain_norm = 1e8;
-  /// SUNDIALS settings. CVODE BDF with the tolerances below was the fastest of the three
-  /// methods on the shipped examples (measured; see adaptive_pid.cpp).
+  /// SUNDIALS settings. Default: CVODE Adams, rtol 1e-8, atol 1e-10. Measured (best of 5,
+  /// Release, shipped examples with default gains): Case A 100 s — Adams 0.032 s, ERK
+  /// (Cash–Karp) 0.048 s, BDF 0.063 s; Case B 40 s — Adams 0.0064 s, ERK 0.0066 s, BDF
+  /// 0.011 s. The loop is not stiff; the error maxima agree to 1e-6 relative with a 100×
+  /// tighter run. max_steps counts per sample interval (per solver call).
   ode::Options integrator = default_integrator();
   /// Optional running integral ∫₀ᵗ f(t, x) dt of the plant state, integrated as an extra
   /// state (e.g. the arm's ∫δ² eᵗ dt); reported in AdaptiveResult::quadrature.

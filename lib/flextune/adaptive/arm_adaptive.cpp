@@ -24,6 +24,7 @@ LinearPlant arm_linear_plant(const plant::ArmModel& arm, ArmOutput output) {
     p.C(0, 0) = arm.params.link_length_m;
     p.C.block(0, 1, 1, arm.modes()) = arm.tip_shape.transpose();
   }
+  p.A.array() += 0.0;  // −M⁻¹K has −0 where K is zero; +0 turns it into 0 for the files
   p.validate();
   return p;
 }
@@ -60,6 +61,13 @@ AdaptiveGains default_arm_gains() {
   g.Gamma_P2 = Eigen::MatrixXd::Constant(1, 1, 1e4);
   g.Gamma_D2 = Eigen::MatrixXd::Constant(1, 1, 1e4);
   return g;
+}
+
+ode::Options default_arm_integrator() {
+  ode::Options o = AdaptiveOptions::default_integrator();
+  o.method = ode::Method::arkode_erk;
+  o.erk_table = "ARKODE_CASH_KARP_6_4_5";
+  return o;
 }
 
 void ArmAdaptiveTask::validate() const {

@@ -59,11 +59,16 @@ struct ArmAdaptiveResult {
   AdaptiveResult closed_loop;  ///< the full adaptive run (gains, errors, statistics)
 };
 
+/// The arm run's integrator: ARKODE ERK (Cash–Karp), rtol 1e-8, atol 1e-10. Measured on the
+/// default task: criterion within 6e-8 relative of a 100× tighter run in 0.016 s (CVODE
+/// Adams: 4e-6 relative, 0.019 s; BDF: 2e-6, 0.019 s); DESIGN §4 asks for 1e-6.
+ode::Options default_arm_integrator();
+
 /// Simulates the adaptive PID on `arm` (output θ) tracking the smooth step to θref.
 /// Misuse throws std::invalid_argument; divergence is a result (stable = false).
 /// Re-entrant (may run in parallel threads on a shared ArmModel).
-ArmAdaptiveResult simulate_arm_adaptive(
-    const plant::ArmModel& arm, const AdaptiveGains& gains, const ArmAdaptiveTask& task,
-    const ode::Options& integrator = AdaptiveOptions::default_integrator());
+ArmAdaptiveResult simulate_arm_adaptive(const plant::ArmModel& arm, const AdaptiveGains& gains,
+                                        const ArmAdaptiveTask& task,
+                                        const ode::Options& integrator = default_arm_integrator());
 
 }  // namespace flextune::adaptive
