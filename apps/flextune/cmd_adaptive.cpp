@@ -111,7 +111,15 @@ int run_adaptive(const AdaptiveCliOptions& o) {
   }
 
   adaptive::AdaptiveOptions options;
-  if (!o.case_name.empty()) options.forced_case = adaptive::parse_case(o.case_name);
+  if (!o.case_name.empty()) {
+    options.forced_case = adaptive::parse_case(o.case_name);
+  } else {
+    try {
+      (void)adaptive::case_from_plant(plant);  // fails early, naming the file
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(o.plant_path + ": " + e.what());
+    }
+  }
   options.t_final_s = o.t_final_s;
   options.sample_interval_s = o.sample_interval_s;
   options.integrator.method = ode::parse_method(o.integrator);

@@ -54,7 +54,7 @@ flextune_add_cli_failure_test(adaptive_cli_bad_mismatched_B unit "B is 3x2 but A
 flextune_add_cli_failure_test(adaptive_cli_bad_nonsquare_system unit "needs a square system"
   check --plant ${data}/nonsquare_system_plant.json --reference ${examples}/case_a_reference.json)
 flextune_add_cli_failure_test(adaptive_cli_bad_cb_indefinite unit
-  "CB = .* is neither zero .* nor symmetric positive definite"
+  "cb_indefinite_plant.json: plant: CB = .* is neither zero .* nor symmetric positive definite"
   adaptive --plant ${data}/cb_indefinite_plant.json --reference ${examples}/case_b_reference.json)
 flextune_add_cli_failure_test(adaptive_cli_bad_nan unit "nan_plant.json: malformed JSON"
   adaptive --plant ${data}/nan_plant.json --reference ${examples}/case_b_reference.json)

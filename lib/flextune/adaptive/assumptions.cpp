@@ -315,11 +315,16 @@ std::string AssumptionReport::FullReport() const {
       << ": rank [C_M; C_M A_M] = " << reference_observability_rank << " (needs "
       << reference_states << ")\n";
   out << "Assumption 3 " << yes_no(assumption3) << " (minimum phase): zero dynamics by "
-      << zero_dynamics_method << ", " << zero_dynamics_eigenvalues.size() << " eigenvalues "
-      << format_complex(zero_dynamics_eigenvalues) << ", max real part "
-      << zero_dynamics_max_real_part
-      << (assumption3 ? "" : " -> not asymptotically stable: the plant is non-minimum phase")
-      << "\n";
+      << zero_dynamics_method;
+  if (zero_dynamics_eigenvalues.size() == 0) {
+    out << ": none (dimension n - r m = 0), so they hold trivially\n";
+  } else {
+    out << ", " << zero_dynamics_eigenvalues.size() << " eigenvalues "
+        << format_complex(zero_dynamics_eigenvalues) << ", max real part "
+        << zero_dynamics_max_real_part
+        << (assumption3 ? "" : " -> not asymptotically stable: the plant is non-minimum phase")
+        << "\n";
+  }
   out << "Assumption 4 " << yes_no(assumption4) << ": CB = " << format_matrix(CB)
       << (CB_zero ? " (zero)" : "") << ", ||CB||/(||C|| ||B||) = " << CB_relative_norm << "\n";
   out << "  CB eigenvalues " << format_complex(CB_eigenvalues) << ", asymmetry " << CB_asymmetry
