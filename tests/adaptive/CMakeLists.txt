@@ -46,6 +46,11 @@ flextune_add_cli_test(adaptive_cli_arm integration
   adaptive --plant ${examples}/arm_theta_plant.json --reference ${examples}/arm_reference.json
   --gains ${examples}/arm_gains.json --t-final 10 --json)
 
+flextune_add_cli_test(adaptive_cli_forced_case integration
+  "case B .forced.: stable"
+  adaptive --plant ${examples}/case_b_plant.json --reference ${examples}/case_b_reference.json
+  --case B --t-final 5)
+
 # --- Bad input: a clear message and a non-zero exit.
 flextune_add_cli_failure_test(adaptive_cli_bad_nonsquare_A unit "A must be square, got 2x3"
   adaptive --plant ${data}/nonsquare_A_plant.json --reference ${examples}/case_b_reference.json)

@@ -45,5 +45,24 @@ int main() {
   std::fprintf(stderr, "driven: %s\n", d.BriefReport().c_str());
   CHECK(d.stable);
   CHECK(d.max_abs_error_last_10pct < 0.1 * d.max_abs_error);
+
+  // Case A forced on this CB > 0 plant: the rate sensor's loop ẏ = C(Ax + Bu + d_i) with u
+  // depending on ẏ is solved exactly, so the recorded ė_y is ẏ_M − C ẋ at every sample.
+  {
+    fa::AdaptiveOptions forced;
+    forced.t_final_s = 5.0;
+    forced.forced_case = fa::ControlCase::A;
+    const fa::AdaptiveResult a = fa::simulate_adaptive(plant, reference, {}, forced);
+    std::fprintf(stderr, "forced A: %s\n", a.BriefReport().c_str());
+    CHECK(a.case_forced && a.control_case == fa::ControlCase::A);
+    const fa::LinearPlant p = plant.completed();
+    double worst = 0;
+    for (std::size_t k = 0; k < a.trajectory.size(); k += 50) {
+      const Eigen::VectorXd x_dot = p.A * a.trajectory.x[k] + p.B * a.trajectory.u[k] + p.d_i;
+      const Eigen::VectorXd e_dot = a.trajectory.y_M_dot[k] - p.C * x_dot;
+      worst = std::max(worst, (e_dot - a.trajectory.e_y_dot[k]).cwiseAbs().maxCoeff());
+    }
+    CHECK(worst < 1e-9);
+  }
   return flextune_test::report();
 }
