@@ -113,3 +113,31 @@ std::vector<double> parse_number_list(const std::string& text, const std::string
 }
 
 }  // namespace flextune::cli
+
+#include <flextune/tune/default_surrogate.hpp>
+
+#include <unistd.h>
+
+namespace flextune::cli {
+
+bool stderr_is_terminal() {
+  return isatty(STDERR_FILENO) == 1;
+}
+
+surrogate::Model load_or_build_model(const std::string& model_path, const plant::ArmParams& arm) {
+  if (!model_path.empty()) {
+    if (!std::filesystem::exists(model_path)) {
+      throw std::invalid_argument("model file " + model_path + " does not exist");
+    }
+    return surrogate::Model::load(model_path);
+  }
+  tune::DefaultSurrogateOptions options;
+  options.arm = arm;
+  options.log = [](const std::string& message) {
+    if (stderr_is_terminal()) std::fprintf(stderr, "flextune: %s\n", message.c_str());
+  };
+  tune::DefaultSurrogate built = tune::default_surrogate(options);
+  return std::move(built.model);
+}
+
+}  // namespace flextune::cli

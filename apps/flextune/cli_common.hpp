@@ -52,3 +52,16 @@ void print_json(const nlohmann::json& j);
 std::vector<double> parse_number_list(const std::string& text, const std::string& option);
 
 }  // namespace flextune::cli
+
+#include <flextune/surrogate/model.hpp>
+
+namespace flextune::cli {
+
+/// --model FILE, or the default surrogate (built and cached on first use, progress on
+/// stderr); `arm` is the plant it must describe.
+surrogate::Model load_or_build_model(const std::string& model_path, const plant::ArmParams& arm);
+
+/// True when stderr is a terminal (progress messages are shown only then).
+bool stderr_is_terminal();
+
+}  // namespace flextune::cli

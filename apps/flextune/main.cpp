@@ -10,6 +10,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.fallthrough(false);
   flextune::cli::add_simulate_command(app);
+  flextune::cli::add_tune_command(app);
+  flextune::cli::add_sweep_command(app);
   flextune::cli::add_dataset_command(app);
   flextune::cli::add_train_command(app);
   flextune::cli::add_predict_command(app);

@@ -1,0 +1,110 @@
+// flextune sweep: the chapter's Fig. 16, criterion against Kvc from the simulator and the
+// network, with both wall times and their ratio.
+#include "cli_common.hpp"
+#include "commands.hpp"
+
+#include <flextune/io/plot.hpp>
+#include <flextune/tune/objective.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+namespace flextune::cli {
+namespace {
+
+struct SweepOptions {
+  TaskOptions task;
+  PlantOptions plant;
+  std::string model_path, plot_path;
+  int points = 40;
+  double kvc_min = 0, kvc_max = 1e6;
+  bool json = false;
+};
+
+int run_sweep(const SweepOptions& o) {
+  if (o.points < 2) throw std::invalid_argument("--points must be at least 2");
+  if (!(o.kvc_min < o.kvc_max) || !std::isfinite(o.kvc_min) || !std::isfinite(o.kvc_max)) {
+    throw std::invalid_argument("--kvc-min must be below --kvc-max, both finite");
+  }
+  if (!o.plot_path.empty()) io::check_plot_path(o.plot_path);
+  const plant::ArmParams arm = arm_params(o.plant, o.task.payload_kg);
+  tune::Task task;
+  task.theta_ref_rad = deg_to_rad(o.task.theta_ref_deg);
+  task.payload_mass_kg = o.task.payload_kg;
+  task.gains = {o.task.kp, o.task.kd, 0.0};
+  const surrogate::Model model = load_or_build_model(o.model_path, arm);
+  const tune::SurrogateObjective network(model, task, {"kvc"});
+  const tune::OracleObjective oracle(arm, task, {"kvc"});
+
+  std::vector<double> grid(o.points), c_oracle(o.points), c_network(o.points);
+  for (int i = 0; i < o.points; ++i)
+    grid[i] = o.kvc_min + (o.kvc_max - o.kvc_min) * i / (o.points - 1);
+  using clock = std::chrono::steady_clock;
+  auto t0 = clock::now();
+  for (int i = 0; i < o.points; ++i) c_oracle[i] = oracle.evaluate(&grid[i]).criterion;
+  const double oracle_s = std::chrono::duration<double>(clock::now() - t0).count();
+  t0 = clock::now();
+  for (int i = 0; i < o.points; ++i) c_network[i] = network.evaluate(&grid[i]).criterion;
+  const double network_s = std::chrono::duration<double>(clock::now() - t0).count();
+
+  if (!o.plot_path.empty()) {
+    io::PlotRequest p;
+    p.output = o.plot_path;
+    p.width_px = 900;
+    p.height_px = 600;
+    io::PlotData d{"sweep", {}};
+    for (int i = 0; i < o.points; ++i) {
+      d.rows.push_back({grid[i], std::isfinite(c_oracle[i]) ? c_oracle[i] : NAN, c_network[i]});
+    }
+    p.data.push_back(d);
+    p.script =
+        "set logscale y\nset grid\nset xlabel 'Kvc (V s/m^2)'\nset ylabel 'criterion (m^2 s)'\n"
+        "set title 'criterion against Kvc (oracle " +
+        std::to_string(oracle_s) + " s, network " + std::to_string(network_s) +
+        " s)'\n"
+        "plot $sweep using 1:2 with linespoints lw 2 title 'simulator', "
+        "$sweep using 1:3 with lines lw 2 dt 2 title 'network'\n";
+    io::render_plot(p);
+  }
+  const double speedup = network_s > 0 ? oracle_s / network_s : INFINITY;
+  if (o.json) {
+    nlohmann::json j;
+    j["kvc_grid"] = grid;
+    nlohmann::json co = nlohmann::json::array();
+    for (double c : c_oracle)
+      co.push_back(std::isfinite(c) ? nlohmann::json(c) : nlohmann::json(nullptr));
+    j["criterion_oracle"] = co;
+    j["criterion_surrogate"] = c_network;
+    j["oracle_wall_time_s"] = oracle_s;
+    j["surrogate_wall_time_s"] = network_s;
+    j["speedup"] = speedup;
+    print_json(j);
+  } else {
+    std::printf("%14s %14s %14s\n", "Kvc", "C simulator", "C network");
+    for (int i = 0; i < o.points; ++i)
+      std::printf("%14g %14.6g %14.6g\n", grid[i], c_oracle[i], c_network[i]);
+    std::printf("simulator %.4f s, network %.6f s: %.0fx faster\n", oracle_s, network_s, speedup);
+  }
+  return 0;
+}
+
+}  // namespace
+
+void add_sweep_command(CLI::App& app) {
+  auto o = std::make_shared<SweepOptions>();
+  CLI::App* cmd = app.add_subcommand("sweep", "criterion against Kvc: simulator and network");
+  add_task_options(*cmd, o->task);
+  add_plant_options(*cmd, o->plant);
+  cmd->add_option("--model", o->model_path,
+                  "surrogate model JSON (default: the default surrogate)");
+  cmd->add_option("--points", o->points, "grid points")->capture_default_str();
+  cmd->add_option("--kvc-min", o->kvc_min, "lower end")->capture_default_str();
+  cmd->add_option("--kvc-max", o->kvc_max, "upper end")->capture_default_str();
+  cmd->add_option("--plot", o->plot_path, "plot (chapter Fig. 16), .png or .svg");
+  cmd->add_flag("--json", o->json, "print one JSON object");
+  cmd->callback([o] { run_sweep(*o); });
+}
+
+}  // namespace flextune::cli

@@ -1,0 +1,44 @@
+// Box-constrained minimisation of an Objective by NLopt (DIRECT-L, CRS2, MLSL, BOBYQA,
+// COBYLA, L-BFGS), Ceres (GradientProblemSolver) or a grid (the chapter's sweep).
+//
+// The optimisers see f = log C: the criterion spans six decades across the domain, and
+// its logarithm is far better scaled for every method. An infeasible point (unstable, or
+// predicted unstable) gets the worst feasible log C seen so far plus a margin of 5 (a
+// factor e⁵ ≈ 150), so the search is pushed back from the stability cliff without a
+// discontinuity to +∞; the best *feasible* point is what is returned.
+#pragma once
+
+#include <flextune/tune/objective.hpp>
+
+#include <string>
+#include <vector>
+
+namespace flextune::tune {
+
+/// Names accepted by minimize(): direct-l, crs2, mlsl, bobyqa, cobyla, lbfgs, ceres, grid.
+std::vector<std::string> optimizer_names();
+/// Whether the optimiser needs the objective's gradient (lbfgs, ceres).
+bool optimizer_needs_gradient(const std::string& name);
+
+struct MinimizeOptions {
+  std::string optimizer = "direct-l";
+  std::vector<double> lower, upper;  ///< bounds per gain, lower < upper, finite
+  std::vector<double> start;         ///< local methods' start (empty: the box centre)
+  int max_evaluations = 200;         ///< ≥ 1; for "grid": the number of points per gain
+  /// Stop when a step changes every gain by less than this fraction of its range.
+  double x_tolerance = 1e-4;
+  /// Throws std::invalid_argument naming the field and value.
+  void validate(std::size_t dimension) const;
+};
+
+struct MinimizeResult {
+  std::vector<double> x;  ///< best feasible point (or the best point if none was feasible)
+  double criterion = 0;   ///< C there (+∞ if infeasible)
+  bool feasible = false;
+  std::string termination;  ///< the optimiser's own reason
+  long evaluations = 0;     ///< of the objective, by this call
+};
+
+MinimizeResult minimize(const Objective& objective, const MinimizeOptions& options);
+
+}  // namespace flextune::tune

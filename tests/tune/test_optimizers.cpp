@@ -1,0 +1,97 @@
+// Each optimiser on a known 1-D function with several local minima: the global ones
+// find the global minimum, the local ones from a good start; an objective that is
+// unstable everywhere gives "no stable gain", not a number; bad options throw.
+#include <flextune/tune/minimize.hpp>
+
+#include "check.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+using namespace flextune::tune;
+
+// C(k) = exp(f(k)) with f having local minima near k = 0.2, 0.5, 0.8 (of [0, 1]); the
+// global one at k* ≈ 0.5 (f(0.5) = −1), others at about −0.55. Gradient analytic.
+class MultiModal final : public Objective {
+ public:
+  MultiModal() : Objective({"kvc"}) {}
+  static double f(double k) {
+    return 2.0 * (k - 0.5) * (k - 0.5) - std::cos(6 * 3.14159265358979323846 * (k - 0.5));
+  }
+  static double df(double k) {
+    return 4.0 * (k - 0.5) +
+           6 * 3.14159265358979323846 * std::sin(6 * 3.14159265358979323846 * (k - 0.5));
+  }
+  Evaluation evaluate(const double* g) const override {
+    count();
+    return {std::exp(f(g[0] / 1e6)), true, ""};
+  }
+  bool has_gradient() const override { return true; }
+  Evaluation evaluate_with_gradient(const double* g, double* grad) const override {
+    count();
+    const double c = std::exp(f(g[0] / 1e6));
+    grad[0] = c * df(g[0] / 1e6) / 1e6;
+    return {c, true, ""};
+  }
+};
+
+class AlwaysUnstable final : public Objective {
+ public:
+  AlwaysUnstable() : Objective({"kvc"}) {}
+  Evaluation evaluate(const double*) const override {
+    count();
+    return {INFINITY, false, "diverged"};
+  }
+};
+
+int main() {
+  const MultiModal objective;
+  for (const char* name : {"direct-l", "crs2", "mlsl", "grid"}) {
+    MinimizeOptions o;
+    o.optimizer = name;
+    o.lower = {0};
+    o.upper = {1e6};
+    o.max_evaluations = std::string(name) == "grid" ? 201 : 400;
+    const MinimizeResult r = minimize(objective, o);
+    std::printf("%-8s k = %.6f, %ld evaluations, %s\n", name, r.x[0] / 1e6, r.evaluations,
+                r.termination.c_str());
+    CHECK(r.feasible);
+    CHECK_NEAR(r.x[0] / 1e6, 0.5, 0, std::string(name) == "grid" ? 5e-3 : 2e-3);
+    CHECK_NEAR(std::log(r.criterion), -1.0, 0, 1e-3);
+  }
+  for (const char* name : {"bobyqa", "cobyla", "lbfgs", "ceres"}) {
+    MinimizeOptions o;
+    o.optimizer = name;
+    o.lower = {0};
+    o.upper = {1e6};
+    o.start = {0.45e6};  // inside the global basin (its neighbours are at 0.2 and 0.8)
+    o.max_evaluations = 200;
+    o.x_tolerance = 1e-7;
+    const MinimizeResult r = minimize(objective, o);
+    std::printf("%-8s k = %.6f, %ld evaluations, %s\n", name, r.x[0] / 1e6, r.evaluations,
+                r.termination.c_str());
+    CHECK(r.feasible);
+    CHECK_NEAR(r.x[0] / 1e6, 0.5, 0, 1e-4);
+  }
+
+  const AlwaysUnstable unstable;
+  MinimizeOptions o;
+  o.lower = {0};
+  o.upper = {1e6};
+  o.max_evaluations = 30;
+  const MinimizeResult none = minimize(unstable, o);
+  CHECK(!none.feasible);
+  CHECK(std::isinf(none.criterion));
+
+  o.optimizer = "newton";
+  CHECK_THROWS_WITH(minimize(objective, o), "unknown optimizer 'newton'");
+  o.optimizer = "lbfgs";
+  CHECK_THROWS_WITH(minimize(unstable, o), "needs a gradient");
+  o.optimizer = "bobyqa";
+  o.lower = {1e6};
+  o.upper = {0};
+  CHECK_THROWS_WITH(minimize(objective, o), "invalid bounds");
+  o.lower = {NAN};
+  CHECK_THROWS_WITH(minimize(objective, o), "invalid bounds");
+  return flextune_test::report();
+}
