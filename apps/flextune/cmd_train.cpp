@@ -159,6 +159,9 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--seed", t.seed, "seed (split and initial weights)")->capture_default_str();
   cmd->add_option("--restarts", t.restarts, "random initialisations, best on validation kept")
       ->capture_default_str();
+  cmd->add_option("--committee", t.committee,
+                  "networks averaged, each early-stopped on its own fold (1: a single network)")
+      ->capture_default_str();
   cmd->add_option("--test-fraction", t.test_fraction, "fraction held out for the test report")
       ->capture_default_str();
   cmd->add_option("--validation-fraction", t.validation_fraction,

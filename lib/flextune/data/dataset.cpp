@@ -27,9 +27,15 @@ std::filesystem::path sidecar_path(const std::filesystem::path& csv_path) {
 }
 
 std::string format_dataset_csv(const Dataset& data) {
+  // The design index is written when every row has one (generated data sets); a table
+  // assembled otherwise has none, and no placeholder is invented for it.
+  const bool with_index =
+      data.index.size() == data.size() &&
+      std::all_of(data.index.begin(), data.index.end(), [](std::int64_t i) { return i >= 0; });
   io::CsvTable table;
   table.header = data.domain.names();
-  table.header.insert(table.header.end(), {"criterion", "stable", "index"});
+  table.header.insert(table.header.end(), {"criterion", "stable"});
+  if (with_index) table.header.push_back("index");
   table.rows.reserve(data.size());
   for (std::size_t r = 0; r < data.size(); ++r) {
     std::vector<std::string> row;
@@ -37,7 +43,7 @@ std::string format_dataset_csv(const Dataset& data) {
     for (double x : data.inputs[r]) row.push_back(io::format_number(x));
     row.push_back(io::format_number(data.criterion[r]));
     row.push_back(data.stable[r] ? "1" : "0");
-    row.push_back(std::to_string(r < data.index.size() ? data.index[r] : -1));
+    if (with_index) row.push_back(std::to_string(data.index[r]));
     table.rows.push_back(std::move(row));
   }
   return io::format_csv(table);

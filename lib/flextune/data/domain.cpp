@@ -76,9 +76,11 @@ void Domain::apply_json(const nlohmann::json& j, const std::string& source) {
   if (!j.is_object()) {
     throw std::invalid_argument(source + ": a domain must be a JSON object {name: [lower, upper]}");
   }
+  // Applied to a copy, so that a rejected override leaves the domain as it was.
+  Domain updated = *this;
   for (const auto& [key, value] : j.items()) {
     bool known = false;
-    for (auto& v : variables) {
+    for (auto& v : updated.variables) {
       if (v.name != key) continue;
       known = true;
       if (!value.is_array() || value.size() != 2 || !value[0].is_number() ||
@@ -91,16 +93,20 @@ void Domain::apply_json(const nlohmann::json& j, const std::string& source) {
     }
     if (!known) {
       std::string expected;
-      for (const auto& v : variables) expected += (expected.empty() ? "" : ", ") + v.name;
+      for (const auto& v : variables) {
+        if (!expected.empty()) expected += ", ";
+        expected += v.name;
+      }
       throw std::invalid_argument(source + ": unknown domain variable '" + key + "' (expected " +
                                   expected + ")");
     }
   }
   try {
-    validate();
+    updated.validate();
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(source + ": " + e.what());
   }
+  *this = std::move(updated);
 }
 
 Domain Domain::from_json(const nlohmann::json& j, const std::vector<std::string>& names,

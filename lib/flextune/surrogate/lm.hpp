@@ -1,6 +1,7 @@
 // Levenberg–Marquardt training of an Mlp through Ceres (internal to the surrogate
 // module: Ceres stays out of public headers). One residual per pattern, net(u_n) − t_n,
-// with the analytic Jacobian from back-propagation.
+// with the analytic Jacobian from back-propagation. A censored pattern (t_n is only a
+// lower bound) has the residual min(0, net(u_n) − t_n).
 #pragma once
 
 #include <flextune/surrogate/mlp.hpp>
@@ -28,7 +29,17 @@ struct LmSummary {
 /// Fits net.weights (start: their current values) to targets t of the columns of U; with
 /// a non-empty validation set (Uv, tv) the weights with the lowest validation error are
 /// returned (early stopping).
+/// `censored` / `censored_v` hold 1 for lower-bound targets, 0 for exact ones.
 LmSummary lm_fit(Mlp& net, const Eigen::MatrixXd& U, const Eigen::VectorXd& t,
-                 const Eigen::MatrixXd& Uv, const Eigen::VectorXd& tv, const LmOptions& options);
+                 const Eigen::ArrayXd& censored, const Eigen::MatrixXd& Uv,
+                 const Eigen::VectorXd& tv, const Eigen::ArrayXd& censored_v,
+                 const LmOptions& options);
+
+/// ½ Σ r_n² with the residuals above.
+double half_squared_residuals(const Mlp& net, const Eigen::MatrixXd& U, const Eigen::VectorXd& t,
+                              const Eigen::ArrayXd& censored);
+/// The residuals from a batch output.
+Eigen::RowVectorXd residuals(const Eigen::RowVectorXd& out, const Eigen::VectorXd& t,
+                             const Eigen::ArrayXd& censored);
 
 }  // namespace flextune::surrogate

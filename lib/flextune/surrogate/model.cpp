@@ -98,11 +98,11 @@ void InputScaling::validate() const {
   }
 }
 
-Model::Model(std::vector<InputScaling> inputs, TargetScaling target, Mlp regressor, Mlp classifier,
-             double constant_stable_probability, nlohmann::json info)
+Model::Model(std::vector<InputScaling> inputs, TargetScaling target, std::vector<Mlp> regressors,
+             Mlp classifier, double constant_stable_probability, nlohmann::json info)
     : inputs_(std::move(inputs)),
       target_(target),
-      regressor_(std::move(regressor)),
+      regressors_(std::move(regressors)),
       classifier_(std::move(classifier)),
       constant_probability_(constant_stable_probability),
       info_(std::move(info)) {
@@ -120,9 +120,15 @@ Model::Model(std::vector<InputScaling> inputs, TargetScaling target, Mlp regress
     a_.push_back(2.0 / (z1 - z0));
     b_.push_back(-1.0 - 2.0 * z0 / (z1 - z0));
   }
-  if (regressor_.sizes().empty() || regressor_.inputs() != static_cast<int>(inputs_.size())) {
-    throw std::invalid_argument("the regressor must have " + std::to_string(inputs_.size()) +
-                                " inputs");
+  if (regressors_.empty()) throw std::invalid_argument("a model needs at least one regressor");
+  for (const Mlp& r : regressors_) {
+    if (r.sizes().empty() || r.inputs() != static_cast<int>(inputs_.size())) {
+      throw std::invalid_argument("each regressor must have " + std::to_string(inputs_.size()) +
+                                  " inputs");
+    }
+    if (r.sizes() != regressors_.front().sizes()) {
+      throw std::invalid_argument("the regressors of a committee must have the same layers");
+    }
   }
   if (!classifier_.sizes().empty() && classifier_.inputs() != static_cast<int>(inputs_.size())) {
     throw std::invalid_argument("the classifier must have " + std::to_string(inputs_.size()) +
@@ -149,7 +155,26 @@ double Model::predict_log(const double* x, double* dlogC_dx) const {
   double u[kMaxLayerWidth];
   scale_inputs(x, u);
   double dt_du[kMaxLayerWidth];
-  const double t = regressor_.evaluate(u, dlogC_dx ? dt_du : nullptr);
+  double t = 0;
+  if (regressors_.size() == 1) {
+    t = regressors_.front().evaluate(u, dlogC_dx ? dt_du : nullptr);
+  } else {
+    // The committee's mean, and the mean of the members' gradients.
+    double member_grad[kMaxLayerWidth];
+    const std::size_t n = inputs_.size();
+    if (dlogC_dx) std::fill(dt_du, dt_du + n, 0.0);
+    for (const Mlp& r : regressors_) {
+      t += r.evaluate(u, dlogC_dx ? member_grad : nullptr);
+      if (dlogC_dx) {
+        for (std::size_t i = 0; i < n; ++i) dt_du[i] += member_grad[i];
+      }
+    }
+    const double inv = 1.0 / static_cast<double>(regressors_.size());
+    t *= inv;
+    if (dlogC_dx) {
+      for (std::size_t i = 0; i < n; ++i) dt_du[i] *= inv;
+    }
+  }
   const double log_c = target_.mean_log + target_.std_log * t;
   const double bounded = std::clamp(log_c, target_.min_log, target_.max_log);
   if (dlogC_dx) {
@@ -210,8 +235,12 @@ nlohmann::json Model::to_json() const {
     classifier["kind"] = "mlp";
     classifier["output"] = "logistic";
   }
-  nlohmann::json regressor = network_json(regressor_);
-  regressor["output"] = "linear";
+  nlohmann::json regressors = nlohmann::json::array();
+  for (const Mlp& r : regressors_) {
+    nlohmann::json jr = network_json(r);
+    jr["output"] = "linear";
+    regressors.push_back(jr);
+  }
   nlohmann::json j = {{"format", "flextune-surrogate"},
                       {"format_version", kModelFormatVersion},
                       {"inputs", inputs},
@@ -222,7 +251,7 @@ nlohmann::json Model::to_json() const {
                         {"std_log", target_.std_log},
                         {"min_log", target_.min_log},
                         {"max_log", target_.max_log}}},
-                      {"regressor", regressor},
+                      {"regressors", regressors},
                       {"classifier", classifier}};
   for (const auto& [key, value] : info_.items()) j[key] = value;
   return j;
@@ -278,11 +307,18 @@ Model Model::from_json(const nlohmann::json& j, const std::string& source) {
   target.std_log = io::require_number(jt, "std_log", twhat);
   target.min_log = io::require_number(jt, "min_log", twhat);
   target.max_log = io::require_number(jt, "max_log", twhat);
-  const auto& jr = require(j, "regressor", source);
-  if (require_string(jr, "output", source + ": regressor") != "linear") {
-    throw std::invalid_argument(source + ": regressor output must be 'linear'");
+  const auto& jrs = require(j, "regressors", source);
+  if (!jrs.is_array() || jrs.empty()) {
+    throw std::invalid_argument(source + ": 'regressors' must be a non-empty array of networks");
   }
-  Mlp regressor = network_from_json(jr, inputs.size(), source + ": regressor");
+  std::vector<Mlp> regressors;
+  for (std::size_t k = 0; k < jrs.size(); ++k) {
+    const std::string what = source + ": regressor " + std::to_string(k);
+    if (require_string(jrs[k], "output", what) != "linear") {
+      throw std::invalid_argument(what + ": output must be 'linear'");
+    }
+    regressors.push_back(network_from_json(jrs[k], inputs.size(), what));
+  }
   const auto& jc = require(j, "classifier", source);
   const std::string kind = require_string(jc, "kind", source + ": classifier");
   Mlp classifier;
@@ -307,7 +343,7 @@ Model Model::from_json(const nlohmann::json& j, const std::string& source) {
   }
   if (j.contains("flextune_version")) info["flextune_version"] = j["flextune_version"];
   try {
-    return Model(std::move(inputs), target, std::move(regressor), std::move(classifier), constant,
+    return Model(std::move(inputs), target, std::move(regressors), std::move(classifier), constant,
                  std::move(info));
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(source + ": " + e.what());

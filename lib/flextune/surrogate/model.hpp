@@ -1,9 +1,10 @@
-// A trained surrogate: input scalers, the regressor network for log C, the feasibility
+// A trained surrogate: input scalers, the regressor network(s) for log C, the feasibility
 // classifier, the domain it is valid on, and its provenance; saved as JSON.
 //
 // Prediction path (all const, allocation-free, thread-safe):
 //   x (physical units) → u_i = a_i·T_i(x_i) + b_i ∈ [−1, 1], T_i = x or log(x + offset_i)
-//   → t = regressor(u) → log C = mean + std·t, bounded to the training range of log C
+//   → t = mean over the committee of regressor_k(u) (one network unless trained as a
+//     committee) → log C = mean + std·t, bounded to the training range of log C
 //   → C = exp(log C).
 //   Feasibility: p = sigmoid(classifier(u)), stable when p ≥ 0.5.
 #pragma once
@@ -42,8 +43,8 @@ class Model {
  public:
   Model() = default;
   /// Assembles a model; validates sizes (std::invalid_argument).
-  Model(std::vector<InputScaling> inputs, TargetScaling target, Mlp regressor, Mlp classifier,
-        double constant_stable_probability, nlohmann::json info);
+  Model(std::vector<InputScaling> inputs, TargetScaling target, std::vector<Mlp> regressors,
+        Mlp classifier, double constant_stable_probability, nlohmann::json info);
 
   static Model load(const std::filesystem::path& path);  ///< throws std::invalid_argument
   void save(const std::filesystem::path& path) const;    ///< atomic
@@ -69,7 +70,9 @@ class Model {
 
   const std::vector<InputScaling>& input_scaling() const { return inputs_; }
   const TargetScaling& target_scaling() const { return target_; }
-  const Mlp& regressor() const { return regressor_; }
+  /// The committee (usually one network); all have the same layer sizes.
+  const std::vector<Mlp>& regressors() const { return regressors_; }
+  const Mlp& regressor() const { return regressors_.front(); }
   /// Empty (no layers) when the classifier is a constant (no unstable training pattern).
   const Mlp& classifier() const { return classifier_; }
   /// Trainer, metrics, provenance as stored in the file.
@@ -85,7 +88,7 @@ class Model {
   std::vector<double> lower_, upper_;
   std::vector<double> a_, b_;  ///< u = a·T(x) + b
   TargetScaling target_;
-  Mlp regressor_;
+  std::vector<Mlp> regressors_;
   Mlp classifier_;
   double constant_probability_ = 1.0;
   nlohmann::json info_ = nlohmann::json::object();

@@ -97,7 +97,16 @@ ScgSummary scg_minimize(const ValueAndGradient& f, Eigen::VectorXd& w, const Scg
     w_trial = w + alpha * p;
     const double E_trial = f(w_trial, g_new);
     ++summary.gradient_evaluations;
-    const double Delta = std::isfinite(E_trial) ? 2.0 * delta * (E - E_trial) / (mu * mu) : -1.0;
+    // Near a minimum E − E_trial falls below the rounding error of E itself and Δ
+    // becomes noise, which would stall the method at |E'| ~ √ε. There the decrease is
+    // taken from the trapezoidal rule on the gradients, −½ α (E'(w) + E'(w + αp))ᵀp,
+    // exact for a quadratic and free of cancellation.
+    double decrease = E - E_trial;
+    if (std::isfinite(E_trial) && std::fabs(decrease) <= 1e-10 * std::fabs(E)) {
+      decrease = -0.5 * alpha * (g + g_new).dot(p);
+    }
+    const double Delta =
+        std::isfinite(E_trial) && g_new.allFinite() ? 2.0 * delta * decrease / (mu * mu) : -1.0;
     // Step 7: accept or reject.
     if (Delta >= 0) {
       w = w_trial;

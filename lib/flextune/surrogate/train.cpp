@@ -66,11 +66,13 @@ void parallel_for(int count, unsigned threads, const Job& job) {
   if (failure) std::rethrow_exception(failure);
 }
 
-double half_sse(const Mlp& net, const Eigen::MatrixXd& U, const Eigen::VectorXd& t) {
-  Mlp::Cache cache;
-  net.forward(U, cache);
-  return 0.5 * (cache.a.back().transpose() - t).squaredNorm();
-}
+// The patterns one committee member learns from: fitting (U, t) and early stopping
+// (Uv, tv); c / cv flag censored targets (unstable patterns: log C at least t).
+struct MemberData {
+  Eigen::MatrixXd U, Uv;
+  Eigen::VectorXd t, tv;
+  Eigen::ArrayXd c, cv;
+};
 
 struct RestartResult {
   Eigen::VectorXd weights;
@@ -80,9 +82,9 @@ struct RestartResult {
 };
 
 RestartResult fit_regressor(const std::vector<int>& sizes, unsigned long long seed,
-                            const TrainOptions& o, const Eigen::MatrixXd& U,
-                            const Eigen::VectorXd& t, const Eigen::MatrixXd& Uv,
-                            const Eigen::VectorXd& tv) {
+                            const TrainOptions& o, const MemberData& md) {
+  const Eigen::MatrixXd &U = md.U, &Uv = md.Uv;
+  const Eigen::VectorXd &t = md.t, &tv = md.tv;
   Mlp net(sizes);
   net.initialise(seed);
   RestartResult result;
@@ -91,7 +93,7 @@ RestartResult fit_regressor(const std::vector<int>& sizes, unsigned long long se
     LmOptions lo;
     lo.max_iterations = std::min(o.max_iterations, 1000);
     lo.patience = std::max(1, std::min(o.patience, 50));
-    const LmSummary s = lm_fit(net, U, t, Uv, tv, lo);
+    const LmSummary s = lm_fit(net, U, t, md.c, Uv, tv, md.cv, lo);
     result.iterations = s.iterations;
     result.termination = s.termination;
   } else {
@@ -102,7 +104,7 @@ RestartResult fit_regressor(const std::vector<int>& sizes, unsigned long long se
     const ValueAndGradient f = [&](const Eigen::VectorXd& w, Eigen::VectorXd& grad) {
       net.weights = w;
       net.forward(U, cache);
-      const Eigen::RowVectorXd residual = cache.a.back() - t.transpose();
+      const Eigen::RowVectorXd residual = residuals(cache.a.back(), t, md.c);
       net.backward(cache, residual, grad);
       return 0.5 * residual.squaredNorm();
     };
@@ -113,7 +115,7 @@ RestartResult fit_regressor(const std::vector<int>& sizes, unsigned long long se
     const ScgCallback callback = [&](int, const Eigen::VectorXd& w, double) {
       if (!early) return true;
       probe.weights = w;
-      const double e = half_sse(probe, Uv, tv);
+      const double e = half_squared_residuals(probe, Uv, tv, md.cv);
       if (e < best) {
         best = e;
         best_w = w;
@@ -126,7 +128,7 @@ RestartResult fit_regressor(const std::vector<int>& sizes, unsigned long long se
     Eigen::VectorXd w = net.weights;
     if (early) {
       probe.weights = w;
-      best = half_sse(probe, Uv, tv);
+      best = half_squared_residuals(probe, Uv, tv, md.cv);
     }
     const ScgSummary s = scg_minimize(f, w, so, callback);
     net.weights = early ? best_w : w;
@@ -136,7 +138,8 @@ RestartResult fit_regressor(const std::vector<int>& sizes, unsigned long long se
                              : to_string(s.termination);
   }
   result.weights = net.weights;
-  result.selection_error = early ? half_sse(net, Uv, tv) : half_sse(net, U, t);
+  result.selection_error =
+      early ? half_squared_residuals(net, Uv, tv, md.cv) : half_squared_residuals(net, U, t, md.c);
   if (!std::isfinite(result.selection_error)) {
     result.selection_error = std::numeric_limits<double>::infinity();
   }
@@ -197,6 +200,8 @@ std::string TrainOptions::validation_error() const {
     out << "hidden = " << sizes_text(hidden) << ": at most 6 hidden layers";
   } else if (trainer != "scg" && trainer != "lm") {
     out << "trainer = '" << trainer << "': must be scg or lm";
+  } else if (committee < 1 || committee > 50) {
+    out << "committee = " << committee << ": must be in 1..50";
   } else if (restarts < 1 || restarts > 1000) {
     out << "restarts = " << restarts << ": must be in 1..1000";
   } else if (!(test_fraction >= 0 && test_fraction <= 0.9)) {
@@ -342,7 +347,9 @@ TrainReport train(const data::Dataset& d, const TrainOptions& o) {
   for (std::size_t i = N; i-- > 1;) std::swap(perm[i], perm[rng.below(i + 1)]);
   const std::size_t n_test = static_cast<std::size_t>(std::llround(o.test_fraction * N));
   const std::size_t n_val =
-      static_cast<std::size_t>(std::llround(o.validation_fraction * (N - n_test)));
+      o.committee > 1
+          ? 0
+          : static_cast<std::size_t>(std::llround(o.validation_fraction * (N - n_test)));
   std::vector<std::size_t> test_rows(perm.begin(), perm.begin() + n_test);
   std::vector<std::size_t> val_rows(perm.begin() + n_test, perm.begin() + n_test + n_val);
   std::vector<std::size_t> fit_rows(perm.begin() + n_test + n_val, perm.end());
@@ -357,6 +364,24 @@ TrainReport train(const data::Dataset& d, const TrainOptions& o) {
     return s;
   };
   const auto fit_stable = stable_of(fit_rows), val_stable = stable_of(val_rows);
+  // Members: (fitting rows, early-stopping rows). One member uses the split above; a
+  // committee cuts the non-test rows (in permuted order) into folds.
+  std::vector<std::pair<std::vector<std::size_t>, std::vector<std::size_t>>> members;
+  if (o.committee == 1) {
+    members.emplace_back(fit_rows, val_rows);
+  } else {
+    const std::vector<std::size_t> pool(perm.begin() + n_test, perm.end());
+    for (int m = 0; m < o.committee; ++m) {
+      std::vector<std::size_t> f, v;
+      for (std::size_t k = 0; k < pool.size(); ++k) {
+        (static_cast<int>(k % static_cast<std::size_t>(o.committee)) == m ? v : f)
+            .push_back(pool[k]);
+      }
+      std::sort(f.begin(), f.end());
+      std::sort(v.begin(), v.end());
+      members.emplace_back(std::move(f), std::move(v));
+    }
+  }
   const std::size_t min_patterns = 5;
   if (fit_stable.size() < min_patterns) {
     throw std::invalid_argument(d.source + ": only " + std::to_string(fit_stable.size()) +
@@ -379,6 +404,7 @@ TrainReport train(const data::Dataset& d, const TrainOptions& o) {
     return std::log(std::max(d.criterion[r], std::numeric_limits<double>::min()));
   };
   TargetScaling target;
+  double max_stable_log = 0;
   {
     double sum = 0, sum2 = 0, lo = std::numeric_limits<double>::infinity(), hi = -lo;
     for (auto r : fit_stable) {
@@ -395,6 +421,7 @@ TrainReport train(const data::Dataset& d, const TrainOptions& o) {
       throw std::invalid_argument(d.source +
                                   ": the criterion is constant over the stable patterns");
     }
+    max_stable_log = hi;
     const double margin = o.output_bound_margin * (hi - lo);
     target.min_log = std::isfinite(margin) ? lo - margin : -1e300;
     target.max_log = std::isfinite(margin) ? hi + margin : 1e300;
@@ -403,7 +430,7 @@ TrainReport train(const data::Dataset& d, const TrainOptions& o) {
   std::vector<int> sizes{static_cast<int>(dims)};
   sizes.insert(sizes.end(), o.hidden.begin(), o.hidden.end());
   sizes.push_back(1);
-  const Model scaler(scaling, target, Mlp(sizes), Mlp(), 1.0, nlohmann::json::object());
+  const Model scaler(scaling, target, {Mlp(sizes)}, Mlp(), 1.0, nlohmann::json::object());
   const auto scaled = [&](const std::vector<std::size_t>& rows) {
     Eigen::MatrixXd U(dims, rows.size());
     for (std::size_t k = 0; k < rows.size(); ++k) {
@@ -411,32 +438,69 @@ TrainReport train(const data::Dataset& d, const TrainOptions& o) {
     }
     return U;
   };
-  const auto targets = [&](const std::vector<std::size_t>& rows) {
-    Eigen::VectorXd t(rows.size());
-    for (std::size_t k = 0; k < rows.size(); ++k) {
-      t[static_cast<Eigen::Index>(k)] = (log_c(rows[k]) - target.mean_log) / target.std_log;
-    }
-    return t;
-  };
-  const Eigen::MatrixXd U = scaled(fit_stable), Uv = scaled(val_stable);
-  const Eigen::VectorXd t = targets(fit_stable), tv = targets(val_stable);
+  // Unstable patterns join as censored targets when asked: "log C is at least the largest
+  // stable value", which tells the network that C rises towards the unstable region.
+  const double censor_target = (max_stable_log - target.mean_log) / target.std_log;
+  std::vector<MemberData> member_data;
+  for (const auto& [f, v] : members) {
+    const auto with_unstable = [&](const std::vector<std::size_t>& rows) {
+      std::vector<std::size_t> used;
+      for (auto r : rows) {
+        if (d.stable[r] || o.censored_unstable) used.push_back(r);
+      }
+      return used;
+    };
+    const auto fa = with_unstable(f), va = with_unstable(v);
+    MemberData md;
+    md.U = scaled(fa);
+    md.Uv = scaled(va);
+    const auto censor = [&](const std::vector<std::size_t>& rows, Eigen::VectorXd& tt,
+                            Eigen::ArrayXd& cc) {
+      tt.resize(static_cast<Eigen::Index>(rows.size()));
+      cc.resize(static_cast<Eigen::Index>(rows.size()));
+      for (std::size_t k = 0; k < rows.size(); ++k) {
+        const bool s = d.stable[rows[k]] == 1;
+        tt[static_cast<Eigen::Index>(k)] =
+            s ? (log_c(rows[k]) - target.mean_log) / target.std_log : censor_target;
+        cc[static_cast<Eigen::Index>(k)] = s ? 0.0 : 1.0;
+      }
+    };
+    censor(fa, md.t, md.c);
+    censor(va, md.tv, md.cv);
+    member_data.push_back(std::move(md));
+  }
 
   const unsigned threads =
       o.threads ? o.threads : std::max(1U, std::thread::hardware_concurrency());
 
-  // Regressor restarts.
+  // Regressor restarts, for all members at once (job = member × restart).
   const auto t_reg = Clock::now();
-  std::vector<RestartResult> results(static_cast<std::size_t>(o.restarts));
-  parallel_for(o.restarts, threads, [&](int r) {
-    results[static_cast<std::size_t>(r)] = fit_regressor(
-        sizes, mix(o.seed * 1000003ULL + static_cast<unsigned long long>(r)), o, U, t, Uv, tv);
+  const int K = static_cast<int>(members.size());
+  std::vector<RestartResult> results(static_cast<std::size_t>(K * o.restarts));
+  parallel_for(K * o.restarts, threads, [&](int job) {
+    const int m = job / o.restarts, r = job % o.restarts;
+    const MemberData& md = member_data[static_cast<std::size_t>(m)];
+    results[static_cast<std::size_t>(job)] =
+        fit_regressor(sizes,
+                      mix(o.seed * 1000003ULL + static_cast<unsigned long long>(m) * 7777ULL +
+                          static_cast<unsigned long long>(r)),
+                      o, md);
   });
-  int best = 0;
-  for (int r = 1; r < o.restarts; ++r) {
-    if (results[r].selection_error < results[best].selection_error) best = r;
+  std::vector<Mlp> regressors;
+  std::vector<int> best_of_member;
+  for (int m = 0; m < K; ++m) {
+    int best = 0;
+    for (int r = 1; r < o.restarts; ++r) {
+      if (results[m * o.restarts + r].selection_error <
+          results[m * o.restarts + best].selection_error)
+        best = r;
+    }
+    best_of_member.push_back(best);
+    Mlp net(sizes);
+    net.weights = results[static_cast<std::size_t>(m * o.restarts + best)].weights;
+    regressors.push_back(std::move(net));
   }
-  Mlp regressor(sizes);
-  regressor.weights = results[static_cast<std::size_t>(best)].weights;
+  const int best = best_of_member.front();
   const double regressor_time = seconds_since(t_reg);
 
   // Classifier, on every non-test pattern (stable and not).
@@ -499,7 +563,8 @@ TrainReport train(const data::Dataset& d, const TrainOptions& o) {
         {"layers", sizes},
         {"seed", o.seed},
         {"restarts", o.restarts},
-        {"best_restart", best},
+        {"committee", o.committee},
+        {"best_restart", best_of_member},
         {"iterations", results[static_cast<std::size_t>(best)].iterations},
         {"termination", results[static_cast<std::size_t>(best)].termination},
         {"max_iterations", o.max_iterations},
@@ -521,7 +586,7 @@ TrainReport train(const data::Dataset& d, const TrainOptions& o) {
       {"flextune_version", data::kFlextuneVersion}};
 
   TrainReport report;
-  report.model = Model(scaling, target, std::move(regressor), std::move(classifier), 1.0, info);
+  report.model = Model(scaling, target, std::move(regressors), std::move(classifier), 1.0, info);
   report.train = evaluate_fit(report.model, d, fit_rows);
   report.validation = val_rows.empty() ? FitMetrics{} : evaluate_fit(report.model, d, val_rows);
   report.test = test_rows.empty() ? FitMetrics{} : evaluate_fit(report.model, d, test_rows);
@@ -532,10 +597,12 @@ TrainReport train(const data::Dataset& d, const TrainOptions& o) {
   report.validation_patterns = val_rows.size();
   report.test_patterns = test_rows.size();
   report.best_restart = best;
-  for (const auto& r : results) {
+  for (int job = 0; job < K * o.restarts; ++job) {
+    const MemberData& md = member_data[static_cast<std::size_t>(job / o.restarts)];
+    const Eigen::Index n = md.Uv.cols() > 0 ? md.Uv.cols() : md.U.cols();
     report.restart_validation_nmse.push_back(
-        r.selection_error * 2.0 /
-        static_cast<double>(std::max<Eigen::Index>(1, Uv.cols() > 0 ? Uv.cols() : U.cols())));
+        results[static_cast<std::size_t>(job)].selection_error * 2.0 /
+        static_cast<double>(std::max<Eigen::Index>(1, n)));
   }
   report.regressor_time_s = regressor_time;
   report.classifier_time_s = classifier_time;

@@ -31,6 +31,12 @@ struct TrainOptions {
   /// Fraction of the remaining patterns used for early stopping and choosing among
   /// restarts, in [0, 0.5]; 0 disables both (then training error chooses).
   double validation_fraction = 0.2;
+  /// Committee size K ≥ 1. K > 1: the non-test patterns are cut into K folds and member k
+  /// is early-stopped on fold k and fitted on the others (validation_fraction is then
+  /// unused), each with `restarts` initialisations; the model averages their log C. Every
+  /// pattern is fitted by K − 1 members, and averaging cancels much of the error that a
+  /// single network makes where the data are thin (the stability cliff).
+  int committee = 1;
   /// Per restart: iteration cap (≥ 1), and stop after this many iterations without a
   /// new best validation error (≥ 1).
   int max_iterations = 3000;
@@ -40,6 +46,10 @@ struct TrainOptions {
   /// Inputs scaled as log(x + offset) instead of linearly, by name; names not in the
   /// data are ignored. Default: Kvc, whose effect on C is roughly logarithmic.
   std::map<std::string, double> log_offsets = {{"kvc", 2e4}, {"theta_ref_deg", 0.0}};
+  /// Unstable patterns enter the regressor as censored targets (log C ≥ the largest
+  /// stable log C of the training data, a one-sided squared penalty), so that the fit
+  /// rises towards the unstable region instead of extrapolating freely beyond the cliff.
+  bool censored_unstable = true;
   /// Bound predictions of log C to [min, max] of the training targets widened by this
   /// fraction of their range (≥ 0); infinity disables the bound.
   double output_bound_margin = 0.0;

@@ -1,0 +1,5 @@
+flextune_add_test(test_gradients unit test_gradients.cpp)
+flextune_add_test(test_scg unit test_scg.cpp)
+flextune_add_test(test_metrics unit test_metrics.cpp)
+flextune_add_test(test_model_io unit test_model_io.cpp)
+flextune_add_test(test_train_smooth unit test_train_smooth.cpp)

@@ -1,0 +1,107 @@
+// Model files: save → load reproduces every prediction bit for bit; loading refuses a
+// file of another format version, with inconsistent layer sizes, or with missing parts,
+// and says which.
+#include <flextune/io/atomic_file.hpp>
+#include <flextune/surrogate/train.hpp>
+
+#include "check.hpp"
+#include "smooth_data.hpp"
+
+#include <unistd.h>
+#include <filesystem>
+
+using namespace flextune;
+using namespace flextune::surrogate;
+namespace fs = std::filesystem;
+
+int main() {
+  const fs::path dir = fs::temp_directory_path() / ("flextune_model_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const data::Dataset d = flextune_test::smooth_dataset(120, data::DesignKind::lhs, 4, true);
+  TrainOptions o;
+  o.hidden = {6, 4};
+  o.restarts = 2;
+  o.committee = 2;
+  o.max_iterations = 300;
+  o.log_offsets = {{"b", 0.5}};
+  o.test_fraction = 0.1;
+  o.threads = 2;
+  const Model model = train(d, o).model;
+  CHECK(!model.classifier().sizes().empty());
+  CHECK(model.regressors().size() == 2);
+  CHECK((model.input_names() == std::vector<std::string>{"a", "b"}));
+
+  const fs::path path = dir / "model.json";
+  model.save(path);
+  const Model back = Model::load(path);
+  CHECK(back.to_json() == model.to_json());
+  const auto points = data::unit_design(data::DesignKind::random, 200, 2, 5);
+  for (const auto& u : points) {
+    const double x[2] = {-1.0 + 2.0 * u[0], 2.0 * u[1]};
+    double g1[2], g2[2];
+    CHECK(model.predict(x) == back.predict(x));
+    CHECK(model.predict_with_gradient(x, g1) == back.predict_with_gradient(x, g2));
+    CHECK(g1[0] == g2[0] && g1[1] == g2[1]);
+    CHECK(model.stable_probability(x) == back.stable_probability(x));
+  }
+  std::string why;
+  const double outside[2] = {0.0, 2.5};
+  CHECK(!back.in_domain(outside, &why));
+  CHECK(why == "b = 2.5 is outside the model's domain [0, 2]");
+
+  // Broken files, each refused with the reason.
+  const nlohmann::json good = model.to_json();
+  const auto refuse = [&](nlohmann::json j, const std::string& text) {
+    const fs::path p = dir / "bad.json";
+    io::write_file_atomically(p, j.dump());
+    CHECK_THROWS_WITH(Model::load(p), text);
+  };
+  {
+    auto j = good;
+    j["format_version"] = 2;
+    refuse(j, "format_version 2 is not supported");
+  }
+  {
+    auto j = good;
+    j["regressors"][0]["layers"] = {2, 5, 4, 1};
+    refuse(j, "regressor 0: 'weights' must hold");
+  }
+  {
+    auto j = good;
+    j["regressors"][1]["layers"] = {3, 6, 4, 1};
+    refuse(j, "must start with the 2 inputs");
+  }
+  {
+    auto j = good;
+    j["classifier"]["weights"].erase(0);
+    refuse(j, "classifier: 'weights' must hold");
+  }
+  {
+    auto j = good;
+    j["regressors"][0]["weights"][3] = "x";
+    refuse(j, "weight 3 is not a finite number");
+  }
+  {
+    auto j = good;
+    j.erase("metrics");
+    refuse(j, "missing 'metrics'");
+  }
+  {
+    auto j = good;
+    j["inputs"][0]["upper"] = -2;
+    refuse(j, "input 'a' has range [-1, -2]");
+  }
+  {
+    auto j = good;
+    j["format"] = "something-else";
+    refuse(j, "not a flextune surrogate model");
+  }
+  {
+    const fs::path p = dir / "garbage.json";
+    io::write_file_atomically(p, "{not json");
+    CHECK_THROWS_WITH(Model::load(p), "malformed JSON");
+  }
+  CHECK_THROWS(Model::load(dir / "missing.json"), std::invalid_argument);
+  fs::remove_all(dir);
+  return flextune_test::report();
+}
