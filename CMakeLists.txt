@@ -41,3 +41,23 @@ if(FLEXTUNE_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(benchmarks)
 endif()
+
+# Installation: headers, the static library and an exported CMake package, so that
+# find_package(flextune) gives flextune::flextune (examples/tune_example uses it).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS flextune flextune_cli EXPORT flextuneTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY lib/flextune DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+  FILES_MATCHING PATTERN "*.hpp")
+install(EXPORT flextuneTargets NAMESPACE flextune::
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/flextune)
+configure_package_config_file(cmake/flextuneConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/flextuneConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/flextune)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/flextuneConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/flextuneConfig.cmake
+  ${PROJECT_BINARY_DIR}/flextuneConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/flextune)

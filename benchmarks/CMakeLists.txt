@@ -8,3 +8,7 @@ file(GLOB bench_snippets CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
 foreach(snippet IN LISTS bench_snippets)
   include(${snippet})
 endforeach()
+
+add_executable(tune_timing tune_timing.cpp)
+target_link_libraries(tune_timing PRIVATE flextune::flextune)
+target_compile_options(tune_timing PRIVATE -Wall -Wextra)

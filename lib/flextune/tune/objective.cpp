@@ -90,6 +90,7 @@ SurrogateObjective::SurrogateObjective(const surrogate::Model& model, const Task
     for (const auto& n : gain_names()) tuned = tuned || n == fixed[k];
     if (!tuned) x[input_index(model, fixed[k])] = values[k];
   }
+  fixed_inputs_ = x;  // the tuned entries are overwritten per evaluation
   std::string why;
   if (!model.in_domain(x.data(), &why)) {
     throw std::invalid_argument("task outside the surrogate's domain: " + why);
@@ -97,11 +98,7 @@ SurrogateObjective::SurrogateObjective(const surrogate::Model& model, const Task
 }
 
 void SurrogateObjective::inputs(const double* gains, double* x) const {
-  const double values[] = {task_.theta_ref_rad * kDeg, task_.payload_mass_kg,
-                           task_.gains.kp_V_per_rad, task_.gains.kd_V_s_per_rad,
-                           task_.gains.kvc_V_s_per_m2};
-  const char* names[] = {"theta_ref_deg", "payload_kg", "kp", "kd", "kvc"};
-  for (int k = 0; k < 5; ++k) x[input_index(model_, names[k])] = values[k];
+  for (std::size_t k = 0; k < fixed_inputs_.size(); ++k) x[k] = fixed_inputs_[k];
   for (std::size_t i = 0; i < dimension(); ++i) x[index_[i]] = gains[i];
 }
 

@@ -81,7 +81,8 @@ class SurrogateObjective final : public Objective {
   void inputs(const double* gains, double* x) const;
   const surrogate::Model& model_;
   Task task_;
-  std::vector<int> index_;  ///< model input index of each tuned gain
+  std::vector<int> index_;            ///< model input index of each tuned gain
+  std::vector<double> fixed_inputs_;  ///< the model's inputs for this task
 };
 
 }  // namespace flextune::tune

@@ -41,7 +41,7 @@ void TuneRequest::validate() const {
                                   "ceres or grid)");
     }
   }
-  if (surrogate_budget < 1 || oracle_budget < 1 || sweep_points < 2) {
+  if (surrogate_budget < 1 || oracle_budget < 1 || refine_budget < 1 || sweep_points < 2) {
     throw std::invalid_argument("budgets must be >= 1 and sweep points >= 2");
   }
   if (!std::isfinite(task.theta_ref_rad) || !std::isfinite(task.payload_mass_kg)) {
@@ -136,7 +136,7 @@ TuneResult tune(const TuneRequest& request) {
         // Local refinement on the oracle in a box of ±10 % of the range.
         MinimizeOptions refine = base;
         refine.optimizer = "bobyqa";
-        refine.max_evaluations = request.oracle_budget;
+        refine.max_evaluations = request.refine_budget;
         refine.start = proposal.x;
         for (std::size_t i = 0; i < request.gains.size(); ++i) {
           const double half = 0.1 * (request.upper[i] - request.lower[i]);
