@@ -57,7 +57,7 @@ void Mlp::forward(const Eigen::MatrixXd& X, Cache& cache) const {
     Eigen::MatrixXd& z = cache.a[l + 1];
     z.noalias() = W * cache.a[l];
     z.colwise() += b;
-    if (l + 1 < layers()) z = z.array().tanh().matrix();
+    if (l + 1 < layers()) z = z.unaryExpr([](double v) { return tanh_fast(v); });
   }
 }
 
@@ -127,7 +127,7 @@ double Mlp::evaluate(const double* x, double* dout_dx) const {
       for (int o = 0; o < out; ++o) z[o] += col[o] * xi;
     }
     if (l + 1 < L) {
-      for (int o = 0; o < out; ++o) z[o] = std::tanh(z[o]);
+      for (int o = 0; o < out; ++o) z[o] = tanh_fast(z[o]);
     } else {
       out_value = z[0];
     }
