@@ -19,8 +19,8 @@ namespace {
 
 struct TrainCliOptions {
   std::string data_file, out, plot, test_data;
-  std::string hidden = "10,10";
-  std::string classifier_hidden = "8";
+  std::string hidden = "8,8,8";
+  std::string classifier_hidden = "4,4";
   std::string log_inputs = "kvc:2e4,theta_ref_deg:0";
   surrogate::TrainOptions train;
   bool json = false;
@@ -172,6 +172,8 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--patience", t.patience,
                   "early stop after this many iterations without a "
                   "better validation error")
+      ->capture_default_str();
+  cmd->add_option("--lm-patience", t.lm_patience, "the same for --trainer lm")
       ->capture_default_str();
   cmd->add_option("--log-inputs", opt->log_inputs,
                   "inputs scaled as log(x + offset), name:offset,... or none")

@@ -92,7 +92,7 @@ RestartResult fit_regressor(const std::vector<int>& sizes, unsigned long long se
   if (o.trainer == "lm") {
     LmOptions lo;
     lo.max_iterations = std::min(o.max_iterations, 1000);
-    lo.patience = std::max(1, std::min(o.patience, 50));
+    lo.patience = o.lm_patience;
     const LmSummary s = lm_fit(net, U, t, md.c, Uv, tv, md.cv, lo);
     result.iterations = s.iterations;
     result.termination = s.termination;
@@ -212,6 +212,8 @@ std::string TrainOptions::validation_error() const {
     out << "max_iterations = " << max_iterations << ": must be >= 1";
   } else if (patience < 1) {
     out << "patience = " << patience << ": must be >= 1";
+  } else if (lm_patience < 1) {
+    out << "lm_patience = " << lm_patience << ": must be >= 1";
   } else if (!(gradient_tolerance >= 0)) {
     out << "gradient_tolerance = " << gradient_tolerance << ": must be >= 0";
   } else if (!(output_bound_margin >= 0)) {

@@ -19,13 +19,15 @@ namespace flextune::surrogate {
 
 struct TrainOptions {
   /// Hidden layer sizes (each 1..256, at least one layer); the chapter's is {5, 7}. The
-  /// default was chosen by measurement (README, issue 3 closing note).
-  std::vector<int> hidden = {10, 10};
+  /// default was chosen by measurement (220 LHS patterns, 484 fresh stable test patterns,
+  /// five seeds, mean NMSE of log C; committee 5 × 4 restarts): 5-7 0.018, 10-10 0.016,
+  /// 20-20 0.015, 10-10-10 0.010, 8-8-8 0.0097, 20-20-20 0.015.
+  std::vector<int> hidden = {8, 8, 8};
   /// "scg" (Møller 1993) or "lm" (Levenberg–Marquardt, Ceres).
   std::string trainer = "scg";
   unsigned seed = 1;
   /// Random initialisations; the one with the lowest validation error is kept. ≥ 1.
-  int restarts = 8;
+  int restarts = 4;
   /// Fraction of the patterns held out for the test report, in [0, 0.9].
   double test_fraction = 0.2;
   /// Fraction of the remaining patterns used for early stopping and choosing among
@@ -36,11 +38,17 @@ struct TrainOptions {
   /// unused), each with `restarts` initialisations; the model averages their log C. Every
   /// pattern is fitted by K − 1 members, and averaging cancels much of the error that a
   /// single network makes where the data are thin (the stability cliff).
-  int committee = 1;
+  /// Default 5: on the measurement above a single 8-8-8 network scores 0.02 (0.03 for the
+  /// chapter's 5-7), a committee of 5 halves that; 10 members gain nothing more.
+  int committee = 5;
   /// Per restart: iteration cap (≥ 1), and stop after this many iterations without a
-  /// new best validation error (≥ 1).
+  /// new best validation error (≥ 1; 600 measured slightly better than 300: NMSE of log C
+  /// 0.0091 vs 0.0097 for the default network).
   int max_iterations = 3000;
-  int patience = 300;
+  int patience = 600;
+  /// Levenberg–Marquardt takes far larger steps than SCG, so its early stopping waits
+  /// fewer iterations without a better validation error (≥ 1).
+  int lm_patience = 10;
   /// SCG stops when |E'| falls below this (E is ½ Σ of squared standardised errors).
   double gradient_tolerance = 1e-8;
   /// Inputs scaled as log(x + offset) instead of linearly, by name; names not in the
@@ -55,9 +63,13 @@ struct TrainOptions {
   double output_bound_margin = 0.0;
   /// Feasibility classifier: hidden sizes, restarts, L2 weight decay (≥ 0) on
   /// Σ w_class · cross-entropy with classes weighted to equal total weight.
-  std::vector<int> classifier_hidden = {8};
+  /// Default by measurement on the arm (220 LHS patterns, 500 fresh): every choice of
+  /// {8}, {4, 4} × decay 1e-3, 0.03, 0.1 flags 15 of 16 unstable patterns; {4, 4} with
+  /// 0.03 flags none of the 484 stable ones. Too little decay leaves the boundary anywhere
+  /// in the gap between the classes (tests/surrogate/test_train_smooth.cpp).
+  std::vector<int> classifier_hidden = {4, 4};
   int classifier_restarts = 4;
-  double classifier_weight_decay = 1e-3;
+  double classifier_weight_decay = 0.03;
   int classifier_max_iterations = 1000;
   /// Threads for the restarts (0: hardware concurrency). Results do not depend on it.
   unsigned threads = 0;
