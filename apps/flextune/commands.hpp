@@ -9,6 +9,7 @@ namespace flextune::cli {
 void add_simulate_command(CLI::App& app);
 void add_tune_command(CLI::App& app);
 void add_sweep_command(CLI::App& app);
+void add_compare_command(CLI::App& app);
 // (more commands are added here by their own files)
 void add_dataset_command(CLI::App& app);
 void add_train_command(CLI::App& app);

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   flextune::cli::add_simulate_command(app);
   flextune::cli::add_tune_command(app);
   flextune::cli::add_sweep_command(app);
+  flextune::cli::add_compare_command(app);
   flextune::cli::add_dataset_command(app);
   flextune::cli::add_train_command(app);
   flextune::cli::add_predict_command(app);

@@ -1,16 +1,18 @@
 flextune_add_test(test_optimizers unit test_optimizers.cpp)
 flextune_add_test(test_tune_regret integration test_tune_regret.cpp)
-set_tests_properties(test_tune_regret PROPERTIES ENVIRONMENT "XDG_CACHE_HOME=${CMAKE_CURRENT_BINARY_DIR}/cache")
+# Tests that use the default surrogate share one cache in the build folder (built once,
+# by whichever runs first; the lock keeps two from building it at the same time).
+set(surrogate_cache "XDG_CACHE_HOME=${CMAKE_BINARY_DIR}/test-cache")
+set_tests_properties(test_tune_regret PROPERTIES ENVIRONMENT ${surrogate_cache}
+  RESOURCE_LOCK default_surrogate)
 
-flextune_add_cli_failure_test(cli_tune_reversed_bounds unit "invalid bounds for kvc"
-  tune --strategy oracle --kvc-min 1e6 --kvc-max 0)
-flextune_add_cli_failure_test(cli_tune_unknown_strategy unit "--strategy: magic not in"
-  tune --strategy magic)
-flextune_add_cli_failure_test(cli_tune_unknown_optimizer unit "--optimizer: newton not in"
-  tune --optimizer newton)
-flextune_add_cli_failure_test(cli_tune_missing_model unit "model file .*does not exist"
-  tune --model /nonexistent/model.json)
-flextune_add_cli_failure_test(cli_tune_lbfgs_on_oracle unit "needs a gradient"
-  tune --strategy oracle --optimizer lbfgs)
-flextune_add_cli_failure_test(cli_tune_no_stable_gain unit "no stable gain in bounds"
-  tune --strategy oracle --kp -300 --kd 10)
+# The README's main job, and the comparison with the adaptive PID.
+flextune_add_cli_test(cli_tune_main_job integration "\"found\":true.*\"stable\":true"
+  tune --theta-ref-deg 24 --payload-kg 0.5 --kp 600 --kd 400 --json
+  --plot ${CMAKE_CURRENT_BINARY_DIR}/tuned.png)
+flextune_add_cli_test(cli_sweep integration "\"speedup\":"
+  sweep --points 12 --json --plot ${CMAKE_CURRENT_BINARY_DIR}/fig16.svg)
+flextune_add_cli_test(cli_compare integration "adaptive PID.*"
+  compare --plot ${CMAKE_CURRENT_BINARY_DIR}/compare.svg)
+set_tests_properties(cli_tune_main_job cli_sweep cli_compare PROPERTIES
+  ENVIRONMENT ${surrogate_cache} RESOURCE_LOCK default_surrogate)

@@ -77,5 +77,13 @@ int main() {
       if (std::string(strategy) == "surrogate") CHECK(regret <= 0.10);
     }
   }
+  // A task outside the surrogate's domain is refused, naming the variable.
+  tune::TuneRequest outside;
+  outside.task.theta_ref_rad = 60 * kDeg;
+  outside.model = &built.model;
+  CHECK_THROWS_WITH(tune::tune(outside), "outside the surrogate's domain");
+  CHECK_THROWS_WITH(tune::tune(outside), "theta_ref_deg");
+  outside.strategy = "oracle";  // the oracle has no domain: it simply runs
+  CHECK(tune::tune(outside).oracle_evaluations > 0);
   return flextune_test::report();
 }

@@ -75,8 +75,9 @@ TuneResult tune(const TuneRequest& request) {
   result.criterion_surrogate = std::numeric_limits<double>::quiet_NaN();
 
   const OracleObjective oracle(request.arm, request.task, request.gains);
+  // The network only for the strategies that use it (an oracle run has no domain limit).
   std::unique_ptr<SurrogateObjective> surrogate;
-  if (request.model != nullptr) {
+  if (request.strategy == "surrogate" || request.strategy == "surrogate-then-oracle") {
     surrogate = std::make_unique<SurrogateObjective>(*request.model, request.task, request.gains);
   }
 
