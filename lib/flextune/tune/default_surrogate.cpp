@@ -41,6 +41,13 @@ DefaultSurrogate default_surrogate(const DefaultSurrogateOptions& options) {
   recipe["hidden"] = train.hidden;
   recipe["trainer"] = train.trainer;
   recipe["restarts"] = train.restarts;
+  recipe["committee"] = train.committee;
+  recipe["patience"] = train.patience;
+  recipe["max_iterations"] = train.max_iterations;
+  recipe["classifier_hidden"] = train.classifier_hidden;
+  recipe["classifier_weight_decay"] = train.classifier_weight_decay;
+  recipe["log_offsets"] = train.log_offsets;
+  recipe["censored_unstable"] = train.censored_unstable;
   std::ostringstream key;
   key << std::hex << std::hash<std::string>{}(recipe.dump());
   const std::filesystem::path dir =
