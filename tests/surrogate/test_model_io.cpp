@@ -102,6 +102,8 @@ int main() {
     CHECK_THROWS_WITH(Model::load(p), "malformed JSON");
   }
   CHECK_THROWS(Model::load(dir / "missing.json"), std::invalid_argument);
+  const double x[2] = {0.0, 1.0};
+  CHECK_THROWS_WITH(Model().predict(x), "empty");
   fs::remove_all(dir);
   return flextune_test::report();
 }

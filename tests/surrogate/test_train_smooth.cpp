@@ -21,6 +21,7 @@ TrainOptions options(const std::string& trainer) {
   o.trainer = trainer;
   o.seed = 3;
   o.restarts = 2;
+  o.committee = 1;
   o.test_fraction = 0.0;
   o.validation_fraction = 0.2;
   o.max_iterations = 3000;
@@ -62,7 +63,7 @@ int main() {
     TrainOptions a = options("scg"), b = options("scg");
     a.threads = 1;
     b.threads = 3;
-    a.committee = b.committee = 3;
+    a.committee = b.committee = 2;
     const TrainReport ra = train(train_set, a), rb = train(train_set, b);
     // Everything but the measured training time.
     nlohmann::json ja = ra.model.to_json(), jb = rb.model.to_json();

@@ -152,6 +152,9 @@ void Model::scale_inputs(const double* x, double* u) const {
 }
 
 double Model::predict_log(const double* x, double* dlogC_dx) const {
+  if (regressors_.empty()) {
+    throw std::invalid_argument("surrogate model is empty (neither trained nor loaded)");
+  }
   double u[kMaxLayerWidth];
   scale_inputs(x, u);
   double dt_du[kMaxLayerWidth];
@@ -198,6 +201,9 @@ double Model::predict_with_gradient(const double* x, double* dC_dx) const {
 }
 
 double Model::stable_probability(const double* x) const {
+  if (regressors_.empty()) {
+    throw std::invalid_argument("surrogate model is empty (neither trained nor loaded)");
+  }
   if (classifier_.sizes().empty()) return constant_probability_;
   double u[kMaxLayerWidth];
   scale_inputs(x, u);
