@@ -61,6 +61,8 @@ int main() {
     fa::AdaptiveOptions o;
     o.t_final_s = 100.0;
     o.max_abs_error = 10.0;
+    o.max_gain_norm = 1e4;
+    o.integrator.max_steps = 20000;  // finite-time escape: the solver would grind on
     o.forced_case = fa::ControlCase::A;
     const fa::AdaptiveResult r = fa::simulate_adaptive(wrong, reference, {}, o);
     std::fprintf(stderr, "wrong sign: %s\n", r.BriefReport().c_str());
