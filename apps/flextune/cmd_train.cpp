@@ -184,6 +184,10 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--classifier-decay", t.classifier_weight_decay,
                   "weight decay of the feasibility classifier")
       ->capture_default_str();
+  cmd->add_option("--output-margin", t.output_bound_margin,
+                  "predictions of log C bounded to the training range widened by this "
+                  "fraction of it (inf: unbounded)")
+      ->capture_default_str();
   cmd->add_option("--threads", t.threads, "threads for the restarts (0: all cores)")
       ->capture_default_str();
   cmd->add_option("--test-data", opt->test_data,

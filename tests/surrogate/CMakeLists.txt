@@ -58,3 +58,5 @@ flextune_add_cli_failure_test(cli_dataset_bad_domain unit "'kvc' has range \\[5,
   dataset --n 10 --domain ${D}/bad_domain.json --out never.csv)
 flextune_add_cli_failure_test(cli_dataset_resume_mismatch unit "cannot resume: 'seed'"
   dataset --n 60 --seed 999 --out ${D}/small.csv)
+flextune_add_cli_failure_test(cli_train_bad_output_margin unit "output_bound_margin = -1: must be >= 0"
+  train --data ${D}/small.csv --out never.json --output-margin -1)
