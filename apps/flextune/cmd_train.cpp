@@ -76,7 +76,7 @@ void plot_fit(const surrogate::Model& model, const data::Dataset& d, const std::
   }
   req.data = {sim, net};
   std::string script =
-      "set logscale y\nset format y '10^{%L}'\nset xlabel 'pattern'\n"
+      "set logscale y\nset format y '1e%L'\nset xlabel 'pattern'\n"
       "set ylabel 'criterion C (m^2 s)'\nset key top left\nset grid\n"
       "set title 'Simulator and network criterion per pattern (chapter Fig. 15)'\n"
       "plot $sim with points pt 6 ps 0.8 lc rgb '#1f77b4' title 'simulator', "
