@@ -16,3 +16,27 @@ flextune_add_cli_test(cli_compare integration "adaptive PID.*"
   compare --plot ${CMAKE_CURRENT_BINARY_DIR}/compare.svg)
 set_tests_properties(cli_tune_main_job cli_sweep cli_compare PROPERTIES
   ENVIRONMENT ${surrogate_cache} RESOURCE_LOCK default_surrogate)
+
+# Bad input to tune: each fails with a message naming what is wrong (a small test model,
+# so none of them builds the default surrogate).
+set(M ${CMAKE_SOURCE_DIR}/tests/surrogate/data/model.json)
+flextune_add_cli_failure_test(cli_tune_bounds_reversed unit
+  "invalid bounds for kvc: \\[500000, 100000\\]" tune --model ${M} --kvc-min 5e5 --kvc-max 1e5)
+flextune_add_cli_failure_test(cli_tune_bounds_infinite unit
+  "invalid bounds for kvc: \\[0, inf\\]" tune --model ${M} --kvc-max inf)
+flextune_add_cli_failure_test(cli_tune_bounds_nan unit
+  "invalid bounds for kvc: \\[nan" tune --model ${M} --kvc-min nan)
+flextune_add_cli_failure_test(cli_tune_bounds_outside_model unit
+  "bounds for kvc \\[0, 2e\\+06\\] reach outside the surrogate's domain \\[0, 1e\\+06\\]"
+  tune --model ${M} --kvc-max 2e6)
+flextune_add_cli_failure_test(cli_tune_task_outside_model unit
+  "theta_ref_deg = 40 is outside the model's domain \\[5, 25\\]"
+  tune --model ${M} --theta-ref-deg 40)
+flextune_add_cli_failure_test(cli_tune_unknown_strategy unit
+  "--strategy: magic not in" tune --model ${M} --strategy magic)
+flextune_add_cli_failure_test(cli_tune_unknown_optimizer unit
+  "--optimizer: newton not in" tune --model ${M} --optimizer newton)
+flextune_add_cli_failure_test(cli_tune_missing_model unit
+  "model file .*no_such_model.json does not exist" tune --model no_such_model.json)
+flextune_add_cli_failure_test(cli_tune_no_stable_gain unit
+  "no stable gain in bounds" tune --strategy oracle --kp 5000)
