@@ -16,7 +16,11 @@ namespace flextune::io {
 void write_file_atomically(const std::filesystem::path& path, std::string_view content) {
   const std::filesystem::path folder =
       path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
-  std::string tmpl = (folder / ("." + path.filename().string() + ".tmpXXXXXX")).string();
+  // Appended piecewise: `"." + std::string` trips GCC 12's false -Wrestrict (PR 105329).
+  std::string name = ".";
+  name += path.filename().string();
+  name += ".tmpXXXXXX";
+  std::string tmpl = (folder / name).string();
   const int fd = mkstemp(tmpl.data());
   if (fd < 0) {
     throw std::runtime_error("cannot create a temporary file beside " + path.string() + ": " +
