@@ -1,4 +1,5 @@
 #include <flextune/adaptive/adaptive_pid.hpp>
+#include <flextune/util/number_text.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -9,12 +10,7 @@
 namespace flextune::adaptive {
 namespace {
 
-std::string number_text(double v) {
-  std::ostringstream out;
-  out.precision(10);
-  out << v;
-  return out.str();
-}
+using util::number_text;
 
 [[noreturn]] void bad_gain(const std::string& name, const std::string& value,
                            const std::string& rule) {

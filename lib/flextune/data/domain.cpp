@@ -1,4 +1,5 @@
 #include <flextune/data/domain.hpp>
+#include <flextune/util/number_text.hpp>
 
 #include <cmath>
 #include <sstream>
@@ -6,16 +7,7 @@
 
 namespace flextune::data {
 
-namespace {
-
-std::string number_text(double v) {
-  std::ostringstream out;
-  out.precision(10);
-  out << v;
-  return out.str();
-}
-
-}  // namespace
+using util::number_text;
 
 Domain Domain::arm_default() {
   Domain d;

@@ -4,6 +4,7 @@
 #include <flextune/io/atomic_file.hpp>
 #include <flextune/io/json_file.hpp>
 #include <flextune/sim/simulator.hpp>
+#include <flextune/util/number_text.hpp>
 
 #include <atomic>
 #include <chrono>
@@ -22,13 +23,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-std::string text_of(double v) {
-  std::ostringstream out;
-  out.precision(10);
-  out << v;
-  return out.str();
-}
-
 }  // namespace
 
 void GenerateOptions::validate() const {
@@ -45,14 +39,15 @@ void GenerateOptions::validate() const {
   domain.validate();
   if (domain.variables[1].lower < 0) {
     throw std::invalid_argument("domain payload_kg lower bound " +
-                                text_of(domain.variables[1].lower) + ": must be >= 0");
+                                util::number_text(domain.variables[1].lower) + ": must be >= 0");
   }
   if (!(std::isfinite(t_final_s) && t_final_s > 0)) {
-    throw std::invalid_argument("t_final_s = " + text_of(t_final_s) + ": must be finite and > 0");
+    throw std::invalid_argument("t_final_s = " + util::number_text(t_final_s) +
+                                ": must be finite and > 0");
   }
   if (!(checkpoint_interval_s > 0)) {
-    throw std::invalid_argument("checkpoint_interval_s = " + text_of(checkpoint_interval_s) +
-                                ": must be > 0");
+    throw std::invalid_argument(
+        "checkpoint_interval_s = " + util::number_text(checkpoint_interval_s) + ": must be > 0");
   }
   if (design == DesignKind::sobol && domain.size() > kSobolMaxDimensions) {
     throw std::invalid_argument("sobol design: too many dimensions");

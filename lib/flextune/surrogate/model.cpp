@@ -1,6 +1,7 @@
 #include <flextune/surrogate/model.hpp>
 
 #include <flextune/io/json_file.hpp>
+#include <flextune/util/number_text.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -10,13 +11,6 @@
 namespace flextune::surrogate {
 
 namespace {
-
-std::string num(double v) {
-  std::ostringstream out;
-  out.precision(10);
-  out << v;
-  return out.str();
-}
 
 double transform(const InputScaling& s, double x) {
   return s.log ? std::log(x + s.log_offset) : x;
@@ -89,11 +83,12 @@ Mlp network_from_json(const nlohmann::json& j, std::size_t inputs, const std::st
 void InputScaling::validate() const {
   if (name.empty()) throw std::invalid_argument("an input has an empty name");
   if (!std::isfinite(lower) || !std::isfinite(upper) || !(lower < upper)) {
-    throw std::invalid_argument("input '" + name + "' has range [" + num(lower) + ", " +
-                                num(upper) + "]: must be finite with lower < upper");
+    throw std::invalid_argument("input '" + name + "' has range [" + util::number_text(lower) +
+                                ", " + util::number_text(upper) +
+                                "]: must be finite with lower < upper");
   }
   if (log && !(std::isfinite(log_offset) && lower + log_offset > 0)) {
-    throw std::invalid_argument("input '" + name + "' log offset " + num(log_offset) +
+    throw std::invalid_argument("input '" + name + "' log offset " + util::number_text(log_offset) +
                                 ": lower + offset must be > 0");
   }
 }
@@ -136,12 +131,13 @@ Model::Model(std::vector<InputScaling> inputs, TargetScaling target, std::vector
   }
   if (!(std::isfinite(target_.mean_log) && std::isfinite(target_.std_log) && target_.std_log > 0 &&
         target_.min_log <= target_.max_log)) {
-    throw std::invalid_argument("invalid target scaling (mean " + num(target_.mean_log) + ", std " +
-                                num(target_.std_log) + ")");
+    throw std::invalid_argument("invalid target scaling (mean " +
+                                util::number_text(target_.mean_log) + ", std " +
+                                util::number_text(target_.std_log) + ")");
   }
   if (!(constant_probability_ >= 0 && constant_probability_ <= 1)) {
-    throw std::invalid_argument("constant stable probability " + num(constant_probability_) +
-                                ": must be in [0, 1]");
+    throw std::invalid_argument("constant stable probability " +
+                                util::number_text(constant_probability_) + ": must be in [0, 1]");
   }
 }
 
@@ -215,8 +211,8 @@ bool Model::in_domain(const double* x, std::string* why) const {
   for (std::size_t i = 0; i < inputs_.size(); ++i) {
     if (!(x[i] >= lower_[i] && x[i] <= upper_[i])) {
       if (why) {
-        *why = names_[i] + " = " + num(x[i]) + " is outside the model's domain [" + num(lower_[i]) +
-               ", " + num(upper_[i]) + "]";
+        *why = names_[i] + " = " + util::number_text(x[i]) + " is outside the model's domain [" +
+               util::number_text(lower_[i]) + ", " + util::number_text(upper_[i]) + "]";
       }
       return false;
     }
