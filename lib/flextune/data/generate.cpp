@@ -106,11 +106,12 @@ struct Row {
 void check_resumable(const nlohmann::json& recorded, const nlohmann::json& wanted,
                      const std::string& meta) {
   for (const char* key : {"format_version", "design", "seed", "n", "input_names", "domain", "plant",
-                          "law", "t_final_s"}) {
+                          "law", "t_final_s", "adaptive"}) {
     const nlohmann::json a = recorded.contains(key) ? recorded[key] : nlohmann::json();
-    if (a != wanted[key]) {
+    const nlohmann::json b = wanted.contains(key) ? wanted[key] : nlohmann::json();
+    if (a != b) {
       throw std::invalid_argument(meta + ": cannot resume: '" + key + "' is " + a.dump() +
-                                  " there but " + wanted[key].dump() +
+                                  " there but " + b.dump() +
                                   " in this run (delete the data set or choose another --out)");
     }
   }
@@ -137,10 +138,17 @@ Dataset assemble(const GenerateOptions& o, const nlohmann::json& provenance,
 Dataset generate(const GenerateOptions& o, const ProgressCallback& progress,
                  GenerateSummary* summary) {
   o.validate();
+  return evaluate_points(o, design_points(o), generation_provenance(o), false, progress, summary);
+}
+
+Dataset evaluate_points(const GenerateOptions& o, const std::vector<std::vector<double>>& points,
+                        const nlohmann::json& provenance, bool later_rows_allowed,
+                        const ProgressCallback& progress, GenerateSummary* summary) {
+  o.validate();
   const auto start = std::chrono::steady_clock::now();
-  const nlohmann::json provenance = generation_provenance(o);
-  const auto points = design_points(o);
-  std::vector<Row> rows(o.n);
+  const std::size_t n = points.size();
+  std::vector<Row> rows(n);
+  std::size_t later_rows = 0;  // rows of a later stage (later_rows_allowed only)
 
   std::size_t resumed = 0;
   const bool to_disk = !o.out.empty();
@@ -158,7 +166,11 @@ Dataset generate(const GenerateOptions& o, const ProgressCallback& progress,
       const Dataset old = load_dataset(o.out);
       for (std::size_t r = 0; r < old.size(); ++r) {
         const std::int64_t idx = old.index[r];
-        if (idx < 0 || idx >= static_cast<std::int64_t>(o.n)) {
+        if (later_rows_allowed && idx >= static_cast<std::int64_t>(n)) {
+          ++later_rows;
+          continue;
+        }
+        if (idx < 0 || idx >= static_cast<std::int64_t>(n)) {
           throw std::invalid_argument(o.out.string() + ": line " + std::to_string(r + 2) +
                                       ": index " + std::to_string(idx) +
                                       " is not a design index of this run");
@@ -179,8 +191,27 @@ Dataset generate(const GenerateOptions& o, const ProgressCallback& progress,
   }
 
   std::vector<std::size_t> todo;
-  for (std::size_t i = 0; i < o.n; ++i) {
+  for (std::size_t i = 0; i < n; ++i) {
     if (!rows[i].done) todo.push_back(i);
+  }
+  if (later_rows > 0) {
+    // A staged design writes stage k + 1 only after stage k is complete; anything else
+    // means the file was edited.
+    if (!todo.empty()) {
+      throw std::invalid_argument(o.out.string() + ": holds rows of a later stage but " +
+                                  std::to_string(todo.size()) +
+                                  " of this stage are missing (the file was edited)");
+    }
+    // Complete, and the file already holds more: leave it as it is.
+    Dataset result = assemble(o, provenance, points, rows);
+    if (summary) {
+      *summary = GenerateSummary{};
+      summary->resumed_rows = resumed;
+      summary->complete = true;
+      summary->wall_time_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    }
+    return result;
   }
   unsigned threads = o.threads ? o.threads : std::max(1U, std::thread::hardware_concurrency());
   threads =
@@ -252,7 +283,7 @@ Dataset generate(const GenerateOptions& o, const ProgressCallback& progress,
       const bool all_done = finished == todo.size();
       if (finished != reported && progress) {
         reported = finished;
-        const Progress p{resumed + finished, o.n, resumed, unstable, elapsed()};
+        const Progress p{resumed + finished, n, resumed, unstable, elapsed()};
         lock.unlock();
         const bool go_on = progress(p);
         lock.lock();
@@ -280,7 +311,7 @@ Dataset generate(const GenerateOptions& o, const ProgressCallback& progress,
   if (summary) {
     summary->resumed_rows = resumed;
     summary->computed_rows = finished;
-    summary->complete = result.size() == o.n;
+    summary->complete = result.size() == n;
     summary->wall_time_s = elapsed();
     summary->threads = threads;
   }

@@ -65,6 +65,17 @@ nlohmann::json generation_provenance(const GenerateOptions& options);
 Dataset generate(const GenerateOptions& options, const ProgressCallback& progress = {},
                  GenerateSummary* summary = nullptr);
 
+/// The engine behind generate(), for designs made in stages (surrogate/adaptive_design):
+/// runs the oracle on `points` (physical units; row i = index i), resuming from and
+/// checkpointing to `options.out` under `provenance` (the sidecar; options.n, design and
+/// seed are not used). With `later_rows_allowed`, the file may also hold rows of a later
+/// stage (indices ≥ points.size()): then every row of this stage must be there, and the
+/// file is left untouched.
+Dataset evaluate_points(const GenerateOptions& options,
+                        const std::vector<std::vector<double>>& points,
+                        const nlohmann::json& provenance, bool later_rows_allowed,
+                        const ProgressCallback& progress = {}, GenerateSummary* summary = nullptr);
+
 /// The design points of the options, in physical units (row i = design index i).
 std::vector<std::vector<double>> design_points(const GenerateOptions& options);
 
