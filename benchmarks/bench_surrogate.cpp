@@ -3,6 +3,7 @@
 // 220 LHS patterns with the oracle (goal < 2 s on 2 cores) and training on them (goal
 // < 1 s for 5-5-7-1).
 #include <flextune/data/generate.hpp>
+#include <flextune/surrogate/adaptive_design.hpp>
 #include <flextune/surrogate/train.hpp>
 
 #include <benchmark/benchmark.h>
@@ -64,8 +65,15 @@ void BM_Predict(benchmark::State& state) {
     i = (i + 1) & 1023;
   }
 }
-// {architecture, committee}: the chapter's 5-7 alone, and committees of 5.
-BENCHMARK(BM_Predict)->Args({0, 1})->Args({1, 1})->Args({1, 5})->Args({2, 5})->Args({0, 5});
+// {architecture, committee}: the chapter's 5-7 alone, committees of 5, and the default
+// (8-8-8, committee of 10).
+BENCHMARK(BM_Predict)
+    ->Args({0, 1})
+    ->Args({1, 1})
+    ->Args({1, 5})
+    ->Args({2, 5})
+    ->Args({0, 5})
+    ->Args({2, 10});
 
 void BM_PredictWithGradient(benchmark::State& state) {
   const auto model = random_model(architecture(static_cast<int>(state.range(0))),
@@ -79,7 +87,7 @@ void BM_PredictWithGradient(benchmark::State& state) {
     i = (i + 1) & 1023;
   }
 }
-BENCHMARK(BM_PredictWithGradient)->Args({0, 1})->Args({2, 5});
+BENCHMARK(BM_PredictWithGradient)->Args({0, 1})->Args({2, 10});
 
 void BM_StableProbability(benchmark::State& state) {
   const auto model = random_model({5, 7}, 1);
@@ -104,7 +112,7 @@ void BM_PredictBatch(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(p.size()));
 }
-BENCHMARK(BM_PredictBatch)->Args({0, 1})->Args({2, 5});
+BENCHMARK(BM_PredictBatch)->Args({0, 1})->Args({2, 10});
 
 const data::Dataset& dataset_220() {
   static const data::Dataset d = [] {
@@ -131,6 +139,19 @@ BENCHMARK(BM_Generate220)
     ->Iterations(2)
     ->UseRealTime();
 
+// The adaptive design of 220 (120 LHS, two stages of 50 chosen by screening models) on
+// 2 threads: the oracle runs plus two screening fits and the candidate scoring.
+void BM_GenerateAdaptive220(benchmark::State& state) {
+  data::GenerateOptions o;
+  o.n = 220;
+  o.seed = 1;
+  o.threads = 2;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(surrogate::generate_adaptive(o, {}).size());
+  }
+}
+BENCHMARK(BM_GenerateAdaptive220)->Unit(benchmark::kMillisecond)->Iterations(2)->UseRealTime();
+
 // Training on 220 patterns: {architecture, committee, restarts}.
 void BM_Train220(benchmark::State& state) {
   const data::Dataset& d = dataset_220();
@@ -146,6 +167,7 @@ BENCHMARK(BM_Train220)
     ->Args({0, 1, 1})
     ->Args({0, 1, 8})
     ->Args({2, 5, 4})
+    ->Args({2, 10, 2})
     ->Args({1, 5, 4})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(2)

@@ -4,6 +4,7 @@
 
 #include <flextune/data/generate.hpp>
 #include <flextune/io/json_file.hpp>
+#include <flextune/surrogate/adaptive_design.hpp>
 
 #include <unistd.h>
 
@@ -26,12 +27,14 @@ struct DatasetOptions {
   double t_final_s = 10.0;
   bool json = false;
   PlantOptions plant;
+  surrogate::AdaptiveDesignOptions adaptive;
 };
 
 void run_dataset(const DatasetOptions& opt) {
   data::GenerateOptions g;
   g.n = opt.n;
-  g.design = data::parse_design(opt.design);
+  const bool adaptive = opt.design == "adaptive";
+  g.design = adaptive ? data::DesignKind::lhs : data::parse_design(opt.design);
   g.seed = opt.seed;
   if (!opt.domain_file.empty()) {
     g.domain.apply_json(io::read_json_file(opt.domain_file), opt.domain_file);
@@ -55,7 +58,9 @@ void run_dataset(const DatasetOptions& opt) {
     };
   }
   data::GenerateSummary summary;
-  const data::Dataset d = data::generate(g, progress, &summary);
+  const data::Dataset d = adaptive
+                              ? surrogate::generate_adaptive(g, opt.adaptive, progress, &summary)
+                              : data::generate(g, progress, &summary);
   if (tty) std::fprintf(stderr, "\n");
   const std::size_t unstable = d.size() - d.stable_count();
   if (opt.json) {
@@ -83,7 +88,21 @@ void add_dataset_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "dataset", "run the simulator on a space-filling design of (theta_ref, Mt, Kp, Kd, Kvc)");
   cmd->add_option("--n", opt->n, "number of patterns")->capture_default_str();
-  cmd->add_option("--design", opt->design, "lhs, sobol or random")->capture_default_str();
+  cmd->add_option("--design", opt->design,
+                  "lhs, sobol, random, or adaptive (an LHS share, then stages chosen by a "
+                  "screening model around the stability cliff)")
+      ->capture_default_str();
+  CLI::Option* fraction =
+      cmd->add_option("--initial-fraction", opt->adaptive.initial_fraction,
+                      "adaptive: share of the patterns in the first (LHS) stage")
+          ->capture_default_str();
+  CLI::Option* rounds =
+      cmd->add_option("--rounds", opt->adaptive.rounds, "adaptive: further stages")
+          ->capture_default_str();
+  CLI::Option* candidates =
+      cmd->add_option("--candidates-per-point", opt->adaptive.candidates_per_point,
+                      "adaptive: candidates scored per point chosen")
+          ->capture_default_str();
   cmd->add_option("--seed", opt->seed, "seed of the design")->capture_default_str();
   cmd->add_option("--domain", opt->domain_file,
                   "JSON object of ranges overriding the default domain, e.g. "
@@ -96,7 +115,15 @@ void add_dataset_command(CLI::App& app) {
   cmd->add_option("--t-final-s", opt->t_final_s, "criterion horizon ts (s)")->capture_default_str();
   cmd->add_flag("--json", opt->json, "print a JSON summary");
   add_plant_options(*cmd, opt->plant);
-  cmd->callback([opt] { run_dataset(*opt); });
+  cmd->callback([opt, fraction, rounds, candidates] {
+    if (opt->design != "adaptive" &&
+        (fraction->count() + rounds->count() + candidates->count()) > 0) {
+      throw std::invalid_argument(
+          "--initial-fraction, --rounds and --candidates-per-point apply to --design adaptive "
+          "only");
+    }
+    run_dataset(*opt);
+  });
 }
 
 }  // namespace flextune::cli

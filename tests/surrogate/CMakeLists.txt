@@ -60,3 +60,15 @@ flextune_add_cli_failure_test(cli_dataset_resume_mismatch unit "cannot resume: '
   dataset --n 60 --seed 999 --out ${D}/small.csv)
 flextune_add_cli_failure_test(cli_train_bad_output_margin unit "output_bound_margin = -1: must be >= 0"
   train --data ${D}/small.csv --out never.json --output-margin -1)
+
+# The staged design around the stability cliff: a library test (about 80 oracle runs and
+# four screening fits) and the command.
+flextune_add_test(test_adaptive_design integration test_adaptive_design.cpp)
+flextune_add_cli_test(cli_dataset_adaptive integration "wrote cli_adaptive.csv: 40 patterns"
+  dataset --n 40 --design adaptive --seed 2 --out cli_adaptive.csv --threads 2)
+flextune_add_cli_failure_test(cli_dataset_adaptive_bad_fraction unit
+  "adaptive design: initial_fraction = 1.5: must be in \\(0, 1\\]"
+  dataset --n 40 --design adaptive --initial-fraction 1.5 --out never.csv)
+flextune_add_cli_failure_test(cli_dataset_rounds_without_adaptive unit
+  "--rounds and --candidates-per-point apply to --design adaptive only"
+  dataset --n 40 --design lhs --rounds 3 --out never.csv)

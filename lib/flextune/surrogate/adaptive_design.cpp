@@ -1,0 +1,222 @@
+#include <flextune/surrogate/adaptive_design.hpp>
+#include <flextune/util/number_text.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+#include <thread>
+
+namespace flextune::surrogate {
+
+TrainOptions AdaptiveDesignOptions::default_screening() {
+  TrainOptions t;
+  t.committee = 3;
+  t.restarts = 2;
+  t.max_iterations = 1500;
+  t.test_fraction = 0.0;
+  return t;
+}
+
+void AdaptiveDesignOptions::validate() const {
+  const auto fail = [](const std::string& what) {
+    throw std::invalid_argument("adaptive design: " + what);
+  };
+  if (!(initial_fraction > 0 && initial_fraction <= 1)) {
+    fail("initial_fraction = " + util::number_text(initial_fraction) + ": must be in (0, 1]");
+  }
+  if (rounds < 1) fail("rounds = " + std::to_string(rounds) + ": must be >= 1");
+  if (candidates_per_point < 1) fail("candidates_per_point must be >= 1");
+  if (const std::string e = screening.validation_error(); !e.empty()) fail("screening: " + e);
+}
+
+nlohmann::json AdaptiveDesignOptions::to_json() const {
+  return {{"initial_design", "lhs"},
+          {"initial_fraction", initial_fraction},
+          {"rounds", rounds},
+          {"candidates_per_point", candidates_per_point},
+          {"screening",
+           {{"hidden", screening.hidden},
+            {"trainer", screening.trainer},
+            {"committee", screening.committee},
+            {"restarts", screening.restarts},
+            {"max_iterations", screening.max_iterations},
+            {"patience", screening.patience}}}};
+}
+
+nlohmann::json adaptive_provenance(const data::GenerateOptions& options,
+                                   const AdaptiveDesignOptions& adaptive) {
+  nlohmann::json p = data::generation_provenance(options);
+  p["design"] = "adaptive";
+  p["adaptive"] = adaptive.to_json();
+  return p;
+}
+
+namespace {
+
+std::vector<double> unit_coordinates(const std::vector<double>& x, const data::Domain& d) {
+  std::vector<double> z(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    z[i] = (x[i] - d.variables[i].lower) / (d.variables[i].upper - d.variables[i].lower);
+  }
+  return z;
+}
+
+double squared_distance(const std::vector<double>& a, const std::vector<double>& b) {
+  double s = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) s += (a[i] - b[i]) * (a[i] - b[i]);
+  return s;
+}
+
+std::vector<std::vector<double>> scaled(const std::vector<std::vector<double>>& unit,
+                                        const data::Domain& d) {
+  std::vector<std::vector<double>> out = unit;
+  for (auto& p : out) {
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      p[i] = d.variables[i].lower + p[i] * (d.variables[i].upper - d.variables[i].lower);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::size_t> choose_points(const Model& screening,
+                                       const std::vector<std::vector<double>>& candidates,
+                                       const std::vector<std::vector<double>>& existing,
+                                       const data::Domain& domain, double top_log_c,
+                                       std::size_t count) {
+  count = std::min(count, candidates.size());
+  // Score: 1 at predicted stability 1/2 falling to 0 at certainty, plus how far the
+  // predicted log C reaches into the top 4 (e-folds) of the stable range seen so far.
+  std::vector<double> score(candidates.size());
+  for (std::size_t c = 0; c < candidates.size(); ++c) {
+    const double p = screening.stable_probability(candidates[c].data());
+    const double log_c = screening.predict_log(candidates[c].data());
+    score[c] = (1.0 - std::fabs(2.0 * p - 1.0)) + std::max(0.0, (log_c - (top_log_c - 4.0)) / 4.0);
+  }
+  // A shortlist of the best scored, then greedy maximin among them (the shortlist keeps
+  // the spread from pulling in unremarkable points; the weight from taking clusters).
+  std::vector<std::size_t> order(candidates.size());
+  std::iota(order.begin(), order.end(), 0);
+  const std::size_t shortlist = std::min(candidates.size(), std::max<std::size_t>(5 * count, 200));
+  std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(shortlist),
+                    order.end(), [&](std::size_t a, std::size_t b) {
+                      return score[a] > score[b] || (score[a] == score[b] && a < b);
+                    });
+  order.resize(shortlist);
+
+  std::vector<std::vector<double>> z(shortlist);
+  std::vector<double> nearest(shortlist, std::numeric_limits<double>::infinity());
+  for (std::size_t s = 0; s < shortlist; ++s) {
+    z[s] = unit_coordinates(candidates[order[s]], domain);
+    for (const auto& e : existing) {
+      nearest[s] = std::min(nearest[s], squared_distance(z[s], unit_coordinates(e, domain)));
+    }
+  }
+  std::vector<std::size_t> chosen;
+  std::vector<char> taken(shortlist, 0);
+  for (std::size_t k = 0; k < count; ++k) {
+    std::size_t best = shortlist;
+    double best_value = -1;
+    for (std::size_t s = 0; s < shortlist; ++s) {
+      if (taken[s]) continue;
+      const double d = std::isinf(nearest[s]) ? 1e300 : nearest[s];
+      const double value = d * (0.5 + score[order[s]]);
+      if (value > best_value) {
+        best_value = value;
+        best = s;
+      }
+    }
+    taken[best] = 1;
+    chosen.push_back(order[best]);
+    for (std::size_t s = 0; s < shortlist; ++s) {
+      if (!taken[s]) nearest[s] = std::min(nearest[s], squared_distance(z[s], z[best]));
+    }
+  }
+  return chosen;
+}
+
+data::Dataset generate_adaptive(const data::GenerateOptions& options,
+                                const AdaptiveDesignOptions& adaptive,
+                                const data::ProgressCallback& progress,
+                                data::GenerateSummary* summary) {
+  options.validate();
+  adaptive.validate();
+  const auto start = std::chrono::steady_clock::now();
+  const nlohmann::json provenance = adaptive_provenance(options, adaptive);
+  const std::size_t n = options.n;
+  const std::size_t first = std::clamp<std::size_t>(
+      static_cast<std::size_t>(std::lround(adaptive.initial_fraction * static_cast<double>(n))), 1,
+      n);
+  const auto stages = static_cast<std::size_t>(adaptive.rounds);
+
+  // Progress over the whole run: each stage reports its cumulative count against n.
+  data::ProgressCallback stage_progress;
+  if (progress) {
+    stage_progress = [&](const data::Progress& p) {
+      data::Progress q = p;
+      q.total = n;
+      q.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      return progress(q);
+    };
+  }
+
+  std::vector<std::vector<double>> points =
+      scaled(data::unit_design(data::DesignKind::lhs, first, options.domain.size(), options.seed),
+             options.domain);
+  std::size_t computed = 0;
+  data::GenerateSummary stage;
+  data::Dataset d =
+      data::evaluate_points(options, points, provenance, true, stage_progress, &stage);
+  computed += stage.computed_rows;
+
+  for (std::size_t r = 0; r < stages && points.size() < n && stage.complete; ++r) {
+    const std::size_t remaining = n - points.size();
+    const std::size_t count = (remaining + (stages - r) - 1) / (stages - r);  // even split
+    TrainOptions screening = adaptive.screening;
+    screening.seed = static_cast<unsigned>(options.seed + r);
+    screening.threads = options.threads;
+    TrainReport screen;
+    try {
+      screen = train(d, screening);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("adaptive design: cannot fit the screening model on the " +
+                                  std::to_string(d.size()) + " patterns of stage " +
+                                  std::to_string(r + 1) + " (" + e.what() +
+                                  "); use more patterns or a larger --initial-fraction");
+    }
+    double top = -std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < d.size(); ++i) {
+      if (d.stable[i]) {
+        top = std::max(top, std::log(std::max(d.criterion[i], std::numeric_limits<double>::min())));
+      }
+    }
+    const std::size_t pool = std::max<std::size_t>(2000, adaptive.candidates_per_point * count);
+    const auto candidates =
+        scaled(data::unit_design(data::DesignKind::sobol, pool, options.domain.size(),
+                                 options.seed * 1000003ULL + r + 1),
+               options.domain);
+    for (std::size_t c :
+         choose_points(screen.model, candidates, points, options.domain, top, count)) {
+      points.push_back(candidates[c]);
+    }
+    d = data::evaluate_points(options, points, provenance, true, stage_progress, &stage);
+    computed += stage.computed_rows;
+  }
+  if (summary) {
+    *summary = data::GenerateSummary{};
+    summary->computed_rows = computed;
+    summary->resumed_rows = d.size() - std::min(d.size(), computed);
+    summary->complete = d.size() == n;
+    summary->threads =
+        options.threads ? options.threads : std::max(1U, std::thread::hardware_concurrency());
+    summary->wall_time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  return d;
+}
+
+}  // namespace flextune::surrogate

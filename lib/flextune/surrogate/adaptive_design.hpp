@@ -1,0 +1,67 @@
+// A data set designed in stages around the stability cliff (issue 3, "handle the cliff
+// deliberately"). A space-filling LHS spends its oracle runs evenly, but the surrogate's
+// error sits almost all where C climbs steeply before the arm goes unstable (high Kvc,
+// high Kp, low Kd), which 220 LHS patterns sample with four or five points. Here a first
+// LHS share is run, a cheap screening model is trained on it, and each further stage runs
+// the oracle where that model is least sure: predicted stability near 1/2, or predicted
+// log C near the top of the stable range; a greedy maximin choice keeps the points apart.
+//
+// Measured (220 patterns, default domain, 1000 fresh uniform-random test patterns, four
+// seeds; README "The surrogate"): default model NMSE on log C 0.0058–0.012 (LHS:
+// 0.0105–0.068), 21–24 of 24 unstable patterns flagged (LHS: 10–24), at most 9 of 976
+// stable ones.
+//
+// Deterministic for a seed (training is), so an interrupted run resumes: completed stages
+// are replayed from the file, the selection of the next stage comes out the same.
+#pragma once
+
+#include <flextune/data/generate.hpp>
+#include <flextune/surrogate/model.hpp>
+#include <flextune/surrogate/train.hpp>
+
+#include <vector>
+
+namespace flextune::surrogate {
+
+struct AdaptiveDesignOptions {
+  /// Share of the patterns in the first, space-filling (LHS) stage, in (0, 1]. 0.55 with
+  /// two further stages measured better than 0.68 with two or 0.45 with three.
+  double initial_fraction = 0.55;
+  int rounds = 2;  ///< further stages, ≥ 1; the remaining patterns split evenly
+  /// Candidates scored per point to choose (a Sobol' set of this many times the stage's
+  /// size, at least 2000); the screening model costs about 1 µs a candidate.
+  std::size_t candidates_per_point = 100;
+  /// The screening model: a smaller committee, fewer restarts and iterations than the
+  /// default model, which choose the same points at a third of the training time.
+  TrainOptions screening = default_screening();
+
+  static TrainOptions default_screening();
+  /// Throws std::invalid_argument naming the field and value.
+  void validate() const;
+  nlohmann::json to_json() const;  ///< for the data set's provenance
+};
+
+/// Generates (or resumes) the staged data set. `options.design` is unused (the first stage
+/// is an LHS), `options.n` is the total; the sidecar records design "adaptive" and the
+/// adaptive options. Progress counts all stages.
+data::Dataset generate_adaptive(const data::GenerateOptions& options,
+                                const AdaptiveDesignOptions& adaptive,
+                                const data::ProgressCallback& progress = {},
+                                data::GenerateSummary* summary = nullptr);
+
+/// The provenance (sidecar) of such a data set.
+nlohmann::json adaptive_provenance(const data::GenerateOptions& options,
+                                   const AdaptiveDesignOptions& adaptive);
+
+/// Chooses `count` of the `candidates` (physical units) for the oracle: scored by the
+/// model (uncertain stability, or log C within 4 of `top_log_c`, the largest stable
+/// log C so far), then greedily the one farthest (in the unit box of `domain`) from
+/// `existing` and the points already chosen, distance weighted by 0.5 + score.
+/// Returns indices into `candidates`.
+std::vector<std::size_t> choose_points(const Model& screening,
+                                       const std::vector<std::vector<double>>& candidates,
+                                       const std::vector<std::vector<double>>& existing,
+                                       const data::Domain& domain, double top_log_c,
+                                       std::size_t count);
+
+}  // namespace flextune::surrogate
