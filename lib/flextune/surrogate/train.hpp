@@ -27,7 +27,8 @@ struct TrainOptions {
   std::string trainer = "scg";
   unsigned seed = 1;
   /// Random initialisations; the one with the lowest validation error is kept. ≥ 1.
-  int restarts = 4;
+  /// Default 2 (with a committee of 10; see `committee`).
+  int restarts = 2;
   /// Fraction of the patterns held out for the test report, in [0, 0.9].
   double test_fraction = 0.2;
   /// Fraction of the remaining patterns used for early stopping and choosing among
@@ -38,9 +39,12 @@ struct TrainOptions {
   /// unused), each with `restarts` initialisations; the model averages their log C. Every
   /// pattern is fitted by K − 1 members, and averaging cancels much of the error that a
   /// single network makes where the data are thin (the stability cliff).
-  /// Default 5: on the measurement above a single 8-8-8 network scores 0.02 (0.03 for the
-  /// chapter's 5-7), a committee of 5 halves that; 10 members gain nothing more.
-  int committee = 5;
+  /// Default 10 × 2 restarts, by measurement on eight 220-pattern adaptive designs
+  /// (surrogate/adaptive_design.hpp) against 1000 fresh random patterns, mean NMSE of
+  /// log C: a single 8-8-8 0.03, committee 5 × 4 restarts 0.0130, 10 × 4 0.0102,
+  /// 10 × 2 0.0099 (and less training time than 5 × 4), 16 × 2 0.0112. On LHS designs the
+  /// committee of 5 already halved a single network's error.
+  int committee = 10;
   /// Per restart: iteration cap (≥ 1), and stop after this many iterations without a
   /// new best validation error (≥ 1; 600 measured slightly better than 300: NMSE of log C
   /// 0.0091 vs 0.0097 for the default network).
