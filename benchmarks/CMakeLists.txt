@@ -12,3 +12,7 @@ endforeach()
 add_executable(tune_timing tune_timing.cpp)
 target_link_libraries(tune_timing PRIVATE flextune::flextune)
 target_compile_options(tune_timing PRIVATE -Wall -Wextra)
+
+add_executable(tune_regret tune_regret.cpp)
+target_link_libraries(tune_regret PRIVATE flextune::flextune)
+target_compile_options(tune_regret PRIVATE -Wall -Wextra)

@@ -6,10 +6,10 @@
 // the oracle where that model is least sure: predicted stability near 1/2, or predicted
 // log C near the top of the stable range; a greedy maximin choice keeps the points apart.
 //
-// Measured (220 patterns, default domain, 1000 fresh uniform-random test patterns, four
-// seeds; README "The surrogate"): default model NMSE on log C 0.0058–0.012 (LHS:
-// 0.0105–0.068), 21–24 of 24 unstable patterns flagged (LHS: 10–24), at most 9 of 976
-// stable ones.
+// Measured (220 patterns, default domain, eight seeds, 1000 fresh uniform-random test
+// patterns; README "The surrogate"): the default model's NMSE on log C, mean 0.0099 and
+// worst 0.013 (on LHS designs 0.022 and 0.053); 23–24 of the 24 unstable test patterns
+// flagged (LHS 11–24) and at most 6 of the 976 stable ones (LHS up to 29).
 //
 // Deterministic for a seed (training is), so an interrupted run resumes: completed stages
 // are replayed from the file, the selection of the next stage comes out the same.

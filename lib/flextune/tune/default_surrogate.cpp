@@ -1,6 +1,5 @@
 #include <flextune/data/generate.hpp>
 #include <flextune/io/json_file.hpp>
-#include <flextune/surrogate/adaptive_design.hpp>
 #include <flextune/surrogate/train.hpp>
 #include <flextune/tune/default_surrogate.hpp>
 
@@ -37,8 +36,7 @@ DefaultSurrogate default_surrogate(const DefaultSurrogateOptions& options) {
   // The cache key is the whole recipe: data provenance (plant, domain, design, seed, n)
   // and the model format; a change in any of them builds a new model.
   nlohmann::json recipe;
-  const surrogate::AdaptiveDesignOptions design;
-  recipe["data"] = surrogate::adaptive_provenance(gen, design);
+  recipe["data"] = data::generation_provenance(gen);
   recipe["model_format"] = surrogate::kModelFormatVersion;
   recipe["hidden"] = train.hidden;
   recipe["trainer"] = train.trainer;
@@ -73,7 +71,7 @@ DefaultSurrogate default_surrogate(const DefaultSurrogateOptions& options) {
                   " simulator runs + training) in " + dir.string());
     }
     gen.out = dir / "data.csv";  // checkpointed: an interrupted build resumes
-    const data::Dataset dataset = surrogate::generate_adaptive(gen, design);
+    const data::Dataset dataset = data::generate(gen);
     surrogate::TrainReport report = surrogate::train(dataset, train);
     report.model.info()["recipe"] = recipe;
     report.model.save(model_path);

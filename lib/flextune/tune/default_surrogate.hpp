@@ -1,6 +1,6 @@
-// The surrogate `flextune tune` builds when no model is given: an adaptive data set from
-// the oracle and a trained network (the default TrainOptions), cached on disk with its
-// provenance and rebuilt when the plant, the domain or the recipe change.
+// The surrogate `flextune tune` builds when no model is given: a data set from the
+// oracle and a trained network, cached on disk with its provenance and rebuilt when the
+// plant, the domain or the recipe change.
 #pragma once
 
 #include <flextune/data/domain.hpp>
@@ -16,9 +16,11 @@ namespace flextune::tune {
 struct DefaultSurrogateOptions {
   plant::ArmParams arm;
   data::Domain domain = data::Domain::arm_default();
-  /// Oracle patterns of the adaptive design (surrogate/adaptive_design.hpp): 220 LHS,
-  /// then two stages of 90 around the stability cliff, so that the feasibility model the
-  /// tuner relies on has seen the cliff.
+  /// LHS patterns. Not the adaptive design (surrogate/adaptive_design.hpp): that one is
+  /// more accurate over the whole domain, cliff included, but spends its runs at the
+  /// cliff, far from any optimum, and tunes worse (benchmarks/tune_regret, 24 random
+  /// tasks, `surrogate` strategy: mean regret 8.4 % on 400 adaptive patterns, 1.4 % on 400
+  /// LHS patterns with the same network).
   std::size_t patterns = 400;
   std::uint64_t seed = 1;
   /// $XDG_CACHE_HOME/flextune, else $HOME/.cache/flextune, else ./.flextune-cache.
