@@ -6,6 +6,7 @@
 #include <flextune/io/plot.hpp>
 #include <flextune/surrogate/train.hpp>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -110,7 +111,19 @@ void run_train(TrainCliOptions& opt) {
   data::Dataset extra;
   if (!opt.test_data.empty()) extra = data::load_dataset(opt.test_data);
 
-  surrogate::TrainReport report = surrogate::train(d, opt.train);
+  surrogate::TrainOptions options = opt.train;
+  const bool tty = stderr_is_terminal();
+  if (tty) {
+    const auto start = std::chrono::steady_clock::now();
+    options.progress = [start](int done, int total) {
+      const double s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      std::fprintf(stderr, "\rflextune train: %d/%d network fits, %.1f s", done, total, s);
+      std::fflush(stderr);
+    };
+  }
+  surrogate::TrainReport report = surrogate::train(d, options);
+  if (tty) std::fprintf(stderr, "\n");
   nlohmann::json result = report.to_json();
   if (!opt.test_data.empty()) {
     const auto fit = surrogate::evaluate_fit(report.model, extra);

@@ -478,6 +478,14 @@ TrainReport train(const data::Dataset& d, const TrainOptions& o) {
   // Regressor restarts, for all members at once (job = member × restart).
   const auto t_reg = Clock::now();
   const int K = static_cast<int>(members.size());
+  const int total_fits = K * o.restarts + o.classifier_restarts;
+  int fits_done = 0;
+  std::mutex progress_mutex;
+  const auto fitted = [&] {
+    if (!o.progress) return;
+    std::lock_guard<std::mutex> lock(progress_mutex);
+    o.progress(++fits_done, total_fits);
+  };
   std::vector<RestartResult> results(static_cast<std::size_t>(K * o.restarts));
   parallel_for(K * o.restarts, threads, [&](int job) {
     const int m = job / o.restarts, r = job % o.restarts;
@@ -487,6 +495,7 @@ TrainReport train(const data::Dataset& d, const TrainOptions& o) {
                       mix(o.seed * 1000003ULL + static_cast<unsigned long long>(m) * 7777ULL +
                           static_cast<unsigned long long>(r)),
                       o, md);
+    fitted();
   });
   std::vector<Mlp> regressors;
   std::vector<int> best_of_member;
@@ -536,6 +545,7 @@ TrainReport train(const data::Dataset& d, const TrainOptions& o) {
       cres[static_cast<std::size_t>(r)] = fit_classifier(
           cls_sizes, mix(o.seed * 7919ULL + 0xC1A55ULL + static_cast<unsigned long long>(r)), o, Uc,
           y, cw);
+      fitted();
     });
     int cbest = 0;
     for (int r = 1; r < o.classifier_restarts; ++r) {

@@ -11,6 +11,7 @@
 #include <flextune/data/dataset.hpp>
 #include <flextune/surrogate/model.hpp>
 
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -77,6 +78,9 @@ struct TrainOptions {
   int classifier_max_iterations = 1000;
   /// Threads for the restarts (0: hardware concurrency). Results do not depend on it.
   unsigned threads = 0;
+  /// Called after each network fit (done of total: committee × restarts regressors, then
+  /// the classifier's restarts), from one thread at a time; may be empty.
+  std::function<void(int done, int total)> progress;
 
   /// Empty when valid; otherwise names the field, its value and the rule.
   std::string validation_error() const;
