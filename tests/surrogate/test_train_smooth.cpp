@@ -43,7 +43,16 @@ int main() {
   for (const auto& x : fresh.inputs) truth.push_back(flextune_test::smooth_log_c(x[0], x[1]));
   std::vector<std::vector<double>> predictions;
   for (const std::string trainer : {"scg", "lm"}) {
-    const TrainReport r = train(train_set, options(trainer));
+    TrainOptions o = options(trainer);
+    int calls = 0, last_done = 0, last_total = 0;
+    o.progress = [&](int done, int total) {
+      ++calls;
+      CHECK(done == last_done + 1);  // one call per fit, in order
+      last_done = done;
+      last_total = total;
+    };
+    const TrainReport r = train(train_set, o);
+    CHECK(calls == 2 && last_done == 2 && last_total == 2);  // 2 restarts, no classifier
     const FitMetrics m = evaluate_fit(r.model, fresh);
     std::printf("%s: fresh NMSE(log C) %.3g, r %.6f, %.3f s\n", trainer.c_str(), m.nmse_log,
                 m.r_log, r.wall_time_s);

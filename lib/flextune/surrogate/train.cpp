@@ -478,7 +478,12 @@ TrainReport train(const data::Dataset& d, const TrainOptions& o) {
   // Regressor restarts, for all members at once (job = member × restart).
   const auto t_reg = Clock::now();
   const int K = static_cast<int>(members.size());
-  const int total_fits = K * o.restarts + o.classifier_restarts;
+  // The classifier is fitted only when the non-test patterns include an unstable one.
+  bool any_unstable = false;
+  for (const auto* rows : {&fit_rows, &val_rows}) {
+    for (auto r : *rows) any_unstable = any_unstable || !d.stable[r];
+  }
+  const int total_fits = K * o.restarts + (any_unstable ? o.classifier_restarts : 0);
   int fits_done = 0;
   std::mutex progress_mutex;
   const auto fitted = [&] {
