@@ -20,13 +20,18 @@ function(flextune_add_cli_test name label regex)
 endfunction()
 # Same, and additionally requires a non-zero exit (ctest cannot combine WILL_FAIL with a
 # regex, so a small wrapper checks both).
-function(flextune_add_cli_failure_test name label regex)
+function(flextune_add_cli_failure_test_code name label code regex)
   # The arguments travel as one '|'-joined string (a ';' list would be split by add_test).
   string(JOIN "|" joined_args ${ARGN})
   add_test(NAME ${name}
     COMMAND ${CMAKE_COMMAND} -DCLI=${FLEXTUNE_CLI} "-DARGS=${joined_args}" "-DREGEX=${regex}"
-            -DWORKDIR=${CMAKE_CURRENT_BINARY_DIR} -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
+            -DEXIT_CODE=${code} -DWORKDIR=${CMAKE_CURRENT_BINARY_DIR}
+            -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
   set_tests_properties(${name} PROPERTIES LABELS ${label} TIMEOUT 120)
+endfunction()
+# Bad input: exit code 2.
+function(flextune_add_cli_failure_test name label regex)
+  flextune_add_cli_failure_test_code(${name} ${label} 2 "${regex}" ${ARGN})
 endfunction()
 
 # Every tests/<module>/ with a CMakeLists.txt; FLEXTUNE_SKIP_TEST_DIRS (a list of folder

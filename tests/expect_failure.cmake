@@ -1,5 +1,7 @@
-# Runs ${CLI} with ${ARGS} ('|'-separated); succeeds only when it exits non-zero AND its stderr/stdout match ${REGEX}.
-# Used for bad-input tests, where both the failure and the message are the contract.
+# Runs ${CLI} with ${ARGS} ('|'-separated); succeeds only when it exits with ${EXIT_CODE}
+# (the README's contract: 2 bad input, 3 unstable, 1 a file that cannot be read or
+# written) AND its stderr/stdout match ${REGEX}. Used for bad-input tests, where the
+# failure, its code and the message are all the contract.
 string(REPLACE "|" ";" arg_list "${ARGS}")
 execute_process(COMMAND ${CLI} ${arg_list}
   WORKING_DIRECTORY ${WORKDIR}
@@ -10,6 +12,9 @@ if(rc EQUAL 0)
 endif()
 if(NOT rc MATCHES "^[0-9]+$")
   message(FATAL_ERROR "the command did not exit normally: ${rc}")
+endif()
+if(NOT rc EQUAL EXIT_CODE)
+  message(FATAL_ERROR "expected exit code ${EXIT_CODE}, got ${rc}")
 endif()
 if(NOT "${out}${err}" MATCHES "${REGEX}")
   message(FATAL_ERROR "output does not match: ${REGEX}")

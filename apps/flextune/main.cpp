@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
   flextune::cli::add_check_command(app);
   try {
     app.parse(argc, argv);
+  } catch (const CLI::RuntimeError& e) {
+    return e.get_exit_code();  // a command's own result, e.g. 3: unstable
   } catch (const CLI::ParseError& e) {
     // --help and --version exit 0; every other parse error is bad input, exit code 2
     // as documented (CLI11's own codes, 105, 109, ..., are not).

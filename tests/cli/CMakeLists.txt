@@ -34,5 +34,10 @@ flextune_add_cli_failure_test(cli_unknown_option unit "--frobnicate" simulate --
 flextune_add_cli_failure_test(cli_bad_plot_extension unit "extension must be .png or .svg"
   simulate --plot out.jpg)
 # An unstable gain is reported as such, with a non-zero exit.
-flextune_add_cli_failure_test(cli_unstable_gain unit "is unstable: diverged"
+flextune_add_cli_failure_test_code(cli_unstable_gain unit 3 "is unstable: diverged"
   simulate --kp -300 --kd 10)
+# A file that cannot be written is exit code 1 (not the user's input, the machine's).
+flextune_add_cli_failure_test_code(cli_unwritable_csv unit 1 "cannot create a temporary file beside"
+  simulate --csv /nonexistent-folder/out.csv)
+flextune_add_cli_failure_test(cli_bad_horizon unit "t_final_s = 800: must be <= 700 s"
+  simulate --t-final 800)

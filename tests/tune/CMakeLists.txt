@@ -38,5 +38,5 @@ flextune_add_cli_failure_test(cli_tune_unknown_optimizer unit
   "--optimizer: newton not in" tune --model ${M} --optimizer newton)
 flextune_add_cli_failure_test(cli_tune_missing_model unit
   "model file .*no_such_model.json does not exist" tune --model no_such_model.json)
-flextune_add_cli_failure_test(cli_tune_no_stable_gain unit
+flextune_add_cli_failure_test_code(cli_tune_no_stable_gain unit 3
   "no stable gain in bounds" tune --strategy oracle --kp 5000)

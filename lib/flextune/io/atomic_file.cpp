@@ -55,6 +55,12 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view c
 }
 
 std::string read_file(const std::filesystem::path& path) {
+  // A file that is not there is the user's input naming the wrong file (bad input); one
+  // that is there but cannot be opened is a failure of the machine.
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) {
+    throw std::invalid_argument("cannot open " + path.string() + ": no such file");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error("cannot open " + path.string());
   std::ostringstream out;

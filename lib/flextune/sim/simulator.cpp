@@ -46,6 +46,9 @@ void require(bool ok, const std::string& name, double value, const char* rule) {
 void SimulationOptions::validate(const plant::ArmModel& model) const {
   require(std::isfinite(theta_ref_rad), "theta_ref_rad", theta_ref_rad, "finite");
   require(std::isfinite(t_final_s) && t_final_s > 0, "t_final_s", t_final_s, "finite and > 0");
+  // The criterion's weight e^t overflows a double beyond t = 709.78 s; a longer horizon
+  // would fail in the solver and read as an unstable run.
+  require(t_final_s <= 700, "t_final_s", t_final_s, "<= 700 s (the weight e^t overflows)");
   require(max_abs_error_rad > 0, "max_abs_error_rad", max_abs_error_rad, "> 0");
   require(max_abs_deflection_fraction_of_length > 0, "max_abs_deflection_fraction_of_length",
           max_abs_deflection_fraction_of_length, "> 0");
