@@ -86,7 +86,8 @@ void run_dataset(const DatasetOptions& opt) {
 void add_dataset_command(CLI::App& app) {
   auto opt = std::make_shared<DatasetOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "dataset", "run the simulator on a space-filling design of (theta_ref, Mt, Kp, Kd, Kvc)");
+      "dataset",
+      "run the simulator on a design (space-filling or adaptive) of (theta_ref, Mt, Kp, Kd, Kvc)");
   cmd->add_option("--n", opt->n, "number of patterns")->capture_default_str();
   cmd->add_option("--design", opt->design,
                   "lhs, sobol, random, or adaptive (an LHS share, then stages chosen by a "
