@@ -8,6 +8,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <thread>
 
 using namespace flextune;
@@ -41,10 +42,9 @@ std::vector<std::array<double, 5>> points(std::size_t n) {
   std::vector<std::array<double, 5>> p;
   const auto d = data::Domain::arm_default();
   for (const auto& u : data::unit_design(data::DesignKind::random, n, 5, 7)) {
+    const std::vector<double> v = d.from_unit(u);
     std::array<double, 5> x{};
-    for (int i = 0; i < 5; ++i) {
-      x[i] = d.variables[i].lower + u[i] * (d.variables[i].upper - d.variables[i].lower);
-    }
+    std::copy(v.begin(), v.end(), x.begin());
     p.push_back(x);
   }
   return p;

@@ -118,6 +118,22 @@ Domain Domain::from_json(const nlohmann::json& j, const std::vector<std::string>
   return d;
 }
 
+std::vector<double> Domain::from_unit(const std::vector<double>& u) const {
+  std::vector<double> x(u.size());
+  for (std::size_t i = 0; i < u.size(); ++i) {
+    x[i] = variables[i].lower + u[i] * (variables[i].upper - variables[i].lower);
+  }
+  return x;
+}
+
+std::vector<double> Domain::to_unit(const std::vector<double>& x) const {
+  std::vector<double> u(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    u[i] = (x[i] - variables[i].lower) / (variables[i].upper - variables[i].lower);
+  }
+  return u;
+}
+
 bool Domain::operator==(const Domain& other) const {
   if (variables.size() != other.variables.size()) return false;
   for (std::size_t i = 0; i < variables.size(); ++i) {

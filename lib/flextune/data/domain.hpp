@@ -35,6 +35,10 @@ struct Domain {
   /// first variable outside, its value and its range.
   bool contains(const double* x, std::string* why) const;
 
+  /// A point of the unit box [0, 1]^size() in physical units, and back.
+  std::vector<double> from_unit(const std::vector<double>& u) const;
+  std::vector<double> to_unit(const std::vector<double>& x) const;
+
   /// {"theta_ref_deg": [5, 25], ...} in variable order.
   nlohmann::json to_json() const;
   /// Overrides ranges from a JSON object {name: [lower, upper]}; an unknown name, a

@@ -85,12 +85,7 @@ nlohmann::json generation_provenance(const GenerateOptions& o) {
 
 std::vector<std::vector<double>> design_points(const GenerateOptions& o) {
   auto points = unit_design(o.design, o.n, o.domain.size(), o.seed);
-  for (auto& p : points) {
-    for (std::size_t d = 0; d < p.size(); ++d) {
-      const Variable& v = o.domain.variables[d];
-      p[d] = v.lower + p[d] * (v.upper - v.lower);
-    }
-  }
+  for (auto& p : points) p = o.domain.from_unit(p);
   return points;
 }
 

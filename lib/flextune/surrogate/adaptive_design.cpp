@@ -56,29 +56,16 @@ nlohmann::json adaptive_provenance(const data::GenerateOptions& options,
 
 namespace {
 
-std::vector<double> unit_coordinates(const std::vector<double>& x, const data::Domain& d) {
-  std::vector<double> z(x.size());
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    z[i] = (x[i] - d.variables[i].lower) / (d.variables[i].upper - d.variables[i].lower);
-  }
-  return z;
-}
-
 double squared_distance(const std::vector<double>& a, const std::vector<double>& b) {
   double s = 0;
   for (std::size_t i = 0; i < a.size(); ++i) s += (a[i] - b[i]) * (a[i] - b[i]);
   return s;
 }
 
-std::vector<std::vector<double>> scaled(const std::vector<std::vector<double>>& unit,
+std::vector<std::vector<double>> scaled(std::vector<std::vector<double>> unit,
                                         const data::Domain& d) {
-  std::vector<std::vector<double>> out = unit;
-  for (auto& p : out) {
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      p[i] = d.variables[i].lower + p[i] * (d.variables[i].upper - d.variables[i].lower);
-    }
-  }
-  return out;
+  for (auto& p : unit) p = d.from_unit(p);
+  return unit;
 }
 
 }  // namespace
@@ -108,13 +95,15 @@ std::vector<std::size_t> choose_points(const Model& screening,
                     });
   order.resize(shortlist);
 
+  std::vector<std::vector<double>> existing_unit;
+  existing_unit.reserve(existing.size());
+  for (const auto& e : existing) existing_unit.push_back(domain.to_unit(e));
   std::vector<std::vector<double>> z(shortlist);
   std::vector<double> nearest(shortlist, std::numeric_limits<double>::infinity());
   for (std::size_t s = 0; s < shortlist; ++s) {
-    z[s] = unit_coordinates(candidates[order[s]], domain);
-    for (const auto& e : existing) {
-      nearest[s] = std::min(nearest[s], squared_distance(z[s], unit_coordinates(e, domain)));
-    }
+    z[s] = domain.to_unit(candidates[order[s]]);
+    for (const auto& e : existing_unit)
+      nearest[s] = std::min(nearest[s], squared_distance(z[s], e));
   }
   std::vector<std::size_t> chosen;
   std::vector<char> taken(shortlist, 0);
