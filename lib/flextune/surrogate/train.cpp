@@ -478,12 +478,14 @@ TrainReport train(const data::Dataset& d, const TrainOptions& o) {
   // Regressor restarts, for all members at once (job = member × restart).
   const auto t_reg = Clock::now();
   const int K = static_cast<int>(members.size());
-  // The classifier is fitted only when the non-test patterns include an unstable one.
-  bool any_unstable = false;
-  for (const auto* rows : {&fit_rows, &val_rows}) {
-    for (auto r : *rows) any_unstable = any_unstable || !d.stable[r];
-  }
-  const int total_fits = K * o.restarts + (any_unstable ? o.classifier_restarts : 0);
+  // The classifier learns from every non-test pattern (stable and not), and is fitted
+  // only when they include an unstable one.
+  std::vector<std::size_t> cls_rows = fit_rows;
+  cls_rows.insert(cls_rows.end(), val_rows.begin(), val_rows.end());
+  std::sort(cls_rows.begin(), cls_rows.end());
+  std::size_t n_unstable = 0;
+  for (auto r : cls_rows) n_unstable += d.stable[r] ? 0 : 1;
+  const int total_fits = K * o.restarts + (n_unstable > 0 ? o.classifier_restarts : 0);
   int fits_done = 0;
   std::mutex progress_mutex;
   const auto fitted = [&] {
@@ -521,11 +523,6 @@ TrainReport train(const data::Dataset& d, const TrainOptions& o) {
 
   // Classifier, on every non-test pattern (stable and not).
   const auto t_cls = Clock::now();
-  std::vector<std::size_t> cls_rows = fit_rows;
-  cls_rows.insert(cls_rows.end(), val_rows.begin(), val_rows.end());
-  std::sort(cls_rows.begin(), cls_rows.end());
-  std::size_t n_unstable = 0;
-  for (auto r : cls_rows) n_unstable += d.stable[r] ? 0 : 1;
   Mlp classifier;
   std::vector<int> cls_sizes{static_cast<int>(dims)};
   cls_sizes.insert(cls_sizes.end(), o.classifier_hidden.begin(), o.classifier_hidden.end());
