@@ -97,6 +97,21 @@ SurrogateObjective::SurrogateObjective(const surrogate::Model& model, const Task
   }
 }
 
+void SurrogateObjective::require_bounds_in_domain(const std::vector<double>& lower,
+                                                  const std::vector<double>& upper) const {
+  for (std::size_t g = 0; g < dimension(); ++g) {
+    const auto i = static_cast<std::size_t>(index_[g]);
+    const double lo = model_.input_lower()[i], hi = model_.input_upper()[i];
+    if (lower[g] < lo || upper[g] > hi) {
+      std::ostringstream out;
+      out << "bounds for " << gain_names()[g] << " [" << lower[g] << ", " << upper[g]
+          << "] reach outside the surrogate's domain [" << lo << ", " << hi
+          << "]: narrow them, train a model on a wider domain, or use the oracle strategy";
+      throw std::invalid_argument(out.str());
+    }
+  }
+}
+
 void SurrogateObjective::inputs(const double* gains, double* x) const {
   for (std::size_t k = 0; k < fixed_inputs_.size(); ++k) x[k] = fixed_inputs_[k];
   for (std::size_t i = 0; i < dimension(); ++i) x[index_[i]] = gains[i];

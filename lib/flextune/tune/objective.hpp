@@ -76,6 +76,10 @@ class SurrogateObjective final : public Objective {
   bool has_gradient() const override { return true; }
   Evaluation evaluate_with_gradient(const double* gains, double* dC_dgain) const override;
   double stable_probability(const double* gains) const;
+  /// The network is only trusted where it was trained: throws std::invalid_argument when
+  /// the bounds of a tuned gain reach outside the model's domain.
+  void require_bounds_in_domain(const std::vector<double>& lower,
+                                const std::vector<double>& upper) const;
 
  private:
   void inputs(const double* gains, double* x) const;

@@ -60,25 +60,6 @@ double first_kvc(const std::vector<std::string>& names, const std::vector<double
   return fixed.kvc_V_s_per_m2;
 }
 
-// The network is only trusted where it was trained: bounds reaching beyond its domain
-// would let the optimiser wander into pure extrapolation.
-void check_bounds_in_domain(const surrogate::Model& model, const TuneRequest& request) {
-  const auto& names = model.input_names();
-  for (std::size_t g = 0; g < request.gains.size(); ++g) {
-    const auto it = std::find(names.begin(), names.end(), request.gains[g]);
-    if (it == names.end()) continue;  // SurrogateObjective has already refused it
-    const auto i = static_cast<std::size_t>(it - names.begin());
-    const double lo = model.input_lower()[i], hi = model.input_upper()[i];
-    if (request.lower[g] < lo || request.upper[g] > hi) {
-      std::ostringstream out;
-      out << "bounds for " << request.gains[g] << " [" << request.lower[g] << ", "
-          << request.upper[g] << "] reach outside the surrogate's domain [" << lo << ", " << hi
-          << "]: narrow them, train a model on a wider domain, or use the oracle strategy";
-      throw std::invalid_argument(out.str());
-    }
-  }
-}
-
 }  // namespace
 
 TuneResult tune(const TuneRequest& request) {
@@ -98,7 +79,7 @@ TuneResult tune(const TuneRequest& request) {
   std::unique_ptr<SurrogateObjective> surrogate;
   if (request.strategy == "surrogate" || request.strategy == "surrogate-then-oracle") {
     surrogate = std::make_unique<SurrogateObjective>(*request.model, request.task, request.gains);
-    check_bounds_in_domain(*request.model, request);
+    surrogate->require_bounds_in_domain(request.lower, request.upper);
   }
 
   MinimizeOptions base;
