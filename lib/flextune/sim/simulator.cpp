@@ -8,12 +8,13 @@
 #include <stdexcept>
 
 // Integrator choice, by measurement (2-core Debian 12 VM, N = 2, criterion only; 16 tasks
-// across the default domain against a DP5 run at rtol 1e-13; README "Simulator
-// performance" has the table):
+// across the default domain against a DP5 run at rtol 1e-13; docs/performance.md has the
+// table; times are CPU per 10 s run of the default task at Kvc = 2e5, bench_simulation):
 //  - Debian's SUNDIALS is built without optimisation, so vector kernels dominated the
-//    cost; util/fast_nvector replaces them (8 ms -> 2 ms for the same run).
-//  - CVODE Adams (fixed point) needs the fewest RHS evaluations (~19 000 at rtol 1e-8)
-//    but its per-step overhead (unoptimised library code) made it ~8 ms; BDF is worse.
+//    cost; util/fast_nvector replaces them (8 ms -> 2.8 ms for the same run).
+//  - CVODE Adams (fixed point) needs the fewest RHS evaluations (14 500 against Cash–Karp's
+//    30 200 at these tolerances) but its per-step overhead (unoptimised library code)
+//    makes it 5.7 ms; BDF is worse (8.7 ms).
 //  - ARKODE ERK pairs have little per-step overhead. The |δ|δ̇ term has a kink at δ = 0
 //    that caps the benefit of high order: Verner 6(5) and Fehlberg 8(7) were slower and
 //    less accurate than the 5th-order pairs. Cash–Karp 5(4) at rtol 1e-8 and absolute
