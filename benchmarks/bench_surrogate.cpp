@@ -1,4 +1,4 @@
-// Surrogate costs (issue 3): one evaluation of the network (goal ≤ 200 ns for the
+// Surrogate costs: one evaluation of the network (goal ≤ 200 ns for the
 // chapter's 5-5-7-1), with gradient, feasibility, batched; and end to end, generating
 // 220 LHS patterns with the oracle (goal < 2 s on 2 cores) and training on them (goal
 // < 1 s for 5-5-7-1).
@@ -124,7 +124,7 @@ const data::Dataset& dataset_220() {
   return d;
 }
 
-// Oracle patterns: 220 LHS points on all cores (the issue's goal is for 2 cores).
+// Oracle patterns: 220 LHS points on all cores (the goal is for 2 cores).
 void BM_Generate220(benchmark::State& state) {
   data::GenerateOptions o;
   o.n = 220;

@@ -1,4 +1,4 @@
-# Surrogate benchmarks (issue 3): one prediction (single and batched), and the end-to-end
+# Surrogate benchmarks: one prediction (single and batched), and the end-to-end
 # costs: generating 220 oracle patterns and training on them.
 #   ./build/benchmarks/bench_surrogate --benchmark_filter=Predict
 add_executable(bench_surrogate ${CMAKE_CURRENT_LIST_DIR}/bench_surrogate.cpp)

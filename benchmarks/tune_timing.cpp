@@ -1,5 +1,5 @@
 // End-to-end cost of finding Kvc on the default task, every strategy measured in one run
-// with the criterion it reached, and the ratios the issue asks for:
+// with the criterion it reached, and their speed-ups over the 40-point sweep:
 //   ./build/benchmarks/tune_timing [repetitions=5]
 // plus the cost of one criterion evaluation, oracle against surrogate. The default
 // surrogate is built (or loaded from the cache) first and not counted.

@@ -1,4 +1,4 @@
-// flextune dataset: oracle patterns on a space-filling design (DESIGN §5, issue 3).
+// flextune dataset: oracle patterns on a space-filling design (DESIGN §5).
 #include "cli_common.hpp"
 #include "commands.hpp"
 

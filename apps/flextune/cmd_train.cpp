@@ -1,4 +1,4 @@
-// flextune train: fits the surrogate network to a data set (DESIGN §5, issue 3).
+// flextune train: fits the surrogate network to a data set (DESIGN §5).
 #include "cli_common.hpp"
 #include "commands.hpp"
 

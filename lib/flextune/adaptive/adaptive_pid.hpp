@@ -42,7 +42,7 @@ namespace flextune::adaptive {
 
 /// The designer's gains. Matrices given as 1×1 mean that multiple of the identity; H1, H2
 /// hold the diagonals (one entry: the same for every output). Empty fields take the
-/// defaults below, the defaults for a 2-output plant, scaled to m outputs.
+/// defaults below, chosen for a 2-output plant and scaled to m outputs.
 struct AdaptiveGains {
   double gamma_I = 2.0;      ///< γ_I > 0
   Eigen::VectorXd H1;        ///< diag, > 0; default 4 (Case B: the design's H)

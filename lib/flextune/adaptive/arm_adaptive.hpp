@@ -1,5 +1,5 @@
 // The flexible arm (DESIGN §1) as a linear plant for the adaptive PID, and the step task
-// of the comparison with the tuned MPID (DESIGN §7, issue 5's `compare`).
+// of the comparison with the tuned MPID (DESIGN §7; the `compare` command).
 //
 // State z = [x; ẋ], x = [θ, q_1..q_N]:  ż = A z + B u with
 //   A = [[0, I], [−M⁻¹K, −M⁻¹D]],  B = [0; M⁻¹ e₀ ku],

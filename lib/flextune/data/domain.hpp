@@ -21,7 +21,7 @@ struct Domain {
   std::vector<Variable> variables;
 
   /// θref [5, 25] deg, Mt [0.25, 0.5] kg, Kp [300, 800] V/rad, Kd [100, 400] V s/rad,
-  /// Kvc [0, 1e6] V s/m² (issue 3), named theta_ref_deg, payload_kg, kp, kd, kvc.
+  /// Kvc [0, 1e6] V s/m², named theta_ref_deg, payload_kg, kp, kd, kvc.
   static Domain arm_default();
 
   std::size_t size() const { return variables.size(); }

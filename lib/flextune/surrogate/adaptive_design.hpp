@@ -1,10 +1,10 @@
-// A data set designed in stages around the stability cliff (issue 3, "handle the cliff
-// deliberately"). A space-filling LHS spends its oracle runs evenly, but the surrogate's
-// error sits almost all where C climbs steeply before the arm goes unstable (high Kvc,
-// high Kp, low Kd), which 220 LHS patterns sample with four or five points. Here a first
-// LHS share is run, a cheap screening model is trained on it, and each further stage runs
-// the oracle where that model is least sure: predicted stability near 1/2, or predicted
-// log C near the top of the stable range; a greedy maximin choice keeps the points apart.
+// A data set designed in stages around the stability cliff. A space-filling LHS spends its
+// oracle runs evenly, but the surrogate's error sits almost all where C climbs steeply
+// before the arm goes unstable (high Kvc, high Kp, low Kd), which 220 LHS patterns sample
+// with four or five points. Here a first LHS share is run, a cheap screening model is
+// trained on it, and each further stage runs the oracle where that model is least sure:
+// predicted stability near 1/2, or predicted log C near the top of the stable range; a
+// greedy maximin choice keeps the points apart.
 //
 // Measured (220 patterns, default domain, eight seeds, 1000 fresh uniform-random test
 // patterns; README "The surrogate"): the default model's NMSE on log C, mean 0.0099 and
