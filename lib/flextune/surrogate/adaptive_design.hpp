@@ -7,7 +7,7 @@
 // greedy maximin choice keeps the points apart.
 //
 // Measured (220 patterns, default domain, eight seeds, 1000 fresh uniform-random test
-// patterns; README "The surrogate"): the default model's NMSE on log C, mean 0.0099 and
+// patterns; docs/surrogate.md): the default model's NMSE on log C, mean 0.0099 and
 // worst 0.013 (on LHS designs 0.022 and 0.053); 23–24 of the 24 unstable test patterns
 // flagged (LHS 11–24) and at most 6 of the 976 stable ones (LHS up to 29).
 //

@@ -1,12 +1,12 @@
 // Optimised kernels for SUNDIALS' serial N_Vector, installed into a vector's ops table.
 //
 // Why hand-written: Debian's SUNDIALS 6.4.1 packages are compiled without optimisation
-// (every function spills its arguments to the stack; see README "Simulator
-// performance"). With a 7-element state the integrators spend most of their time in
-// these vector kernels, not in the model: N_VLinearCombination_Serial alone took 55 %
-// of a simulation. SUNDIALS lets a user replace any vector operation through the ops
-// table, and vectors cloned from the template (all of the integrator's internal
-// vectors) inherit it. Semantics are those of the SUNDIALS serial implementation.
+// (every function spills its arguments to the stack; see docs/performance.md). With a
+// 7-element state the integrators spend most of their time in these vector kernels, not
+// in the model: N_VLinearCombination_Serial alone took 55 % of a simulation. SUNDIALS
+// lets a user replace any vector operation through the ops table, and vectors cloned
+// from the template (all of the integrator's internal vectors) inherit it. Semantics are
+// those of the SUNDIALS serial implementation.
 #pragma once
 
 #include <sundials/sundials_nvector.h>
