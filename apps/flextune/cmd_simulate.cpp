@@ -108,12 +108,17 @@ int run_simulate(const SimulateOptions& o) {
     std::printf("\n");
     for (const auto& run : runs) {
       const auto& c = run.result.criteria;
+      // A stable run whose joint never stays in the 2 % band (DESIGN §9) is said so: its
+      // criterion can be small while the arm is far from the target.
+      const char* state = !run.result.stable   ? "UNSTABLE"
+                          : run.result.settled ? "stable, settled"
+                                               : "stable, NOT SETTLED";
       std::printf(
-          "%-14s criterion %-12.6g %s  settling %.3f s  overshoot %.2f %%  peak |u| %.1f V"
-          "  (%ld RHS evaluations, %.2f ms)\n",
-          run.label.c_str(), c.criterion, run.result.stable ? "stable  " : "UNSTABLE",
-          c.settling_time_s, c.overshoot_percent, c.peak_abs_command_V, run.result.rhs_evaluations,
-          run.result.wall_time_s * 1e3);
+          "%-14s criterion %-12.6g %s  settling %.3f s  overshoot %.2f %%  rise %.3f s"
+          "  peak |u| %.1f V  final error %.3g deg  (%ld RHS evaluations, %.2f ms)\n",
+          run.label.c_str(), c.criterion, state, c.settling_time_s, c.overshoot_percent,
+          c.rise_time_s, c.peak_abs_command_V, rad_to_deg(c.final_error_rad),
+          run.result.rhs_evaluations, run.result.wall_time_s * 1e3);
       if (!run.result.stable) std::printf("               %s\n", run.result.reason.c_str());
     }
   }

@@ -21,7 +21,8 @@ struct LabelledRun {
   SimulationResult result;
 };
 
-/// The criteria, stability and cost of a run as JSON (∞ and NaN become null).
+/// The criteria (DESIGN §8's metric names), stability, `settled` and cost of a run as JSON
+/// (∞ and NaN become null: a settling time of null means not settled).
 nlohmann::json criteria_json(const SimulationResult& result);
 
 /// Trajectories of several runs as CSV text (a `kvc` column first), SI units except

@@ -1,9 +1,11 @@
+#include <flextune/criterion/step_metrics.hpp>
 #include <flextune/sim/arm_dynamics.hpp>
 #include <flextune/sim/simulator.hpp>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -46,6 +48,24 @@ void require(bool ok, const std::string& name, double value, const char* rule) {
 void SimulationOptions::validate(const plant::ArmModel& model) const {
   require(std::isfinite(theta_ref_rad), "theta_ref_rad", theta_ref_rad, "finite");
   require(std::isfinite(t_final_s) && t_final_s > 0, "t_final_s", t_final_s, "finite and > 0");
+  require(std::isfinite(metrics_interval_s) && metrics_interval_s > 0, "metrics_interval_s",
+          metrics_interval_s, "finite and > 0");
+  // A horizon shorter than one interval of the §9 grid resolves none of the metrics. It
+  // also printed a negative criterion: the integrator's first step is longer than such a
+  // horizon, and the value at t_final is interpolated back (cubic Hermite) from far beyond.
+  if (!(t_final_s >= metrics_interval_s)) {
+    std::ostringstream out;
+    out.precision(10);
+    out << "invalid simulation option t_final_s = " << t_final_s
+        << ": must be >= metrics_interval_s = " << metrics_interval_s
+        << " s (the grid of the time-domain metrics)";
+    throw std::invalid_argument(out.str());
+  }
+  if (time_domain_metrics) {
+    require(theta_ref_rad != 0, "theta_ref_rad", theta_ref_rad,
+            "non-zero for the time-domain metrics (the settling band and the overshoot are "
+            "fractions of theta_ref)");
+  }
   // The criterion's weight e^t overflows a double beyond t = 709.78 s; a longer horizon
   // would fail in the solver and read as an unstable run.
   require(t_final_s <= 700, "t_final_s", t_final_s, "<= 700 s (the weight e^t overflows)");
@@ -55,8 +75,6 @@ void SimulationOptions::validate(const plant::ArmModel& model) const {
   require(max_abs_command_V > 0, "max_abs_command_V (u_max)", max_abs_command_V, "> 0");
   require(std::isfinite(sample_interval_s) && sample_interval_s >= 0, "sample_interval_s",
           sample_interval_s, "finite and >= 0");
-  require(std::isfinite(metrics_interval_s) && metrics_interval_s > 0, "metrics_interval_s",
-          metrics_interval_s, "finite and > 0");
   require(settling_band_fraction > 0 && settling_band_fraction < 1, "settling_band_fraction",
           settling_band_fraction, "in (0, 1)");
   require(integrator.relative_tolerance > 0 && integrator.relative_tolerance < 1,
@@ -77,26 +95,21 @@ void SimulationOptions::validate(const plant::ArmModel& model) const {
 
 namespace {
 
-// Tracks settling time, overshoot, peak |u| and the trajectory from observed states.
+// Feeds the observed response to the §9 metrics and stores the trajectory.
 class Observer {
  public:
   Observer(const plant::ArmModel& model, const ArmDynamics& dynamics,
            const SimulationOptions& options, SimulationResult& result)
       : model_(model), dynamics_(dynamics), options_(options), result_(result) {
-    band_ = options.settling_band_fraction * std::max(std::fabs(options.theta_ref_rad), 1e-12);
-    direction_ = options.theta_ref_rad >= 0 ? 1.0 : -1.0;
+    if (options.time_domain_metrics) {
+      metrics_.emplace(options.theta_ref_rad, options.settling_band_fraction);
+    }
   }
 
-  void observe(double t, const double* y, bool store) {
+  void observe(double t, const double* y, bool metrics, bool store) {
     const control::Signals s = signals_of(model_, options_.theta_ref_rad, t, y);
     const double u = dynamics_.command(t, y);
-    if (options_.time_domain_metrics) {
-      if (std::fabs(s.e_rad) > band_) last_outside_band_s_ = t;
-      peak_excursion_ = std::max(peak_excursion_, direction_ * s.theta_rad);
-      peak_abs_u_ = std::max(peak_abs_u_, std::fabs(u));
-      last_error_ = s.e_rad;
-      observed_ = true;
-    }
+    if (metrics) metrics_->add(t, s.theta_rad, u, s.delta_m);
     if (store) {
       Trajectory& tr = result_.trajectory;
       tr.t_s.push_back(t);
@@ -113,13 +126,15 @@ class Observer {
   }
 
   void finish(Criteria& c) const {
-    if (!observed_) return;
-    const double ref = std::fabs(options_.theta_ref_rad);
-    c.settling_time_s = last_outside_band_s_;
-    c.peak_theta_rad = direction_ * peak_excursion_;
-    c.overshoot_percent = ref > 0 ? std::max(0.0, 100.0 * (peak_excursion_ - ref) / ref) : 0.0;
-    c.peak_abs_command_V = peak_abs_u_;
-    c.final_error_rad = last_error_;
+    if (!metrics_) return;
+    const criterion::StepMetrics m = metrics_->finish();
+    c.settling_time_s = m.settling_time_s;
+    c.overshoot_percent = m.overshoot_percent;
+    c.rise_time_s = m.rise_time_s;
+    c.peak_theta_rad = m.peak_theta_rad;
+    c.peak_abs_command_V = m.peak_abs_command_V;
+    c.final_error_rad = m.final_error_rad;
+    c.peak_tip_deflection_m = m.peak_tip_deflection_m;
   }
 
  private:
@@ -127,9 +142,7 @@ class Observer {
   const ArmDynamics& dynamics_;
   const SimulationOptions& options_;
   SimulationResult& result_;
-  double band_ = 0, direction_ = 1;
-  double last_outside_band_s_ = 0, peak_excursion_ = -INFINITY, peak_abs_u_ = 0, last_error_ = 0;
-  bool observed_ = false;
+  std::optional<criterion::StepMetricsAccumulator> metrics_;
 };
 
 bool all_finite(const double* y, int n) {
@@ -187,20 +200,26 @@ SimulationResult simulate(const plant::ArmModel& model, const control::ControlLa
   Observer observer(model, dynamics, options, result);
   const double t_final = options.t_final_s;
   const bool store = options.sample_interval_s > 0;
-  const double observe_every =
-      options.time_domain_metrics
-          ? (store ? std::min(options.metrics_interval_s, options.sample_interval_s)
-                   : options.metrics_interval_s)
-          : (store ? options.sample_interval_s : t_final);
-  // Observation k is at k·observe_every (computed, not accumulated, so no drift);
-  // a sample is stored when the observation reaches the next sample time.
+  const bool metrics = options.time_domain_metrics;
+  // Metrics are observed at k·metrics_interval_s (§9's grid, t_final included), samples
+  // stored at i·sample_interval_s; both computed, not accumulated, so there is no drift.
+  // The integrator is stopped at whichever comes next.
   const double time_eps = 1e-9 * t_final;
-  long k = 0, next_sample = 0;
+  long next_metric = 0, next_sample = 0;
+  auto metric_time = [&](long i) { return std::min(t_final, i * options.metrics_interval_s); };
   auto sample_time = [&](long i) { return std::min(t_final, i * options.sample_interval_s); };
+  auto next_target = [&] {
+    double target = t_final;
+    if (metrics) target = std::min(target, metric_time(next_metric));
+    if (store) target = std::min(target, sample_time(next_sample));
+    return target;
+  };
   auto observe = [&](double t, const double* y) {
+    const bool at_metric = metrics && t >= metric_time(next_metric) - time_eps;
+    if (at_metric) ++next_metric;
     const bool take = store && t >= sample_time(next_sample) - time_eps;
     if (take) ++next_sample;
-    observer.observe(t, y, take);
+    if (at_metric || take) observer.observe(t, y, at_metric, take);
   };
   observe(0.0, y0.data());
 
@@ -211,8 +230,7 @@ SimulationResult simulate(const plant::ArmModel& model, const control::ControlLa
   constexpr double kChatterWindow_s = 1e-3;
   constexpr int kMaxSwitchesPerWindow = 200;
   while (t < t_final - time_eps) {
-    const double target = std::min(t_final, (k + 1) * observe_every);
-    const ode::StepResult step = integrator.advance(target);
+    const ode::StepResult step = integrator.advance(next_target());
     t = step.t;
     if (step.outcome == ode::Outcome::failure) {
       result.stable = false;
@@ -255,7 +273,6 @@ SimulationResult simulate(const plant::ArmModel& model, const control::ControlLa
       }
       continue;
     }
-    ++k;
     observe(t, integrator.state());
   }
 
@@ -271,6 +288,10 @@ SimulationResult simulate(const plant::ArmModel& model, const control::ControlLa
   }
   observer.finish(c);
   result.t_end_s = t;
+  // §9: settled ⇔ the last grid sample (t_final, this state) is inside the band.
+  const double final_error = std::fabs(options.theta_ref_rad - y[0]);
+  result.settled = result.stable && options.theta_ref_rad != 0 &&
+                   final_error <= options.settling_band_fraction * std::fabs(options.theta_ref_rad);
   const ode::Statistics stats = integrator.statistics();
   result.rhs_evaluations = stats.rhs_evaluations;
   result.steps = stats.steps;

@@ -42,10 +42,12 @@ struct SimulationOptions {
   /// Also integrate ∫δ², ∫tδ², ∫e², ∫t|e| (else they are reported as NaN). Off makes the
   /// run about a third faster; the oracle turns it off.
   bool secondary_criteria = true;
-  /// Settling time, overshoot and peak |u| need the response between steps: when true,
-  /// the run is observed every `metrics_interval_s` (also when no trajectory is stored).
+  /// The DESIGN §9 metrics (settling time, overshoot, rise time, peak |u|, peak |δ|) need
+  /// the response between steps: when true, the run is observed on the grid
+  /// t_k = k·metrics_interval_s, t_final included (also when no trajectory is stored).
+  /// Needs θref ≠ 0. `settled` does not need it (see SimulationResult::settled).
   bool time_domain_metrics = false;
-  double metrics_interval_s = 1e-3;
+  double metrics_interval_s = 1e-3;  ///< §9's grid; also the shortest horizon accepted
   /// Settling band, as a fraction of |θref|.
   double settling_band_fraction = 0.02;
   /// Initial generalised coordinates and rates (empty: all zero, the step task).
@@ -72,16 +74,26 @@ struct Criteria {
   double integral_t_delta_sq = std::numeric_limits<double>::quiet_NaN();  ///< ∫tδ² dt
   double ise_error = std::numeric_limits<double>::quiet_NaN();            ///< ∫e² dt
   double itae_error = std::numeric_limits<double>::quiet_NaN();           ///< ∫t|e| dt
-  /// From the observed response (time_domain_metrics); NaN when not observed.
+  /// DESIGN §9, from the response observed on the metrics grid (time_domain_metrics; see
+  /// criterion::StepMetrics for the definitions); NaN when not observed. A run that
+  /// diverged has them over [0, t_end]. Settling time is +∞ when not settled, rise time +∞
+  /// when 90 % of θref is never reached.
   double settling_time_s = std::numeric_limits<double>::quiet_NaN();
   double overshoot_percent = std::numeric_limits<double>::quiet_NaN();
+  double rise_time_s = std::numeric_limits<double>::quiet_NaN();
   double peak_theta_rad = std::numeric_limits<double>::quiet_NaN();
-  double peak_abs_command_V = std::numeric_limits<double>::quiet_NaN();
-  double final_error_rad = std::numeric_limits<double>::quiet_NaN();
+  double peak_abs_command_V = std::numeric_limits<double>::quiet_NaN();  ///< after saturation
+  double final_error_rad = std::numeric_limits<double>::quiet_NaN();     ///< |e(t_end)|
+  double peak_tip_deflection_m = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct SimulationResult {
   bool stable = false;
+  /// DESIGN §9: stable, and the settling time on the metrics grid is finite — which holds
+  /// exactly when the grid's last sample, at t_final, is inside the band
+  /// |θ − θref| ≤ band·|θref|. So it is decided from the final state, at no cost, with or
+  /// without time_domain_metrics. False when θref = 0 (no step, no band).
+  bool settled = false;
   std::string reason;  ///< "completed", or why the run diverged or failed
   double t_end_s = 0;
   Criteria criteria;

@@ -1,0 +1,1 @@
+flextune_add_test(test_step_metrics unit test_step_metrics.cpp)

@@ -1,0 +1,98 @@
+// DESIGN §9's metrics on synthetic sampled responses whose values are computed by hand.
+#include <flextune/criterion/step_metrics.hpp>
+
+#include "check.hpp"
+
+#include <cmath>
+#include <vector>
+
+using flextune::criterion::step_metrics;
+using flextune::criterion::StepMetrics;
+using flextune::criterion::StepMetricsAccumulator;
+
+namespace {
+
+std::vector<double> times(std::size_t n) {
+  std::vector<double> t(n);
+  for (std::size_t i = 0; i < n; ++i) t[i] = static_cast<double>(i);
+  return t;
+}
+
+std::vector<double> scaled(std::vector<double> v, double factor) {
+  for (double& x : v) x *= factor;
+  return v;
+}
+
+}  // namespace
+
+int main() {
+  // A ramp θ = t/4 up to θref = 1, then held: 10 % at t = 0.4 and 90 % at t = 3.6 (both
+  // between samples, by linear interpolation); the last sample outside the 2 % band is
+  // t = 3 (θ = 0.75); no overshoot; no error at the end.
+  {
+    const std::vector<double> theta = {0, 0.25, 0.5, 0.75, 1, 1, 1, 1};
+    const std::vector<double> u(theta.size(), 0.0);
+    const StepMetrics m = step_metrics(times(theta.size()), theta, u, 1.0);
+    CHECK_NEAR(m.rise_time_s, 3.2, 1e-12, 0);
+    CHECK(m.settling_time_s == 3.0);
+    CHECK(m.settled());
+    CHECK(m.overshoot_percent == 0.0);
+    CHECK(m.final_error_rad == 0.0);
+    CHECK(std::isnan(m.peak_tip_deflection_m));  // no deflection given
+  }
+  // Overshoot to 1.2 (20 %), back to 0.95 (still outside the band, |e| = 0.05), then inside:
+  // settling at t = 3; 10 % at 0.1/0.5 = 0.2 s, 90 % at 1 + 0.4/0.7 s.
+  const std::vector<double> overshooting = {0, 0.5, 1.2, 0.95, 1.01, 1.0, 0.99};
+  const std::vector<double> u = {3, -7, 2, 1, 0, 0, 0};
+  const std::vector<double> delta = {0, -0.02, 0.01, 0.005, 0, 0, 0};
+  {
+    const StepMetrics m = step_metrics(times(7), overshooting, u, delta, 1.0);
+    CHECK_NEAR(m.overshoot_percent, 20.0, 1e-12, 0);
+    CHECK(m.settling_time_s == 3.0);
+    CHECK_NEAR(m.rise_time_s, 1 + 0.4 / 0.7 - 0.2, 1e-12, 0);
+    CHECK(m.peak_abs_command_V == 7.0);             // |u|, the negative peak
+    CHECK(m.peak_tip_deflection_m == 0.02);         // |δ|, the negative peak
+    CHECK_NEAR(m.final_error_rad, 0.01, 1e-12, 0);  // |e(ts)|: positive though θ < θref
+  }
+  // The mirror image (θref < 0) has the same metrics: the §9 formulas divide by θref.
+  {
+    const StepMetrics m = step_metrics(times(7), scaled(overshooting, -2.0), u, delta, -2.0);
+    CHECK_NEAR(m.overshoot_percent, 20.0, 1e-12, 0);
+    CHECK(m.settling_time_s == 3.0);
+    CHECK_NEAR(m.rise_time_s, 1 + 0.4 / 0.7 - 0.2, 1e-12, 0);
+    CHECK_NEAR(m.final_error_rad, 0.02, 1e-12, 0);
+  }
+  // The last sample outside the band is the last one: not settled (+inf), though the
+  // response passed through the band before.
+  {
+    const std::vector<double> theta = {0, 0.6, 1.0, 1.0, 1.1};
+    const StepMetrics m = step_metrics(times(5), theta, std::vector<double>(5, 0.0), 1.0);
+    CHECK(std::isinf(m.settling_time_s));
+    CHECK(!m.settled());
+    CHECK_NEAR(m.final_error_rad, 0.1, 1e-12, 0);
+  }
+  // Never reaching 90 %: rise time +inf (10 % reached at 0.25 s).
+  {
+    const std::vector<double> theta = {0, 0.4, 0.8, 0.85, 0.85};
+    const StepMetrics m = step_metrics(times(5), theta, std::vector<double>(5, 0.0), 1.0);
+    CHECK(std::isinf(m.rise_time_s));
+    CHECK(!m.settled());
+  }
+  // Already beyond 10 % at the first sample: the 10 % time is that sample's; never outside
+  // the band: settling time 0.
+  {
+    const std::vector<double> theta = {0.5, 0.9, 1.0};
+    StepMetricsAccumulator acc(0.5);
+    for (std::size_t i = 0; i < theta.size(); ++i) acc.add(0.5 * i, theta[i] * 0.5, 0, 0);
+    CHECK(acc.finish().rise_time_s == 0.5);  // 0.9·θref reached at the second sample
+    const StepMetrics inside = step_metrics({0, 1}, {1.0, 1.01}, {0, 0}, 1.0);
+    CHECK(inside.settling_time_s == 0.0);
+    CHECK(inside.settled());
+  }
+  // A zero step has no band (2 % of 0); misuse is refused, naming what is wrong.
+  CHECK_THROWS_WITH(step_metrics({0, 1}, {0, 0}, {0, 0}, 0.0), "theta_ref_rad = 0");
+  CHECK_THROWS_WITH(step_metrics({0, 1}, {0, 0}, {0}, 1.0), "equally long");
+  CHECK_THROWS_WITH(step_metrics({0, 1}, {0, 0}, {0, 0}, 1.0, 1.5), "band_fraction = 1.5");
+  CHECK_THROWS_WITH(step_metrics({1, 0}, {0, 0}, {0, 0}, 1.0), "increasing");
+  return flextune_test::report();
+}
