@@ -19,6 +19,8 @@ struct TuneCliOptions {
   std::string model_path, strategy = "surrogate-then-oracle", optimizer;
   double kvc_min = 0, kvc_max = 1e6;
   int points = 40;
+  int oracle_budget = tune::TuneRequest{}.oracle_budget;
+  int refine_budget = tune::TuneRequest{}.refine_budget;
   std::string plot_path;
   bool json = false;
 };
@@ -40,6 +42,10 @@ int run_tune(const TuneCliOptions& o) {
   request.strategy = o.strategy;
   request.optimizer = o.optimizer;
   request.sweep_points = o.points;
+  request.oracle_budget = o.oracle_budget;
+  // A smaller budget than the default's polish leaves the global search the larger share.
+  request.oracle_polish_budget = std::min(request.oracle_polish_budget, o.oracle_budget / 3);
+  request.refine_budget = o.refine_budget;
   request.validate();  // before the (possibly long) model build
   surrogate::Model model;
   if (o.strategy == "surrogate" || o.strategy == "surrogate-then-oracle") {
@@ -71,6 +77,8 @@ int run_tune(const TuneCliOptions& o) {
     j["criterion_oracle"] = finite_or_null(r.criterion_oracle);
     j["criterion_surrogate"] = finite_or_null(r.criterion_surrogate);
     j["stable"] = r.stable;
+    j["settled"] = r.settled;
+    j["at_bound"] = r.at_bound;
     j["found"] = r.found;
     j["oracle_evaluations"] = r.oracle_evaluations;
     j["surrogate_evaluations"] = r.surrogate_evaluations;
@@ -84,7 +92,7 @@ int run_tune(const TuneCliOptions& o) {
     std::printf("%s", r.report().c_str());
   }
   if (!r.found) {
-    std::fprintf(stderr, "flextune: no stable gain in bounds [%g, %g]\n", o.kvc_min, o.kvc_max);
+    std::fprintf(stderr, "flextune: no settled gain in bounds [%g, %g]\n", o.kvc_min, o.kvc_max);
     return 3;
   }
   return 0;
@@ -108,6 +116,14 @@ void add_tune_command(CLI::App& app) {
   cmd->add_option("--kvc-min", o->kvc_min, "lower bound on Kvc")->capture_default_str();
   cmd->add_option("--kvc-max", o->kvc_max, "upper bound on Kvc")->capture_default_str();
   cmd->add_option("--points", o->points, "grid points of the sweep strategy")
+      ->capture_default_str();
+  cmd->add_option("--oracle-budget", o->oracle_budget,
+                  "oracle evaluations of the oracle strategy (and of the fallback to it)")
+      ->check(CLI::Range(1, tune::kMaxOracleBudget))
+      ->capture_default_str();
+  cmd->add_option("--refine-budget", o->refine_budget,
+                  "oracle evaluations of the surrogate-then-oracle refinement")
+      ->check(CLI::Range(1, tune::kMaxOracleBudget))
       ->capture_default_str();
   cmd->add_option("--plot", o->plot_path, "responses with Kvc = 0, tuned and too large");
   cmd->add_flag("--json", o->json, "print one JSON object");

@@ -38,5 +38,37 @@ flextune_add_cli_failure_test(cli_tune_unknown_optimizer unit
   "--optimizer: newton not in" tune --model ${M} --optimizer newton)
 flextune_add_cli_failure_test(cli_tune_missing_model unit
   "model file .*no_such_model.json does not exist" tune --model no_such_model.json)
+# Kp 20000 diverges for every Kvc in the default bounds (a 101-point sweep confirms it).
 flextune_add_cli_failure_test_code(cli_tune_no_stable_gain unit 3
-  "no stable gain in bounds" tune --strategy oracle --kp 5000)
+  "no settled gain in bounds" tune --strategy oracle --kp 20000)
+
+# Wrong tuning answers (each printed a gain, or "no stable gain", with the wrong meaning).
+flextune_add_cli_failure_test(cli_tune_zero_step unit
+  "theta_ref_rad = 0: must be non-zero" tune --strategy oracle --theta-ref-deg 0)
+flextune_add_cli_failure_test(cli_tune_kvc_max_beyond_cap unit
+  "bounds for kvc: \\[0, 1e\\+308\\].*<= 1e\\+09" tune --strategy oracle --kvc-max 1e308)
+flextune_add_cli_failure_test(cli_tune_kd_beyond_cap unit
+  "kd = 1e\\+07.*<= 100000" tune --strategy oracle --kd 1e7)
+flextune_add_cli_failure_test(cli_tune_oracle_budget_absurd unit
+  "--oracle-budget: Value 1000000000 not in range 1 to 1000" tune --strategy oracle --oracle-budget 1000000000)
+flextune_add_cli_failure_test(cli_tune_refine_budget_zero unit
+  "--refine-budget: Value 0 not in range 1 to 1000" tune --model ${M} --refine-budget 0)
+flextune_add_cli_test(cli_tune_oracle_budget_used unit "\"oracle_evaluations\":7[,}]"
+  tune --strategy oracle --oracle-budget 7 --json)
+# Kd = 1e5 makes every Kvc's joint creep: stable runs that never settle. The sweep took the
+# smallest criterion among them; a tuner accepts only settled runs (DESIGN §9).
+flextune_add_cli_failure_test_code(cli_tune_no_settled_gain integration 3
+  "no settled gain in bounds" tune --strategy sweep --kd 1e5 --points 12)
+# A wide linear range defeated DIRECT (Kvc 6.7e7, 5000x the optimum, C 1.2 where the
+# optimum is ~2e-4): the tuned Kvc must be within the optimum's decade.
+flextune_add_cli_test(cli_tune_wide_kvc_range integration "\"kvc\":[1-9][0-9][0-9][0-9][0-9][0-9]?\\.[0-9]+,"
+  tune --strategy oracle --kvc-max 1e8 --json)
+# An optimum at a bound is named with the bound (the true optimum may lie beyond it).
+flextune_add_cli_test(cli_tune_at_bound_note integration
+  "note: kvc = [0-9.e+]+ is within 1 % of its upper bound 100000"
+  tune --strategy oracle --kvc-max 1e5)
+# Kp 5000 was "no stable gain" above: the linear search never tried a small Kvc, yet Kvc 0
+# settles (C 0.0715) and the optimum is near Kvc 170 (C 0.0711); the log coordinate finds it.
+flextune_add_cli_test(cli_tune_small_optimum integration
+  "criterion on the oracle 0\\.0711[0-9]*, stable and settled.*lower bound 0"
+  tune --strategy oracle --kp 5000)

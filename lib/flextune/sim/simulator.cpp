@@ -290,6 +290,7 @@ SimulationResult simulate(const plant::ArmModel& model, const control::ControlLa
   result.t_end_s = t;
   // §9: settled ⇔ the last grid sample (t_final, this state) is inside the band.
   const double final_error = std::fabs(options.theta_ref_rad - y[0]);
+  c.final_error_rad = final_error;
   result.settled = result.stable && options.theta_ref_rad != 0 &&
                    final_error <= options.settling_band_fraction * std::fabs(options.theta_ref_rad);
   const ode::Statistics stats = integrator.statistics();

@@ -83,7 +83,8 @@ struct Criteria {
   double rise_time_s = std::numeric_limits<double>::quiet_NaN();
   double peak_theta_rad = std::numeric_limits<double>::quiet_NaN();
   double peak_abs_command_V = std::numeric_limits<double>::quiet_NaN();  ///< after saturation
-  double final_error_rad = std::numeric_limits<double>::quiet_NaN();     ///< |e(t_end)|
+  /// |e(t_end)|, from the final state: set with or without time_domain_metrics.
+  double final_error_rad = std::numeric_limits<double>::quiet_NaN();
   double peak_tip_deflection_m = std::numeric_limits<double>::quiet_NaN();
 };
 

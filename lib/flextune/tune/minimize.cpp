@@ -4,6 +4,8 @@
 #include <ceres/gradient_problem_solver.h>
 #include <nlopt.hpp>
 
+#include <flextune/util/number_text.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -47,6 +49,16 @@ void MinimizeOptions::validate(std::size_t dimension) const {
       }
     }
   }
+  if (!log_offset.empty()) {
+    if (log_offset.size() != dimension)
+      throw std::invalid_argument("log_offset must have one entry per gain (or none)");
+    for (std::size_t i = 0; i < dimension; ++i) {
+      if (!(std::isfinite(log_offset[i]) && log_offset[i] >= 0)) {
+        throw std::invalid_argument("log_offset = " + util::number_text(log_offset[i]) +
+                                    ": must be finite and >= 0");
+      }
+    }
+  }
   if (max_evaluations < 1) {
     throw std::invalid_argument("max_evaluations = " + std::to_string(max_evaluations) +
                                 ": must be >= 1");
@@ -60,18 +72,41 @@ namespace {
 
 constexpr double kInfeasibleMargin = 5.0;
 
-// Works in s ∈ [0, 1]ⁿ (each gain scaled by its range), on f = log C with the penalty.
+// Works in s ∈ [0, 1]ⁿ (each gain scaled by its range, or its log coordinate by that
+// coordinate's range), on f = log C with the penalty.
 class Search {
  public:
   Search(const Objective& objective, const MinimizeOptions& options)
-      : objective_(objective), options_(options), n_(objective.dimension()) {}
+      : objective_(objective), options_(options), n_(objective.dimension()), log_span_(n_, 0.0) {
+    for (std::size_t i = 0; i < n_ && !options.log_offset.empty(); ++i) {
+      const double c = options.log_offset[i];
+      if (c > 0) log_span_[i] = std::log1p((options.upper[i] - options.lower[i]) / c);
+    }
+  }
+
+  double gain_of(std::size_t i, double s) const {
+    const double si = std::clamp(s, 0.0, 1.0);
+    const double lo = options_.lower[i], hi = options_.upper[i];
+    if (log_span_[i] > 0) {
+      // g − lower + c = c·e^(s·span): s = 0 and 1 give the bounds (clamped against rounding).
+      return std::min(hi, lo + options_.log_offset[i] * std::expm1(si * log_span_[i]));
+    }
+    return lo + si * (hi - lo);
+  }
+  double coordinate_of(std::size_t i, double g) const {
+    const double lo = options_.lower[i], hi = options_.upper[i];
+    if (log_span_[i] > 0) return std::log1p((g - lo) / options_.log_offset[i]) / log_span_[i];
+    return (g - lo) / (hi - lo);
+  }
+  /// dg/ds.
+  double slope(std::size_t i, double g) const {
+    if (log_span_[i] > 0) return (g - options_.lower[i] + options_.log_offset[i]) * log_span_[i];
+    return options_.upper[i] - options_.lower[i];
+  }
 
   std::vector<double> to_gains(const double* s) const {
     std::vector<double> g(n_);
-    for (std::size_t i = 0; i < n_; ++i) {
-      const double si = std::clamp(s[i], 0.0, 1.0);
-      g[i] = options_.lower[i] + si * (options_.upper[i] - options_.lower[i]);
-    }
+    for (std::size_t i = 0; i < n_; ++i) g[i] = gain_of(i, s[i]);
     return g;
   }
 
@@ -104,8 +139,7 @@ class Search {
     }
     if (grad != nullptr) {
       for (std::size_t i = 0; i < n_; ++i) {
-        const double range = options_.upper[i] - options_.lower[i];
-        grad[i] = finite ? dC[i] / e.criterion * range : 0.0;
+        grad[i] = finite ? dC[i] / e.criterion * slope(i, g[i]) : 0.0;
       }
     }
     return value;
@@ -132,7 +166,7 @@ class Search {
   std::vector<double> start() const {
     std::vector<double> s(n_, 0.5);
     for (std::size_t i = 0; i < n_ && !options_.start.empty(); ++i) {
-      s[i] = (options_.start[i] - options_.lower[i]) / (options_.upper[i] - options_.lower[i]);
+      s[i] = std::clamp(coordinate_of(i, options_.start[i]), 0.0, 1.0);
     }
     return s;
   }
@@ -141,6 +175,7 @@ class Search {
   const Objective& objective_;
   const MinimizeOptions& options_;
   std::size_t n_;
+  std::vector<double> log_span_;  ///< log(1 + range/offset) per gain; 0: linear
   long evaluations_ = 0;
   double best_value_ = std::numeric_limits<double>::infinity();
   double worst_feasible_ = -std::numeric_limits<double>::infinity();
@@ -280,6 +315,13 @@ MinimizeResult run_grid(Search& search) {
 }
 
 }  // namespace
+
+double search_coordinate(const MinimizeOptions& o, std::size_t i, double g) {
+  const double range = o.upper.at(i) - o.lower.at(i);
+  const double c = o.log_offset.empty() ? 0.0 : o.log_offset.at(i);
+  if (c > 0) return std::log1p((g - o.lower[i]) / c) / std::log1p(range / c);
+  return (g - o.lower[i]) / range;
+}
 
 MinimizeResult minimize(const Objective& objective, const MinimizeOptions& options) {
   options.validate(objective.dimension());

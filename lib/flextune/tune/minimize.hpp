@@ -24,8 +24,13 @@ struct MinimizeOptions {
   std::string optimizer = "direct-l";
   std::vector<double> lower, upper;  ///< bounds per gain, lower < upper, finite
   std::vector<double> start;         ///< local methods' start (empty: the box centre)
-  int max_evaluations = 200;         ///< ≥ 1; for "grid": the number of points per gain
-  /// Stop when a step changes every gain by less than this fraction of its range.
+  /// Per gain (or empty): > 0 searches that gain in the coordinate log(g − lower + offset)
+  /// instead of g, which spreads the evaluations over decades when the range is much wider
+  /// than the scale on which the criterion changes (offset, in the gain's unit); 0: linear.
+  std::vector<double> log_offset;
+  int max_evaluations = 200;  ///< ≥ 1; for "grid": the number of points per gain
+  /// Stop when a step changes every gain by less than this fraction of its range (of its
+  /// logarithmic coordinate's range for a gain with a log_offset).
   double x_tolerance = 1e-4;
   /// Throws std::invalid_argument naming the field and value.
   void validate(std::size_t dimension) const;
@@ -40,5 +45,9 @@ struct MinimizeResult {
 };
 
 MinimizeResult minimize(const Objective& objective, const MinimizeOptions& options);
+
+/// Where gain i lies in the coordinate the search uses, 0 at its lower bound and 1 at its
+/// upper bound (linear, or logarithmic with options.log_offset).
+double search_coordinate(const MinimizeOptions& options, std::size_t i, double gain);
 
 }  // namespace flextune::tune

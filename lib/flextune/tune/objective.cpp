@@ -6,6 +6,9 @@
 #include <stdexcept>
 
 namespace flextune::tune {
+namespace {
+constexpr double kDeg = 180.0 / 3.14159265358979323846;
+}  // namespace
 
 void set_gain(control::Gains& g, const std::string& name, double value) {
   if (name == "kp") {
@@ -56,12 +59,20 @@ Evaluation OracleObjective::evaluate(const double* gains) const {
   for (std::size_t i = 0; i < dimension(); ++i) set_gain(g, gain_names()[i], gains[i]);
   const auto law = control::make_law(law_, g);
   const sim::SimulationResult r = sim::simulate(model_, *law, options_);
-  return {r.criteria.criterion, r.stable, r.stable ? std::string() : r.reason};
+  std::string reason;
+  if (!r.stable) {
+    reason = r.reason;
+  } else if (!r.settled) {
+    std::ostringstream out;
+    out.precision(4);
+    out << "not settled: |theta - theta_ref| = " << r.criteria.final_error_rad * kDeg
+        << " deg at t_final, outside the " << 100 * options_.settling_band_fraction << " % band";
+    reason = out.str();
+  }
+  return {r.criteria.criterion, r.settled, reason, r.stable && !r.settled};
 }
 
 namespace {
-
-constexpr double kDeg = 180.0 / 3.14159265358979323846;
 
 int input_index(const surrogate::Model& m, const std::string& name) {
   for (std::size_t i = 0; i < m.input_count(); ++i) {

@@ -26,9 +26,14 @@ void set_gain(control::Gains& gains, const std::string& name, double value);
 double get_gain(const control::Gains& gains, const std::string& name);
 
 struct Evaluation {
-  double criterion = 0;  ///< C, +∞ when infeasible
+  double criterion = 0;  ///< C, +∞ when the run diverged
+  /// The oracle: the run is settled (DESIGN §9: stable, and inside the 2 % band at ts); the
+  /// surrogate: its classifier says stable. A tuner accepts only feasible points.
   bool feasible = false;
   std::string reason;  ///< why infeasible
+  /// The oracle: infeasible only because the stable run did not settle.
+  bool unsettled = false;
+  bool stable() const { return feasible || unsettled; }
 };
 
 class Objective {
@@ -52,7 +57,10 @@ class Objective {
   mutable std::atomic<long> evaluations_{0};
 };
 
-/// The simulator: exact; feasible when the run is stable.
+/// The simulator: exact; feasible when the run is settled (DESIGN §9). A stable run that
+/// never settles can have a small criterion (the joint creeps, so the arm barely vibrates)
+/// and is infeasible with a reason. Settledness is read from the final state, so it costs
+/// nothing over the criterion-only run.
 class OracleObjective final : public Objective {
  public:
   OracleObjective(const plant::ArmParams& arm, const Task& task, std::vector<std::string> names,

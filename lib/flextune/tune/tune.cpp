@@ -1,4 +1,5 @@
 #include <flextune/tune/tune.hpp>
+#include <flextune/util/number_text.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -13,6 +14,25 @@ std::vector<std::string> strategy_names() {
   return {"surrogate", "surrogate-then-oracle", "oracle", "sweep"};
 }
 
+double gain_cap(const std::string& name) {
+  if (name == "kp") return kMaxAbsKp_V_per_rad;
+  if (name == "kd") return kMaxAbsKd_V_s_per_rad;
+  if (name == "kvc") return kMaxAbsKvc_V_s_per_m2;
+  throw std::invalid_argument("unknown gain '" + name + "' (expected kp, kd or kvc)");
+}
+
+namespace {
+
+void require_budget(const char* name, long value, long low, long cap, const char* why) {
+  if (value < low || value > cap) {
+    throw std::invalid_argument(std::string(name) + " = " + std::to_string(value) +
+                                ": must be >= " + std::to_string(low) +
+                                " and <= " + std::to_string(cap) + " (" + why + ")");
+  }
+}
+
+}  // namespace
+
 void TuneRequest::validate() const {
   const auto strategies = strategy_names();
   if (std::find(strategies.begin(), strategies.end(), strategy) == strategies.end()) {
@@ -26,10 +46,24 @@ void TuneRequest::validate() const {
     throw std::invalid_argument("bounds must have one entry per tuned gain");
   }
   for (std::size_t i = 0; i < gains.size(); ++i) {
-    if (!std::isfinite(lower[i]) || !std::isfinite(upper[i]) || !(lower[i] < upper[i])) {
+    const double cap = gain_cap(gains[i]);
+    if (!std::isfinite(lower[i]) || !std::isfinite(upper[i]) || !(lower[i] < upper[i]) ||
+        std::fabs(lower[i]) > cap || std::fabs(upper[i]) > cap) {
       std::ostringstream out;
       out << "invalid bounds for " << gains[i] << ": [" << lower[i] << ", " << upper[i]
-          << "] (must be finite with min < max)";
+          << "] (must be finite with min < max, and |bound| <= " << cap
+          << ": beyond, the simulator's runs turn stiff or diverge at once; see tune.hpp)";
+      throw std::invalid_argument(out.str());
+    }
+  }
+  // The fixed gains have the same caps (an oracle run at Kd 1e8 takes 14 s).
+  for (const char* name : {"kp", "kd", "kvc"}) {
+    if (std::find(gains.begin(), gains.end(), name) != gains.end()) continue;
+    const double v = get_gain(task.gains, name), cap = gain_cap(name);
+    if (!(std::fabs(v) <= cap)) {
+      std::ostringstream out;
+      out << name << " = " << v << ": must be finite with |" << name << "| <= " << cap
+          << " (beyond, the simulator's runs turn stiff or diverge at once; see tune.hpp)";
       throw std::invalid_argument(out.str());
     }
   }
@@ -41,11 +75,37 @@ void TuneRequest::validate() const {
                                   "ceres or grid)");
     }
   }
-  if (surrogate_budget < 1 || oracle_budget < 1 || refine_budget < 1 || sweep_points < 2) {
-    throw std::invalid_argument("budgets must be >= 1 and sweep points >= 2");
+  require_budget("surrogate_budget", surrogate_budget, 1, kMaxSurrogateBudget,
+                 "about a second of network evaluations");
+  require_budget("oracle_budget", oracle_budget, 1, kMaxOracleBudget, "about 3 s of oracle runs");
+  require_budget("oracle_polish_budget", oracle_polish_budget, 0, oracle_budget - 1,
+                 "the polish is part of oracle_budget and leaves the global search one or more");
+  require_budget("refine_budget", refine_budget, 1, kMaxOracleBudget, "about 3 s of oracle runs");
+  double sweep_evaluations = 1;
+  for (std::size_t i = 0; i < gains.size(); ++i) sweep_evaluations *= sweep_points;
+  if (sweep_points < 2 || sweep_evaluations > static_cast<double>(kMaxSweepEvaluations)) {
+    throw std::invalid_argument("sweep_points = " + std::to_string(sweep_points) +
+                                " per gain: must be >= 2 and make " + "at most " +
+                                std::to_string(kMaxSweepEvaluations) +
+                                " oracle runs in all (points^gains; about 5 minutes)");
   }
-  if (!std::isfinite(task.theta_ref_rad) || !std::isfinite(task.payload_mass_kg)) {
-    throw std::invalid_argument("task must be finite");
+  if (!(std::isfinite(kvc_log_offset) && kvc_log_offset >= 0)) {
+    throw std::invalid_argument("kvc_log_offset = " + util::number_text(kvc_log_offset) +
+                                ": must be finite and >= 0 (0: linear search)");
+  }
+  if (!std::isfinite(task.theta_ref_rad)) {
+    throw std::invalid_argument("task theta_ref_rad = " + util::number_text(task.theta_ref_rad) +
+                                ": must be finite");
+  }
+  if (!std::isfinite(task.payload_mass_kg)) {
+    throw std::invalid_argument(
+        "task payload_mass_kg = " + util::number_text(task.payload_mass_kg) + ": must be finite");
+  }
+  // A zero step has criterion 0 for every gain and no settling band (2 % of 0).
+  if (task.theta_ref_rad == 0) {
+    throw std::invalid_argument(
+        "task theta_ref_rad = 0: must be non-zero (a zero step has criterion 0 for every gain "
+        "and no settling band)");
   }
   arm.validate();
 }
@@ -86,21 +146,53 @@ TuneResult tune(const TuneRequest& request) {
   base.lower = request.lower;
   base.upper = request.upper;
   base.x_tolerance = request.x_tolerance;
+  base.log_offset.assign(request.gains.size(), 0.0);
+  for (std::size_t i = 0; i < request.gains.size(); ++i) {
+    if (request.gains[i] == "kvc") base.log_offset[i] = request.kvc_log_offset;
+  }
 
+  MinimizeOptions sweep_options = base;
+  sweep_options.optimizer = "grid";
+  sweep_options.log_offset.clear();  // the chapter's linear grid
+  sweep_options.max_evaluations = request.sweep_points;
+  auto run_sweep = [&] { return minimize(oracle, sweep_options); };
+  // The `oracle` strategy (and the fallback to it). The default: DIRECT-L on the budget
+  // less the polish, then BOBYQA from its best point in a box of ± one DIRECT cell
+  // (a third of the box per division, so ±3 % of the coordinate's range) — DIRECT finds
+  // the basin quickly but converges slowly inside it.
   auto run_oracle = [&](const std::string& optimizer) {
     MinimizeOptions o = base;
-    o.optimizer = optimizer;
-    o.max_evaluations = optimizer == "grid" ? request.sweep_points : request.oracle_budget;
-    return minimize(oracle, o);
+    o.optimizer = optimizer.empty() ? "direct-l" : optimizer;
+    const int polish = optimizer.empty() ? request.oracle_polish_budget : 0;
+    o.max_evaluations = request.oracle_budget - polish;
+    MinimizeResult global = minimize(oracle, o);
+    if (polish == 0 || !global.feasible) return global;
+    MinimizeOptions p = base;
+    p.optimizer = "bobyqa";
+    p.max_evaluations = polish;
+    p.start = global.x;
+    MinimizeResult local = minimize(oracle, p);
+    local.evaluations += global.evaluations;
+    local.termination = global.termination + "; then " + local.termination;
+    if (!(local.feasible && local.criterion < global.criterion)) {
+      global.evaluations = local.evaluations;
+      global.termination = local.termination;
+      return global;
+    }
+    return local;
   };
+  const std::string oracle_name =
+      request.optimizer.empty()
+          ? (request.oracle_polish_budget > 0 ? "direct-l+bobyqa" : "direct-l")
+          : request.optimizer;
 
   MinimizeResult best;
   if (request.strategy == "sweep") {
     result.optimizer = "grid";
-    best = run_oracle("grid");
+    best = run_sweep();
   } else if (request.strategy == "oracle") {
-    result.optimizer = request.optimizer.empty() ? "direct-l" : request.optimizer;
-    best = run_oracle(result.optimizer);
+    result.optimizer = oracle_name;
+    best = run_oracle(request.optimizer);
   } else {
     // Global search on the surrogate, then a gradient polish from its best point.
     MinimizeOptions o = base;
@@ -132,8 +224,8 @@ TuneResult tune(const TuneRequest& request) {
                       "); fell back to the oracle"
                 : "the surrogate disagrees with the oracle by " +
                       std::to_string(100 * disagreement) + " %; fell back to the oracle");
-        best = run_oracle("direct-l");
-        result.optimizer += " -> oracle direct-l";
+        best = run_oracle("");
+        result.optimizer += " -> oracle " + oracle_name;
       } else {
         // Local refinement on the oracle in a box of ±10 % of the range.
         MinimizeOptions refine = base;
@@ -164,15 +256,34 @@ TuneResult tune(const TuneRequest& request) {
   if (request.strategy == "surrogate") {
     const Evaluation check = oracle.evaluate(best.x.data());
     result.criterion_oracle = check.criterion;
-    result.stable = check.feasible;
-    if (!check.feasible)
-      result.notes.push_back("verification: unstable on the oracle (" + check.reason + ")");
+    result.stable = check.stable();
+    result.settled = check.feasible;
+    if (!check.feasible) result.notes.push_back("verification on the oracle: " + check.reason);
   } else {
+    // Every point the oracle searches accept is settled (hence stable).
     result.criterion_oracle = best.criterion;
-    result.stable = best.feasible;
+    result.stable = result.settled = best.feasible;
   }
-  result.found = best.feasible && result.stable;
-  if (!best.feasible) result.notes.push_back("no stable gain in bounds");
+  result.found = best.feasible && result.settled;
+  if (!best.feasible) result.notes.push_back("no settled gain in bounds");
+  if (result.found) {
+    for (std::size_t i = 0; i < request.gains.size(); ++i) {
+      // 1 % of the range of the coordinate searched (the log coordinate for Kvc: Kvc 2e5
+      // in [0, 1e8] is well inside, not "near 0").
+      const MinimizeOptions& o = request.strategy == "sweep" ? sweep_options : base;
+      const double s = search_coordinate(o, i, best.x[i]);
+      const bool low = s <= 0.01, high = s >= 0.99;
+      if (!low && !high) continue;
+      result.at_bound.push_back(request.gains[i]);
+      std::ostringstream out;
+      out.precision(6);
+      out << request.gains[i] << " = " << best.x[i] << " is within 1 % of its "
+          << (high ? "upper" : "lower") << " bound "
+          << util::number_text(high ? request.upper[i] : request.lower[i])
+          << ": the optimum may lie beyond it";
+      result.notes.push_back(out.str());
+    }
+  }
   if (surrogate) result.criterion_surrogate = surrogate->evaluate(best.x.data()).criterion;
   result.oracle_evaluations = oracle.evaluations();
   result.surrogate_evaluations = surrogate ? surrogate->evaluations() : 0;
@@ -185,13 +296,15 @@ std::string TuneResult::report() const {
   std::ostringstream out;
   out.precision(6);
   if (!found) {
-    out << "no stable gain in bounds (" << strategy << ", " << optimizer << ")\n";
+    out << "no settled gain in bounds (" << strategy << ", " << optimizer << ")\n";
   } else {
     for (std::size_t i = 0; i < gains.size(); ++i)
       out << gain_names[i] << " = " << gains[i] << "\n";
     out << "criterion on the oracle " << criterion_oracle;
     if (std::isfinite(criterion_surrogate)) out << ", on the surrogate " << criterion_surrogate;
-    out << (stable ? ", stable\n" : ", UNSTABLE\n");
+    out << (settled  ? ", stable and settled\n"
+            : stable ? ", stable but NOT SETTLED\n"
+                     : ", UNSTABLE\n");
   }
   out << "cost: " << oracle_evaluations << " oracle and " << surrogate_evaluations
       << " surrogate evaluations, " << wall_time_s << " s (" << strategy << ", " << optimizer
