@@ -1,17 +1,23 @@
-// Regret of the surrogate strategies over random tasks of the domain (the tests check two
+// Regret of the tuning strategies over random tasks of the domain (the tests check two
 // tasks; this is the wider picture):
-//   ./build/benchmarks/tune_regret [tasks=24] [model.json ...]
-// For each task (θref, Mt, Kp, Kd drawn uniformly from the default domain, seed fixed),
-// the optimum is the best of a 201-point oracle sweep over Kvc ∈ [0, 1e6]; `surrogate`
-// and `surrogate-then-oracle` are run with each model (default: the default surrogate,
-// built or loaded from its cache) and their oracle criterion compared with it.
+//   ./build/benchmarks/tune_regret [--tasks 24] [--seed 11] [--no-surrogate]
+//       [--oracle budget:polish:log_offset ...] [--model model.json ...]
+// For each task (θref, Mt, Kp, Kd drawn uniformly from the default domain with the seed),
+// the optimum is the best of a 201-point oracle sweep over Kvc ∈ [0, 1e6] refined by a
+// golden-section search in the best bracket (settled runs only). Reported: the `oracle`
+// strategy with its defaults and with each --oracle configuration, and `surrogate` and
+// `surrogate-then-oracle` with each model (default: the default surrogate, built or
+// loaded from its cache), each as regret C/C* − 1: mean, median, worst, within 1 %, and
+// oracle evaluations.
 #include <flextune/tune/default_surrogate.hpp>
 #include <flextune/tune/tune.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <random>
 #include <string>
@@ -19,74 +25,169 @@
 
 using namespace flextune;
 
-int main(int argc, char** argv) {
-  const int tasks = argc > 1 ? std::max(1, std::atoi(argv[1])) : 24;
-  std::vector<std::string> names;
-  std::vector<surrogate::Model> models;
-  for (int i = 2; i < argc; ++i) {
-    names.emplace_back(argv[i]);
-    models.push_back(surrogate::Model::load(argv[i]));
-  }
-  if (models.empty()) {
-    const tune::DefaultSurrogate built = tune::default_surrogate({});
-    names.push_back("default surrogate " + built.model_path.string());
-    models.push_back(built.model);
-  }
-  const char* strategies[] = {"surrogate", "surrogate-then-oracle"};
-  std::vector<std::vector<double>> regret(models.size() * 2);
-  std::vector<std::vector<int>> oracle_evals(models.size() * 2);
+namespace {
 
-  std::mt19937_64 rng(11);
+// C* and its Kvc: 201-point sweep, then golden-section search around the best point.
+double dense_optimum(const tune::OracleObjective& oracle, double* kvc_best, long* evaluations) {
+  const int n = 201;
+  auto C = [&](double k) {
+    ++*evaluations;
+    const tune::Evaluation e = oracle.evaluate(&k);
+    return e.feasible ? e.criterion : INFINITY;
+  };
+  double best = INFINITY;
+  int best_i = 0;
+  for (int i = 0; i < n; ++i) {
+    const double c = C(1e6 * i / (n - 1));
+    if (c < best) best = c, best_i = i;
+  }
+  *kvc_best = 1e6 * best_i / (n - 1);
+  double a = 1e6 * std::max(0, best_i - 1) / (n - 1),
+         b = 1e6 * std::min(n - 1, best_i + 1) / (n - 1);
+  const double g = (std::sqrt(5.0) - 1) / 2;
+  double x1 = b - g * (b - a), x2 = a + g * (b - a), f1 = C(x1), f2 = C(x2);
+  for (int it = 0; it < 30; ++it) {
+    if (f1 < f2) {
+      b = x2, x2 = x1, f2 = f1, x1 = b - g * (b - a), f1 = C(x1);
+    } else {
+      a = x1, x1 = x2, f1 = f2, x2 = a + g * (b - a), f2 = C(x2);
+    }
+  }
+  if (std::min(f1, f2) < best) *kvc_best = f1 < f2 ? x1 : x2;
+  return std::min({best, f1, f2});
+}
+
+struct Column {
+  std::string name;
+  tune::TuneRequest settings;  // strategy, budgets, model
+  std::vector<double> regret;
+  std::vector<long> oracle_evaluations;
+  double wall_s = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int tasks = 24;
+  unsigned long seed = 11;
+  bool surrogates = true;
+  std::vector<std::string> oracle_configs, model_paths;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const bool has_value = i + 1 < argc;
+    if (a == "--tasks" && has_value) {
+      tasks = std::max(1, std::atoi(argv[++i]));
+    } else if (a == "--seed" && has_value) {
+      seed = std::strtoul(argv[++i], nullptr, 10);
+    } else if (a == "--no-surrogate") {
+      surrogates = false;
+    } else if (a == "--oracle" && has_value) {
+      oracle_configs.emplace_back(argv[++i]);
+    } else if (a == "--model" && has_value) {
+      model_paths.emplace_back(argv[++i]);
+    } else {
+      std::fprintf(stderr, "unknown argument %s (see the comment at the top)\n", a.c_str());
+      return 2;
+    }
+  }
+  std::vector<surrogate::Model> models;
+  std::vector<std::string> model_names;
+  if (surrogates) {
+    for (const auto& p : model_paths) {
+      models.push_back(surrogate::Model::load(p));
+      model_names.push_back(p);
+    }
+    if (models.empty()) {
+      const tune::DefaultSurrogate built = tune::default_surrogate({});
+      models.push_back(built.model);
+      model_names.push_back("default surrogate");
+    }
+  }
+
+  std::vector<Column> columns;
+  {
+    Column c;
+    c.settings.strategy = "oracle";
+    const tune::TuneRequest d;
+    c.name = "oracle (default " + std::to_string(d.oracle_budget) + ":" +
+             std::to_string(d.oracle_polish_budget) + ":" + std::to_string(d.kvc_log_offset) + ")";
+    columns.push_back(c);
+  }
+  for (const auto& config : oracle_configs) {
+    Column c;
+    c.settings.strategy = "oracle";
+    int budget = 0, polish = 0;
+    double offset = 0;
+    if (std::sscanf(config.c_str(), "%d:%d:%lf", &budget, &polish, &offset) != 3) {
+      std::fprintf(stderr, "--oracle wants budget:polish:log_offset, got %s\n", config.c_str());
+      return 2;
+    }
+    c.settings.oracle_budget = budget;
+    c.settings.oracle_polish_budget = polish;
+    c.settings.kvc_log_offset = offset;
+    c.name = "oracle " + config;
+    columns.push_back(c);
+  }
+  for (std::size_t m = 0; m < models.size(); ++m) {
+    for (const char* s : {"surrogate", "surrogate-then-oracle"}) {
+      Column c;
+      c.settings.strategy = s;
+      c.settings.model = &models[m];
+      c.name = std::string(s) + " (" + model_names[m] + ")";
+      columns.push_back(c);
+    }
+  }
+
+  std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(0, 1);
-  const auto deg = [](double rad) { return rad * 180.0 / M_PI; };
+  double reference_wall_s = 0;
+  long reference_evaluations = 0;
   for (int k = 0; k < tasks; ++k) {
     tune::TuneRequest base;
-    base.task.theta_ref_rad = (5 + 20 * unit(rng)) * M_PI / 180;
+    const double theta_deg = 5 + 20 * unit(rng);
+    base.task.theta_ref_rad = theta_deg * M_PI / 180;
     base.task.payload_mass_kg = 0.25 + 0.25 * unit(rng);
     base.task.gains.kp_V_per_rad = 300 + 500 * unit(rng);
     base.task.gains.kd_V_s_per_rad = 100 + 300 * unit(rng);
-    tune::TuneRequest dense = base;
-    dense.strategy = "sweep";
-    dense.sweep_points = 201;
-    const tune::TuneResult best = tune::tune(dense);
+    const tune::OracleObjective oracle(base.arm, base.task, {"kvc"});
+    double kvc_star = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    const double c_star = dense_optimum(oracle, &kvc_star, &reference_evaluations);
+    reference_wall_s +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("task %2d  %4.1f deg %.2f kg Kp %3.0f Kd %3.0f  optimum Kvc %7.0f C %.4e", k,
-                deg(base.task.theta_ref_rad), base.task.payload_mass_kg,
-                base.task.gains.kp_V_per_rad, base.task.gains.kd_V_s_per_rad, best.gains[0],
-                best.criterion_oracle);
-    for (std::size_t m = 0; m < models.size(); ++m) {
-      for (int s = 0; s < 2; ++s) {
-        tune::TuneRequest r = base;
-        r.model = &models[m];
-        r.strategy = strategies[s];
-        const tune::TuneResult got = tune::tune(r);
-        // An unstable answer is an infinite regret; the sweep's grid can be beaten a little.
-        const double g = got.stable ? got.criterion_oracle / best.criterion_oracle - 1
-                                    : std::numeric_limits<double>::infinity();
-        regret[2 * m + s].push_back(g);
-        oracle_evals[2 * m + s].push_back(got.oracle_evaluations);
-        std::printf("  %s %+6.2f %%", s == 0 ? "sur" : "s-t-o", 100 * g);
-      }
+                theta_deg, base.task.payload_mass_kg, base.task.gains.kp_V_per_rad,
+                base.task.gains.kd_V_s_per_rad, kvc_star, c_star);
+    for (Column& c : columns) {
+      tune::TuneRequest r = c.settings;
+      r.task = base.task;
+      const tune::TuneResult got = tune::tune(r);
+      // An unsettled answer is an infinite regret; nothing should beat the refined sweep.
+      const double g =
+          got.found ? got.criterion_oracle / c_star - 1 : std::numeric_limits<double>::infinity();
+      c.regret.push_back(g);
+      c.oracle_evaluations.push_back(got.oracle_evaluations);
+      c.wall_s += got.wall_time_s;
+      std::printf("  %+6.2f %%", 100 * g);
     }
     std::printf("\n");
   }
-  std::printf("\nregret against the best of a 201-point oracle sweep, %d random tasks:\n", tasks);
-  for (std::size_t m = 0; m < models.size(); ++m) {
-    std::printf("%s\n", names[m].c_str());
-    for (int s = 0; s < 2; ++s) {
-      std::vector<double> v = regret[2 * m + s];
-      std::sort(v.begin(), v.end());
-      double mean = 0;
-      for (double x : v) mean += x / static_cast<double>(v.size());
-      const auto within = [&](double limit) {
-        return std::count_if(v.begin(), v.end(), [&](double x) { return x <= limit; });
-      };
-      double evals = 0;
-      for (int e : oracle_evals[2 * m + s]) evals += e / static_cast<double>(v.size());
-      std::printf(
-          "  %-22s mean %6.2f %%  median %6.2f %%  worst %6.2f %%  within 1 %%: %ld/%zu  "
-          "within 3 %%: %ld/%zu  oracle evaluations %.1f\n",
-          strategies[s], 100 * mean, 100 * v[v.size() / 2], 100 * v.back(), within(0.01), v.size(),
-          within(0.03), v.size(), evals);
-    }
+  std::printf(
+      "\nregret against a 201-point oracle sweep + golden-section refinement, %d random "
+      "tasks, seed %lu (reference: %.1f oracle runs, %.1f ms per task)\n",
+      tasks, seed, static_cast<double>(reference_evaluations) / tasks,
+      1e3 * reference_wall_s / tasks);
+  std::printf("%-44s %8s %8s %8s %10s %12s %9s\n", "strategy", "mean %", "median %", "worst %",
+              "within 1 %", "oracle evals", "ms/task");
+  for (const Column& c : columns) {
+    std::vector<double> v = c.regret;
+    std::sort(v.begin(), v.end());
+    double mean = 0, evals = 0;
+    for (double x : v) mean += x / static_cast<double>(v.size());
+    for (long e : c.oracle_evaluations) evals += static_cast<double>(e) / v.size();
+    const long within = std::count_if(v.begin(), v.end(), [](double x) { return x <= 0.01; });
+    std::printf("%-44s %8.3f %8.3f %8.3f %7ld/%zu %12.1f %9.1f\n", c.name.c_str(), 100 * mean,
+                100 * v[v.size() / 2], 100 * v.back(), within, v.size(), evals,
+                1e3 * c.wall_s / tasks);
   }
 }

@@ -72,3 +72,6 @@ flextune_add_cli_test(cli_tune_at_bound_note integration
 flextune_add_cli_test(cli_tune_small_optimum integration
   "criterion on the oracle 0\\.0711[0-9]*, stable and settled.*lower bound 0"
   tune --strategy oracle --kp 5000)
+flextune_add_test(test_tune_trust integration test_tune_trust.cpp)
+target_compile_definitions(test_tune_trust PRIVATE
+  FLEXTUNE_TEST_MODEL="${CMAKE_SOURCE_DIR}/tests/surrogate/data/model.json")

@@ -1,7 +1,14 @@
 // tune() against a dense oracle sweep (201 points, then a golden-section refinement of
-// the best bracket) on two tasks inside the domain: surrogate-then-oracle within 2 % of
-// the optimum, surrogate within 10 % (issue thresholds; goals 1 % and 3 %). The default
-// surrogate is built once (cached under this test's build folder).
+// the best bracket) on two tasks inside the domain, every strategy bounded. The default
+// surrogate is built once (cached under this test's build folder). Tolerances, from the
+// regret measured here (and over 24 random tasks by benchmarks/tune_regret):
+//   oracle, surrogate-then-oracle  measured 0.0034 % and 0.0014 % at worst (24 random tasks,
+//                                  oracle: worst 0.005 %)
+//                                  -> 0.02 %: a few times the worst seen; a lost polish
+//                                  (DIRECT alone, 12 runs) measured 0.16 % mean, 2.3 % worst
+//   surrogate                      measured 0.00 % and 0.15 % -> 0.5 % (3x the larger)
+//   sweep (40 points, linear)      measured 0.06 % and 0.01 % -> 0.2 % (3x the larger;
+//                                  set by the grid spacing of 25 641 V s/m^2)
 #include <flextune/tune/default_surrogate.hpp>
 #include <flextune/tune/tune.hpp>
 
@@ -67,14 +74,15 @@ int main() {
       const tune::TuneResult r = tune::tune(request);
       const double regret = r.criterion_oracle / c_star - 1;
       std::printf(
-          "task %4.1f deg %.2f kg Kp %3.0f Kd %3.0f | %-22s Kvc %9.0f C %.5e regret %+6.2f %% "
+          "task %4.1f deg %.2f kg Kp %3.0f Kd %3.0f | %-22s Kvc %9.0f C %.5e regret %+8.4f %% "
           "| %ld oracle, %ld surrogate evals, %.3f s (optimum Kvc %.0f C %.5e)\n",
           tc.theta_deg, tc.mt, tc.kp, tc.kd, strategy, r.kvc, r.criterion_oracle, 100 * regret,
           r.oracle_evaluations, r.surrogate_evaluations, r.wall_time_s, kvc_star, c_star);
-      CHECK(r.found && r.stable);
+      CHECK(r.found && r.stable && r.settled);
       CHECK(regret > -1e-6);  // nothing beats the refined dense sweep
-      if (std::string(strategy) == "surrogate-then-oracle") CHECK(regret <= 0.02);
-      if (std::string(strategy) == "surrogate") CHECK(regret <= 0.10);
+      const std::string s = strategy;
+      const double limit = s == "surrogate" ? 5e-3 : s == "sweep" ? 2e-3 : 2e-4;
+      CHECK(regret <= limit);
     }
   }
   // A task outside the surrogate's domain is refused, naming the variable.

@@ -55,9 +55,9 @@ struct TuneRequest {
   std::string optimizer;
   int surrogate_budget = 200;  ///< surrogate evaluations for the global search, ≤ 1e5
   /// Oracle evaluations of the `oracle` strategy (global search and polish), ≤ 1000.
-  int oracle_budget = 24;
+  int oracle_budget = 16;
   /// Of oracle_budget, the evaluations of the default's local polish (0: none).
-  int oracle_polish_budget = 8;
+  int oracle_polish_budget = 6;
   int refine_budget = 6;  ///< oracle evaluations of the surrogate-then-oracle refinement
   int sweep_points = 40;  ///< `sweep`, per gain; points^gains ≤ 1e5
   /// The oracle's global search and polish see Kvc in the coordinate log(Kvc − lower +
