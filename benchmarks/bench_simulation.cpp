@@ -15,7 +15,8 @@ using namespace flextune;
 
 namespace {
 
-void run(benchmark::State& state, ode::Method method, bool all_criteria, double kvc) {
+void run(benchmark::State& state, ode::Method method, bool all_criteria, double kvc,
+         bool metrics = false) {
   plant::ArmParams p;
   p.modes = static_cast<int>(state.range(0));
   const plant::ArmModel model = plant::build_arm(p);
@@ -23,6 +24,7 @@ void run(benchmark::State& state, ode::Method method, bool all_criteria, double 
   sim::SimulationOptions o;
   o.secondary_criteria = all_criteria;
   o.integrator.method = method;
+  o.time_domain_metrics = metrics;
   sim::SimulationResult r;
   for (auto _ : state) {
     r = sim::simulate(model, law, o);
@@ -41,6 +43,11 @@ void BM_CriterionOnly_Kvc0(benchmark::State& s) {
 void BM_CriterionOnly_Kvc8e5(benchmark::State& s) {
   run(s, ode::Method::arkode_erk, false, 8e5);
 }
+// The DESIGN §9 metrics on the 1 ms grid (what `simulate` prints); the oracle needs only
+// `settled`, which the final state decides at no cost.
+void BM_CriterionAndMetrics_Kvc2e5(benchmark::State& s) {
+  run(s, ode::Method::arkode_erk, false, 2e5, true);
+}
 void BM_AllCriteria_Kvc2e5(benchmark::State& s) {
   run(s, ode::Method::arkode_erk, true, 2e5);
 }
@@ -56,6 +63,7 @@ void BM_CvodeBdf_Kvc2e5(benchmark::State& s) {
 BENCHMARK(BM_CriterionOnly_Kvc2e5)->DenseRange(1, 5)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CriterionOnly_Kvc0)->Arg(2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CriterionOnly_Kvc8e5)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CriterionAndMetrics_Kvc2e5)->Arg(2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_AllCriteria_Kvc2e5)->Arg(2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CvodeAdams_Kvc2e5)->Arg(2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CvodeBdf_Kvc2e5)->Arg(2)->Unit(benchmark::kMillisecond);

@@ -2,8 +2,8 @@
 // the best bracket) on two tasks inside the domain, every strategy bounded. The default
 // surrogate is built once (cached under this test's build folder). Tolerances, from the
 // regret measured here (and over 24 random tasks by benchmarks/tune_regret):
-//   oracle, surrogate-then-oracle  measured 0.0034 % and 0.0014 % at worst (24 random tasks,
-//                                  oracle: worst 0.005 %)
+//   oracle, surrogate-then-oracle  measured 0.0034 % and 0.0014 % at worst here (over 24 random
+//                                  tasks the oracle's worst: 0.005 % and 0.05 %, two seeds)
 //                                  -> 0.02 %: a few times the worst seen; a lost polish
 //                                  (DIRECT alone, 12 runs) measured 0.16 % mean, 2.3 % worst
 //   surrogate                      measured 0.00 % and 0.15 % -> 0.5 % (3x the larger)
