@@ -42,8 +42,10 @@ void run_predict(const PredictOptions& opt) {
       throw std::invalid_argument(opt.input + ": line " + std::to_string(r + 2) + ": " + why +
                                   " (use --allow-extrapolation to predict anyway)");
     }
-    const double c = model.predict(x.data());
-    const double p = model.stable_probability(x.data());
+    const auto extrapolation = opt.allow_extrapolation ? surrogate::Extrapolation::allow
+                                                       : surrogate::Extrapolation::refuse;
+    const double c = model.predict(x.data(), extrapolation);
+    const double p = model.stable_probability(x.data(), extrapolation);
     auto& row = table.rows[r];
     row.push_back(io::format_number(c));
     row.push_back(p >= 0.5 ? "1" : "0");

@@ -72,3 +72,6 @@ flextune_add_cli_failure_test(cli_dataset_adaptive_bad_fraction unit
 flextune_add_cli_failure_test(cli_dataset_rounds_without_adaptive unit
   "--rounds and --candidates-per-point apply to --design adaptive only"
   dataset --n 40 --design lhs --rounds 3 --out never.csv)
+
+# One domain rule: every prediction call refuses outside the model's domain.
+flextune_add_test(test_model_domain unit test_model_domain.cpp)

@@ -147,10 +147,11 @@ void Model::scale_inputs(const double* x, double* u) const {
   }
 }
 
-double Model::predict_log(const double* x, double* dlogC_dx) const {
+double Model::predict_log(const double* x, double* dlogC_dx, Extrapolation extrapolation) const {
   if (regressors_.empty()) {
     throw std::invalid_argument("surrogate model is empty (neither trained nor loaded)");
   }
+  require_in_domain(x, extrapolation);
   double u[kMaxLayerWidth];
   scale_inputs(x, u);
   double dt_du[kMaxLayerWidth];
@@ -186,20 +187,22 @@ double Model::predict_log(const double* x, double* dlogC_dx) const {
   return bounded;
 }
 
-double Model::predict(const double* x) const {
-  return std::exp(predict_log(x, nullptr));
+double Model::predict(const double* x, Extrapolation extrapolation) const {
+  return std::exp(predict_log(x, nullptr, extrapolation));
 }
 
-double Model::predict_with_gradient(const double* x, double* dC_dx) const {
-  const double c = std::exp(predict_log(x, dC_dx));
+double Model::predict_with_gradient(const double* x, double* dC_dx,
+                                    Extrapolation extrapolation) const {
+  const double c = std::exp(predict_log(x, dC_dx, extrapolation));
   for (std::size_t i = 0; i < inputs_.size(); ++i) dC_dx[i] *= c;
   return c;
 }
 
-double Model::stable_probability(const double* x) const {
+double Model::stable_probability(const double* x, Extrapolation extrapolation) const {
   if (regressors_.empty()) {
     throw std::invalid_argument("surrogate model is empty (neither trained nor loaded)");
   }
+  require_in_domain(x, extrapolation);
   if (classifier_.sizes().empty()) return constant_probability_;
   double u[kMaxLayerWidth];
   scale_inputs(x, u);
@@ -211,13 +214,27 @@ bool Model::in_domain(const double* x, std::string* why) const {
   for (std::size_t i = 0; i < inputs_.size(); ++i) {
     if (!(x[i] >= lower_[i] && x[i] <= upper_[i])) {
       if (why) {
-        *why = names_[i] + " = " + util::number_text(x[i]) + " is outside the model's domain [" +
+        std::string value = util::number_text(x[i]);
+        // A value just beyond a bound would print as the bound itself: show all digits.
+        if (value == util::number_text(lower_[i]) || value == util::number_text(upper_[i])) {
+          std::ostringstream exact;
+          exact.precision(17);
+          exact << x[i];
+          value = exact.str();
+        }
+        *why = names_[i] + " = " + value + " is outside the model's domain [" +
                util::number_text(lower_[i]) + ", " + util::number_text(upper_[i]) + "]";
       }
       return false;
     }
   }
   return true;
+}
+
+void Model::throw_outside_domain(const double* x) const {
+  std::string why;
+  in_domain(x, &why);
+  throw std::invalid_argument(why);
 }
 
 nlohmann::json Model::to_json() const {
@@ -344,9 +361,13 @@ Model Model::from_json(const nlohmann::json& j, const std::string& source) {
     info[key] = j[key];
   }
   if (j.contains("flextune_version")) info["flextune_version"] = j["flextune_version"];
+  // The default surrogate's recipe: compared with the wanted one when read from the cache.
+  if (j.contains("recipe")) info["recipe"] = j["recipe"];
   try {
-    return Model(std::move(inputs), target, std::move(regressors), std::move(classifier), constant,
-                 std::move(info));
+    Model model(std::move(inputs), target, std::move(regressors), std::move(classifier), constant,
+                std::move(info));
+    model.source_ = source;
+    return model;
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(source + ": " + e.what());
   }

@@ -7,6 +7,11 @@
 //     committee) → log C = mean + std·t, bounded to the training range of log C
 //   → C = exp(log C).
 //   Feasibility: p = sigmoid(classifier(u)), stable when p ≥ 0.5.
+//
+// One domain rule: every prediction refuses an x outside the domain the model was trained
+// on (std::invalid_argument naming the variable, its value and the range), unless the
+// caller asks for extrapolation explicitly. The check is exact (a point one ulp beyond a
+// bound is outside), so callers keep their points inside the bounds themselves.
 #pragma once
 
 #include <flextune/surrogate/mlp.hpp>
@@ -39,6 +44,9 @@ struct TargetScaling {
   double min_log = -1e300, max_log = 1e300;  ///< predictions of log C are clamped here
 };
 
+/// Whether a prediction outside the model's domain is refused (the default) or made.
+enum class Extrapolation { refuse, allow };
+
 class Model {
  public:
   Model() = default;
@@ -57,15 +65,22 @@ class Model {
   const std::vector<double>& input_upper() const { return upper_; }
   std::size_t input_count() const { return names_.size(); }
 
+  // Each prediction throws std::invalid_argument (in_domain's message) when x lies
+  // outside the domain, unless `extrapolation` is allow.
+
   /// Criterion C for x in physical units (input_names() order).
-  double predict(const double* x) const;
+  double predict(const double* x, Extrapolation extrapolation = Extrapolation::refuse) const;
   /// Also dC/dx_i in physical units (zero where the output bound is active).
-  double predict_with_gradient(const double* x, double* dC_dx) const;
+  double predict_with_gradient(const double* x, double* dC_dx,
+                               Extrapolation extrapolation = Extrapolation::refuse) const;
   /// log C (bounded), and optionally d log C / dx_i.
-  double predict_log(const double* x, double* dlogC_dx = nullptr) const;
+  double predict_log(const double* x, double* dlogC_dx = nullptr,
+                     Extrapolation extrapolation = Extrapolation::refuse) const;
   /// Probability that x is stable, in [0, 1]; stable if ≥ 0.5.
-  double stable_probability(const double* x) const;
-  /// True inside the domain; otherwise `why` names the variable, its value and range.
+  double stable_probability(const double* x,
+                            Extrapolation extrapolation = Extrapolation::refuse) const;
+  /// True inside the domain (bounds included; NaN is outside); otherwise `why` names the
+  /// variable, its value and range.
   bool in_domain(const double* x, std::string* why) const;
 
   const std::vector<InputScaling>& input_scaling() const { return inputs_; }
@@ -75,14 +90,27 @@ class Model {
   const Mlp& regressor() const { return regressors_.front(); }
   /// Empty (no layers) when the classifier is a constant (no unstable training pattern).
   const Mlp& classifier() const { return classifier_; }
-  /// Trainer, metrics, provenance as stored in the file.
+  /// Trainer, metrics, provenance (and a default surrogate's recipe) as stored in the file.
   const nlohmann::json& info() const { return info_; }
   nlohmann::json& info() { return info_; }
+  /// Where the model was loaded from (from_json's `source`); empty for a model made here.
+  const std::string& source() const { return source_; }
 
   /// Scales x into u (input_count() values).
   void scale_inputs(const double* x, double* u) const;
 
  private:
+  // Throws in_domain's message when x is outside; no allocation unless it throws.
+  void require_in_domain(const double* x, Extrapolation extrapolation) const {
+    if (extrapolation == Extrapolation::allow) return;
+    for (std::size_t i = 0; i < lower_.size(); ++i) {
+      if (!(x[i] >= lower_[i] && x[i] <= upper_[i])) [[unlikely]] {
+        throw_outside_domain(x);
+      }
+    }
+  }
+  [[noreturn]] void throw_outside_domain(const double* x) const;
+
   std::vector<InputScaling> inputs_;
   std::vector<std::string> names_;
   std::vector<double> lower_, upper_;
@@ -92,6 +120,7 @@ class Model {
   Mlp classifier_;
   double constant_probability_ = 1.0;
   nlohmann::json info_ = nlohmann::json::object();
+  std::string source_;
 };
 
 }  // namespace flextune::surrogate
