@@ -40,3 +40,6 @@ flextune_add_cli_failure_test(cli_tune_missing_model unit
   "model file .*no_such_model.json does not exist" tune --model no_such_model.json)
 flextune_add_cli_failure_test_code(cli_tune_no_stable_gain unit 3
   "no stable gain in bounds" tune --strategy oracle --kp 5000)
+
+# The optimisers keep to the bounds exactly (the network's domain check has no tolerance).
+flextune_add_test(test_minimize_bounds unit test_minimize_bounds.cpp)

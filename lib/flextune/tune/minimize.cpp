@@ -70,7 +70,10 @@ class Search {
     std::vector<double> g(n_);
     for (std::size_t i = 0; i < n_; ++i) {
       const double si = std::clamp(s[i], 0.0, 1.0);
-      g[i] = options_.lower[i] + si * (options_.upper[i] - options_.lower[i]);
+      // At s = 1 the sum can round one ulp above upper; the network's domain check is
+      // exact, and a bound equal to the domain's edge is allowed, so cap it.
+      g[i] = std::min(options_.upper[i],
+                      options_.lower[i] + si * (options_.upper[i] - options_.lower[i]));
     }
     return g;
   }
