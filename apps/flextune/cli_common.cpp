@@ -114,6 +114,7 @@ std::vector<double> parse_number_list(const std::string& text, const std::string
 
 }  // namespace flextune::cli
 
+#include <flextune/surrogate/model_use.hpp>
 #include <flextune/tune/default_surrogate.hpp>
 
 #include <unistd.h>
@@ -124,20 +125,32 @@ bool stderr_is_terminal() {
   return isatty(STDERR_FILENO) == 1;
 }
 
-surrogate::Model load_or_build_model(const std::string& model_path, const plant::ArmParams& arm) {
+surrogate::Model load_or_build_model(const std::string& model_path, const plant::ArmParams& arm,
+                                     bool allow_mismatch) {
+  surrogate::Model model;
   if (!model_path.empty()) {
     if (!std::filesystem::exists(model_path)) {
       throw std::invalid_argument("model file " + model_path + " does not exist");
     }
-    return surrogate::Model::load(model_path);
+    model = surrogate::Model::load(model_path);
+  } else {
+    tune::DefaultSurrogateOptions options;
+    options.arm = arm;
+    options.log = [](const std::string& message) {
+      if (stderr_is_terminal()) std::fprintf(stderr, "flextune: %s\n", message.c_str());
+    };
+    model = std::move(tune::default_surrogate(options).model);
   }
-  tune::DefaultSurrogateOptions options;
-  options.arm = arm;
-  options.log = [](const std::string& message) {
-    if (stderr_is_terminal()) std::fprintf(stderr, "flextune: %s\n", message.c_str());
-  };
-  tune::DefaultSurrogate built = tune::default_surrogate(options);
-  return std::move(built.model);
+  surrogate::ModelUse use;
+  use.arm = arm;
+  const std::string warning = surrogate::check_model_use(model, use, allow_mismatch);
+  if (!warning.empty()) std::fprintf(stderr, "flextune: warning: %s\n", warning.c_str());
+  return model;
+}
+
+void add_allow_model_mismatch_flag(CLI::App& cmd, bool& allow) {
+  cmd.add_flag("--allow-model-mismatch", allow,
+               "use a --model made for another plant, law, horizon or integrator (warns)");
 }
 
 }  // namespace flextune::cli

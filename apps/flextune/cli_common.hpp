@@ -58,8 +58,14 @@ std::vector<double> parse_number_list(const std::string& text, const std::string
 namespace flextune::cli {
 
 /// --model FILE, or the default surrogate (built and cached on first use, progress on
-/// stderr); `arm` is the plant it must describe.
-surrogate::Model load_or_build_model(const std::string& model_path, const plant::ArmParams& arm);
+/// stderr). The model must have been made for `arm` and the oracle of tune, sweep and
+/// compare (surrogate::ModelUse defaults); otherwise std::invalid_argument naming the first
+/// difference, or with `allow_mismatch` a warning on stderr.
+surrogate::Model load_or_build_model(const std::string& model_path, const plant::ArmParams& arm,
+                                     bool allow_mismatch);
+
+/// --allow-model-mismatch, for the commands that take --model.
+void add_allow_model_mismatch_flag(CLI::App& cmd, bool& allow);
 
 /// True when stderr is a terminal (progress messages are shown only then).
 bool stderr_is_terminal();

@@ -22,6 +22,7 @@ struct CompareOptions {
   std::string model_path, plot_path, gains_path;
   double reference_time_constant_s = 0.5;
   bool json = false;
+  bool allow_model_mismatch = false;
 };
 
 struct Row {
@@ -61,13 +62,14 @@ int run_compare(const CompareOptions& o) {
   const double theta_ref = deg_to_rad(o.task.theta_ref_deg);
 
   // MPID: Kvc tuned by the default strategy.
-  const surrogate::Model model = load_or_build_model(o.model_path, arm);
+  const surrogate::Model model = load_or_build_model(o.model_path, arm, o.allow_model_mismatch);
   tune::TuneRequest request;
   request.task.theta_ref_rad = theta_ref;
   request.task.payload_mass_kg = o.task.payload_kg;
   request.task.gains = {o.task.kp, o.task.kd, 0.0};
   request.arm = arm;
   request.model = &model;
+  request.allow_model_mismatch = o.allow_model_mismatch;  // warned about above
   const tune::TuneResult tuned = tune::tune(request);
   if (!tuned.found) throw std::runtime_error("tuning found no stable Kvc for this task");
 
@@ -158,6 +160,7 @@ void add_compare_command(CLI::App& app) {
   add_plant_options(*cmd, o->plant);
   cmd->add_option("--model", o->model_path,
                   "surrogate model JSON (default: the default surrogate)");
+  add_allow_model_mismatch_flag(*cmd, o->allow_model_mismatch);
   cmd->add_option("--reference-tau", o->reference_time_constant_s,
                   "adaptive PID: time constant of the smooth step it tracks (s)")
       ->capture_default_str();

@@ -6,6 +6,7 @@
 #include <flextune/io/plot.hpp>
 #include <flextune/tune/objective.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -21,6 +22,7 @@ struct SweepOptions {
   int points = 40;
   double kvc_min = 0, kvc_max = 1e6;
   bool json = false;
+  bool allow_model_mismatch = false;
 };
 
 int run_sweep(const SweepOptions& o) {
@@ -34,20 +36,24 @@ int run_sweep(const SweepOptions& o) {
   task.theta_ref_rad = deg_to_rad(o.task.theta_ref_deg);
   task.payload_mass_kg = o.task.payload_kg;
   task.gains = {o.task.kp, o.task.kd, 0.0};
-  const surrogate::Model model = load_or_build_model(o.model_path, arm);
+  const surrogate::Model model = load_or_build_model(o.model_path, arm, o.allow_model_mismatch);
   const tune::SurrogateObjective network(model, task, {"kvc"});
   const tune::OracleObjective oracle(arm, task, {"kvc"});
 
   std::vector<double> grid(o.points), c_oracle(o.points), c_network(o.points);
-  for (int i = 0; i < o.points; ++i)
-    grid[i] = o.kvc_min + (o.kvc_max - o.kvc_min) * i / (o.points - 1);
+  for (int i = 0; i < o.points; ++i) {
+    // Capped at kvc_max: rounding must not step past a --kvc-max on the domain's edge.
+    grid[i] = std::min(o.kvc_max, o.kvc_min + (o.kvc_max - o.kvc_min) * i / (o.points - 1));
+  }
+  // The network first: it refuses a Kvc outside its domain (naming it) before the
+  // simulator has spent any time.
   using clock = std::chrono::steady_clock;
   auto t0 = clock::now();
-  for (int i = 0; i < o.points; ++i) c_oracle[i] = oracle.evaluate(&grid[i]).criterion;
-  const double oracle_s = std::chrono::duration<double>(clock::now() - t0).count();
-  t0 = clock::now();
   for (int i = 0; i < o.points; ++i) c_network[i] = network.evaluate(&grid[i]).criterion;
   const double network_s = std::chrono::duration<double>(clock::now() - t0).count();
+  t0 = clock::now();
+  for (int i = 0; i < o.points; ++i) c_oracle[i] = oracle.evaluate(&grid[i]).criterion;
+  const double oracle_s = std::chrono::duration<double>(clock::now() - t0).count();
 
   if (!o.plot_path.empty()) {
     io::PlotRequest p;
@@ -99,6 +105,7 @@ void add_sweep_command(CLI::App& app) {
   add_plant_options(*cmd, o->plant);
   cmd->add_option("--model", o->model_path,
                   "surrogate model JSON (default: the default surrogate)");
+  add_allow_model_mismatch_flag(*cmd, o->allow_model_mismatch);
   cmd->add_option("--points", o->points, "grid points")->capture_default_str();
   cmd->add_option("--kvc-min", o->kvc_min, "lower end")->capture_default_str();
   cmd->add_option("--kvc-max", o->kvc_max, "upper end")->capture_default_str();

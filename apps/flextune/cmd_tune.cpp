@@ -21,6 +21,7 @@ struct TuneCliOptions {
   int points = 40;
   std::string plot_path;
   bool json = false;
+  bool allow_model_mismatch = false;
 };
 
 nlohmann::json finite_or_null(double v) {
@@ -40,10 +41,11 @@ int run_tune(const TuneCliOptions& o) {
   request.strategy = o.strategy;
   request.optimizer = o.optimizer;
   request.sweep_points = o.points;
+  request.allow_model_mismatch = o.allow_model_mismatch;
   request.validate();  // before the (possibly long) model build
   surrogate::Model model;
   if (o.strategy == "surrogate" || o.strategy == "surrogate-then-oracle") {
-    model = load_or_build_model(o.model_path, arm);
+    model = load_or_build_model(o.model_path, arm, o.allow_model_mismatch);
     request.model = &model;
   }
   const tune::TuneResult r = tune::tune(request);
@@ -99,6 +101,7 @@ void add_tune_command(CLI::App& app) {
   add_plant_options(*cmd, o->plant);
   cmd->add_option("--model", o->model_path,
                   "surrogate model JSON (default: build and cache the default surrogate)");
+  add_allow_model_mismatch_flag(*cmd, o->allow_model_mismatch);
   cmd->add_option("--strategy", o->strategy, "surrogate, surrogate-then-oracle, oracle or sweep")
       ->check(CLI::IsMember(tune::strategy_names()))
       ->capture_default_str();

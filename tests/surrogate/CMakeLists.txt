@@ -75,3 +75,7 @@ flextune_add_cli_failure_test(cli_dataset_rounds_without_adaptive unit
 
 # One domain rule: every prediction call refuses outside the model's domain.
 flextune_add_test(test_model_domain unit test_model_domain.cpp)
+
+# A model is compared with the setting it is used in (plant, law, horizon, integrator).
+flextune_add_test(test_model_use unit test_model_use.cpp)
+target_compile_definitions(test_model_use PRIVATE FLEXTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -68,6 +68,23 @@ nlohmann::json plant_provenance(const plant::ArmParams& p) {
           {"N", p.modes}};
 }
 
+nlohmann::json integrator_provenance(const sim::IntegratorSettings& s) {
+  return {{"method", ode::method_name(s.method)},
+          {"erk_table", s.erk_table},
+          {"relative_tolerance", s.relative_tolerance},
+          {"absolute_tolerance", s.absolute_tolerance},
+          {"max_steps", s.max_steps}};
+}
+
+sim::IntegratorSettings generator_integrator() {
+  return sim::SimulationOptions{}.integrator;
+}
+
+// "integrator" records what the rows were computed with, so that a model trained on them
+// can be checked against the integrator it is used with. check_resumable does not
+// compare it: the generator has no integrator option, so within one flextune version it
+// cannot differ, and a sidecar written before it was recorded still resumes (the
+// checkpoint then adds it).
 nlohmann::json generation_provenance(const GenerateOptions& o) {
   return {{"format_version", kDatasetFormatVersion},
           {"generator", "flextune dataset"},
@@ -80,7 +97,8 @@ nlohmann::json generation_provenance(const GenerateOptions& o) {
           {"plant", plant_provenance(o.plant)},
           {"law", o.law},
           {"t_final_s", o.t_final_s},
-          {"criterion", "integral of delta^2 e^t dt (m^2 s); inf when the run diverged"}};
+          {"integrator", integrator_provenance(generator_integrator())},
+          {"criterion", kCriterionDescription}};
 }
 
 std::vector<std::vector<double>> design_points(const GenerateOptions& o) {

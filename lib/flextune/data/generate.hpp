@@ -6,6 +6,7 @@
 #include <flextune/data/dataset.hpp>
 #include <flextune/data/design.hpp>
 #include <flextune/plant/arm.hpp>
+#include <flextune/sim/simulator.hpp>
 
 #include <cstdint>
 #include <filesystem>
@@ -82,5 +83,17 @@ std::vector<std::vector<double>> design_points(const GenerateOptions& options);
 /// Plant parameters as a JSON object of DESIGN §1 symbols without Mt (which varies per
 /// pattern), for provenance.
 nlohmann::json plant_provenance(const plant::ArmParams& params);
+
+/// Integrator settings as a JSON object (method, erk_table, relative_tolerance,
+/// absolute_tolerance, max_steps), for provenance.
+nlohmann::json integrator_provenance(const sim::IntegratorSettings& settings);
+
+/// The integrator settings the generator runs the oracle with: the simulator's defaults
+/// (GenerateOptions has no integrator settings).
+sim::IntegratorSettings generator_integrator();
+
+/// What the criterion column holds, as recorded in the provenance.
+inline constexpr const char* kCriterionDescription =
+    "integral of delta^2 e^t dt (m^2 s); inf when the run diverged";
 
 }  // namespace flextune::data

@@ -1,3 +1,4 @@
+#include <flextune/surrogate/model_use.hpp>
 #include <flextune/tune/tune.hpp>
 
 #include <algorithm>
@@ -78,6 +79,13 @@ TuneResult tune(const TuneRequest& request) {
   // The network only for the strategies that use it (an oracle run has no domain limit).
   std::unique_ptr<SurrogateObjective> surrogate;
   if (request.strategy == "surrogate" || request.strategy == "surrogate-then-oracle") {
+    // The oracle above runs law mpid with the default horizon and integrator: the model
+    // must have been made for those and this plant.
+    surrogate::ModelUse use;
+    use.arm = request.arm;
+    const std::string mismatch =
+        surrogate::check_model_use(*request.model, use, request.allow_model_mismatch);
+    if (!mismatch.empty()) result.notes.push_back(mismatch);
     surrogate = std::make_unique<SurrogateObjective>(*request.model, request.task, request.gains);
     surrogate->require_bounds_in_domain(request.lower, request.upper);
   }

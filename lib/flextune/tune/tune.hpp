@@ -41,6 +41,10 @@ struct TuneRequest {
   /// network is not trusted and the oracle takes over.
   double disagreement_tolerance = 0.5;
   const surrogate::Model* model = nullptr;  ///< required by the surrogate strategies
+  /// The surrogate strategies refuse a model made for another plant, law, horizon or
+  /// integrator than this request's oracle (surrogate/model_use.hpp); true uses it anyway,
+  /// with a note in the result.
+  bool allow_model_mismatch = false;
 
   /// Throws std::invalid_argument naming the field and its value (everything but the
   /// model, which tune() requires for the surrogate strategies).
