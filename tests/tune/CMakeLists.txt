@@ -43,3 +43,9 @@ flextune_add_cli_failure_test_code(cli_tune_no_stable_gain unit 3
 
 # The optimisers keep to the bounds exactly (the network's domain check has no tolerance).
 flextune_add_test(test_minimize_bounds unit test_minimize_bounds.cpp)
+
+# The default surrogate's cache: a stable key, invalidation, and no use of a cached model
+# or data set of another recipe (small builds of 24 patterns in a temporary folder).
+flextune_add_test(test_default_surrogate_cache unit test_default_surrogate_cache.cpp)
+target_compile_definitions(test_default_surrogate_cache PRIVATE
+  FLEXTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -7,7 +7,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
-#include <sstream>
 
 namespace flextune::tune {
 
@@ -21,37 +20,146 @@ std::filesystem::path default_cache_dir() {
   return ".flextune-cache";
 }
 
-DefaultSurrogate default_surrogate(const DefaultSurrogateOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
+// Written here rather than taken from a library: no hash library is among the
+// dependencies (Debian packages), std::hash may differ between builds and standard
+// libraries, and FNV-1a is fixed by its two constants. 64 bits are plenty: the hash only
+// names a folder, and the recipe stored there is compared in full before use, so a
+// collision costs a rebuild, never a wrong model.
+std::uint64_t fnv1a_64(std::string_view bytes) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (const char c : bytes) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
+std::string cache_key(const nlohmann::json& recipe) {
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx",
+                static_cast<unsigned long long>(fnv1a_64(recipe.dump())));
+  return text;
+}
+
+namespace {
+
+data::GenerateOptions generate_options(const DefaultSurrogateOptions& options) {
   data::GenerateOptions gen;
   gen.n = options.patterns;
   gen.design = data::DesignKind::lhs;
   gen.seed = options.seed;
   gen.domain = options.domain;
   gen.plant = options.arm;
+  return gen;
+}
+
+surrogate::TrainOptions train_options(const DefaultSurrogateOptions& options) {
   surrogate::TrainOptions train;
   train.seed = static_cast<unsigned>(options.seed);
   train.test_fraction = 0.0;
+  return train;
+}
 
-  // The cache key is the whole recipe: data provenance (plant, domain, design, seed, n)
-  // and the model format; a change in any of them builds a new model.
-  nlohmann::json recipe;
-  recipe["data"] = data::generation_provenance(gen);
-  recipe["model_format"] = surrogate::kModelFormatVersion;
-  recipe["hidden"] = train.hidden;
-  recipe["trainer"] = train.trainer;
-  recipe["restarts"] = train.restarts;
-  recipe["committee"] = train.committee;
-  recipe["patience"] = train.patience;
-  recipe["max_iterations"] = train.max_iterations;
-  recipe["classifier_hidden"] = train.classifier_hidden;
-  recipe["classifier_weight_decay"] = train.classifier_weight_decay;
-  recipe["log_offsets"] = train.log_offsets;
-  recipe["censored_unstable"] = train.censored_unstable;
-  std::ostringstream key;
-  key << std::hex << std::hash<std::string>{}(recipe.dump());
+// Every TrainOptions field that changes the trained model (threads and progress do not).
+nlohmann::json training_recipe(const surrogate::TrainOptions& t) {
+  return {{"hidden", t.hidden},
+          {"trainer", t.trainer},
+          {"seed", t.seed},
+          {"restarts", t.restarts},
+          {"test_fraction", t.test_fraction},
+          {"validation_fraction", t.validation_fraction},
+          {"committee", t.committee},
+          {"max_iterations", t.max_iterations},
+          {"patience", t.patience},
+          {"lm_patience", t.lm_patience},
+          {"gradient_tolerance", t.gradient_tolerance},
+          {"log_offsets", t.log_offsets},
+          {"censored_unstable", t.censored_unstable},
+          {"output_bound_margin", t.output_bound_margin},
+          {"classifier_hidden", t.classifier_hidden},
+          {"classifier_restarts", t.classifier_restarts},
+          {"classifier_weight_decay", t.classifier_weight_decay},
+          {"classifier_max_iterations", t.classifier_max_iterations}};
+}
+
+// The first place where `have` differs from `want`, as "path: have there, want wanted".
+std::string first_difference(const nlohmann::json& have, const nlohmann::json& want,
+                             const std::string& path) {
+  if (have.is_object() && want.is_object()) {
+    for (const auto& [key, value] : want.items()) {
+      const std::string at = path.empty() ? key : path + "." + key;
+      if (!have.contains(key)) return at + " is missing";
+      const std::string d = first_difference(have[key], value, at);
+      if (!d.empty()) return d;
+    }
+    for (const auto& [key, value] : have.items()) {
+      if (!want.contains(key)) return (path.empty() ? key : path + "." + key) + " is not wanted";
+    }
+    return "";
+  }
+  if (have == want) return "";
+  return path + " is " + have.dump() + " there, " + want.dump() + " wanted";
+}
+
+// Whether the data set in the cache can be resumed for this recipe: its sidecar records
+// this recipe's provenance and every row is a point of this design. (generate() checks
+// this too, but refuses with advice for the dataset command; the cache rebuilds instead.)
+bool cached_data_usable(const data::GenerateOptions& gen, const nlohmann::json& provenance,
+                        std::string* why) {
+  const auto meta = data::sidecar_path(gen.out);
+  if (!std::filesystem::exists(meta)) {
+    *why = "it has no sidecar";
+    return false;
+  }
+  data::Dataset old;
+  try {
+    old = data::load_dataset(gen.out);
+  } catch (const std::exception& e) {
+    *why = e.what();
+    return false;
+  }
+  // Keys of the provenance only: the sidecar may carry more (it is the generator's file).
+  for (const auto& [key, value] : provenance.items()) {
+    const nlohmann::json have =
+        old.provenance.is_object() && old.provenance.contains(key) ? old.provenance[key] : nullptr;
+    const std::string d = first_difference(have, value, key);
+    if (!d.empty()) {
+      *why = "its sidecar records another recipe: " + d;
+      return false;
+    }
+  }
+  const auto points = data::design_points(gen);
+  for (std::size_t r = 0; r < old.size(); ++r) {
+    const std::int64_t i = r < old.index.size() ? old.index[r] : -1;
+    if (i < 0 || i >= static_cast<std::int64_t>(points.size()) ||
+        old.inputs[r] != points[static_cast<std::size_t>(i)]) {
+      *why = "line " + std::to_string(r + 2) + " is not a point of this design";
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+nlohmann::json default_surrogate_recipe(const DefaultSurrogateOptions& options) {
+  const data::GenerateOptions gen = generate_options(options);
+  gen.validate();
+  return {{"data", data::generation_provenance(gen)},
+          {"model_format", surrogate::kModelFormatVersion},
+          {"training", training_recipe(train_options(options))}};
+}
+
+DefaultSurrogate default_surrogate(const DefaultSurrogateOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  const auto log = [&](const std::string& message) {
+    if (options.log) options.log(message);
+  };
+  data::GenerateOptions gen = generate_options(options);
+  const surrogate::TrainOptions train = train_options(options);
+  const nlohmann::json recipe = default_surrogate_recipe(options);
   const std::filesystem::path dir =
-      (options.cache_dir.empty() ? default_cache_dir() : options.cache_dir) / key.str();
+      (options.cache_dir.empty() ? default_cache_dir() : options.cache_dir) / cache_key(recipe);
   std::filesystem::create_directories(dir);
   const std::filesystem::path model_path = dir / "model.json";
 
@@ -59,18 +167,33 @@ DefaultSurrogate default_surrogate(const DefaultSurrogateOptions& options) {
   out.model_path = model_path;
   if (std::filesystem::exists(model_path)) {
     try {
-      out.model = surrogate::Model::load(model_path);
-      out.from_cache = true;
+      surrogate::Model cached = surrogate::Model::load(model_path);
+      const nlohmann::json& info = cached.info();
+      const std::string d = info.contains("recipe")
+                                ? first_difference(info["recipe"], recipe, "recipe")
+                                : "it records no recipe";
+      if (d.empty()) {
+        out.model = std::move(cached);
+        out.from_cache = true;
+      } else {
+        log("cached model " + model_path.string() + " is not this recipe's (" + d +
+            "): rebuilding");
+      }
     } catch (const std::exception& e) {
-      if (options.log) options.log(std::string("cached model unusable, rebuilding: ") + e.what());
+      log(std::string("cached model unusable, rebuilding: ") + e.what());
     }
   }
   if (!out.from_cache) {
-    if (options.log) {
-      options.log("building the default surrogate (" + std::to_string(gen.n) +
-                  " simulator runs + training) in " + dir.string());
-    }
+    log("building the default surrogate (" + std::to_string(gen.n) +
+        " simulator runs + training) in " + dir.string());
     gen.out = dir / "data.csv";  // checkpointed: an interrupted build resumes
+    std::string why;
+    if (std::filesystem::exists(gen.out) && !cached_data_usable(gen, recipe["data"], &why)) {
+      log("cached data set " + gen.out.string() + " cannot be resumed (" + why +
+          "): deleting it and rebuilding");
+      std::filesystem::remove(gen.out);
+      std::filesystem::remove(data::sidecar_path(gen.out));
+    }
     const data::Dataset dataset = data::generate(gen);
     surrogate::TrainReport report = surrogate::train(dataset, train);
     report.model.info()["recipe"] = recipe;

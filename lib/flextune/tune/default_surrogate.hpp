@@ -1,15 +1,22 @@
 // The surrogate `flextune tune` builds when no model is given: a data set from the
 // oracle and a trained network, cached on disk with its provenance and rebuilt when the
 // plant, the domain or the recipe change.
+//
+// The cache folder is named by a hash of the whole recipe; the folder is user-writable,
+// so a model found there is used only when the recipe it records equals the wanted one,
+// and a data set only when its sidecar and rows are this recipe's (otherwise both are
+// deleted and rebuilt, with a log message).
 #pragma once
 
 #include <flextune/data/domain.hpp>
 #include <flextune/plant/arm.hpp>
 #include <flextune/surrogate/model.hpp>
 
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <string_view>
 
 namespace flextune::tune {
 
@@ -37,6 +44,19 @@ struct DefaultSurrogate {
 };
 
 std::filesystem::path default_cache_dir();
+
+/// Everything that decides the model: the data set's provenance (plant without Mt,
+/// domain, design, seed, n, law, horizon, integrator settings, data format and flextune
+/// versions), the model format and every training option that changes the result.
+/// Throws std::invalid_argument on invalid options.
+nlohmann::json default_surrogate_recipe(const DefaultSurrogateOptions& options);
+
+/// FNV-1a, 64 bit (offset basis 0xcbf29ce484222325, prime 0x100000001b3), over bytes.
+std::uint64_t fnv1a_64(std::string_view bytes);
+
+/// The cache folder name of a recipe: fnv1a_64 of recipe.dump() (compact, keys sorted),
+/// as 16 lower-case hex digits.
+std::string cache_key(const nlohmann::json& recipe);
 
 DefaultSurrogate default_surrogate(const DefaultSurrogateOptions& options);
 
