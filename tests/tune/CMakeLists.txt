@@ -10,8 +10,11 @@ set_tests_properties(test_tune_regret PROPERTIES ENVIRONMENT ${surrogate_cache}
 flextune_add_cli_test(cli_tune_main_job integration "\"found\":true.*\"stable\":true"
   tune --theta-ref-deg 24 --payload-kg 0.5 --kp 600 --kd 400 --json
   --plot ${CMAKE_CURRENT_BINARY_DIR}/tuned.png)
-flextune_add_cli_test(cli_sweep integration "\"speedup\":"
-  sweep --points 12 --json --plot ${CMAKE_CURRENT_BINARY_DIR}/fig16.svg)
+# The simulator column at DESIGN §4's check values (Kvc 0 → 6.24308e-3, 8e5 → 7.23167e-4),
+# and the default network's beside them, within about 20 % (measured: 10 % below at both).
+flextune_add_cli_test(cli_sweep integration
+  "\"criterion_oracle\":\\[0\\.0062430[0-9]*,0\\.00072316[0-9]*\\],\"criterion_surrogate\":\\[0\\.00[56][0-9]*,0\\.000[67][0-9]*\\],\"kvc_grid\":\\[0\\.0,800000\\.0\\]"
+  sweep --points 2 --kvc-max 8e5 --json --plot ${CMAKE_CURRENT_BINARY_DIR}/fig16.svg)
 flextune_add_cli_test(cli_compare integration "adaptive PID.*"
   compare --plot ${CMAKE_CURRENT_BINARY_DIR}/compare.svg)
 set_tests_properties(cli_tune_main_job cli_sweep cli_compare PROPERTIES
