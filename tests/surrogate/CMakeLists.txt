@@ -72,3 +72,10 @@ flextune_add_cli_failure_test(cli_dataset_adaptive_bad_fraction unit
 flextune_add_cli_failure_test(cli_dataset_rounds_without_adaptive unit
   "--rounds and --candidates-per-point apply to --design adaptive only"
   dataset --n 40 --design lhs --rounds 3 --out never.csv)
+
+# One domain rule: every prediction call refuses outside the model's domain.
+flextune_add_test(test_model_domain unit test_model_domain.cpp)
+
+# A model is compared with the setting it is used in (plant, law, horizon, integrator).
+flextune_add_test(test_model_use unit test_model_use.cpp)
+target_compile_definitions(test_model_use PRIVATE FLEXTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -91,7 +91,9 @@ class Search {
       // g − lower + c = c·e^(s·span): s = 0 and 1 give the bounds (clamped against rounding).
       return std::min(hi, lo + options_.log_offset[i] * std::expm1(si * log_span_[i]));
     }
-    return lo + si * (hi - lo);
+    // At s = 1 the sum can round one ulp above upper; the network's domain check is exact
+    // and a bound equal to the domain's edge is allowed, so cap it.
+    return std::min(hi, lo + si * (hi - lo));
   }
   double coordinate_of(std::size_t i, double g) const {
     const double lo = options_.lower[i], hi = options_.upper[i];
