@@ -1,3 +1,4 @@
 flextune_add_test(test_mode_shapes unit test_mode_shapes.cpp)
 flextune_add_test(test_frequencies unit test_frequencies.cpp)
 flextune_add_test(test_arm_validation unit test_arm_validation.cpp)
+flextune_add_test(test_arm_ranges unit test_arm_ranges.cpp)

@@ -1,5 +1,6 @@
 #include <flextune/plant/arm.hpp>
 #include <flextune/plant/mode_shapes.hpp>
+#include <flextune/util/number_text.hpp>
 
 #include <cmath>
 #include <sstream>
@@ -18,27 +19,38 @@ std::string describe(const char* name, double value, const char* rule) {
 }  // namespace
 
 std::string ArmParams::validation_error() const {
+  // Upper bounds (and lower ones for the positive symbols) span everything from a
+  // millimetre beam to a 100 m crane boom, with margin; within them every product the
+  // assembly forms (Mt L², EI/L³ β⁴, their ratios in the eigenproblem) stays many orders
+  // inside double range. Beyond them a value is a typo, and would otherwise surface as a
+  // failed eigenproblem or a diverged run naming no parameter.
   struct Rule {
     const char* name;
     double value;
     bool zero_allowed;
+    double min_positive, max;
   };
   const Rule rules[] = {
-      {"L (link length, m)", link_length_m, false},
-      {"EI (flexural rigidity, N m^2)", flexural_rigidity_N_m2, false},
-      {"rho (mass per length, kg/m)", mass_per_length_kg_m, false},
-      {"Jh (hub inertia, kg m^2)", hub_inertia_kg_m2, false},
-      {"bv (hub viscous damping, N m s/rad)", hub_damping_N_m_s, true},
-      {"ku (torque gain, N m/V)", torque_gain_N_m_per_V, false},
-      {"Mt (payload mass, kg)", payload_mass_kg, true},
-      {"Jt (payload inertia, kg m^2)", payload_inertia_kg_m2, true},
-      {"zeta (modal damping ratio)", modal_damping_ratio, true},
+      {"L (link length, m)", link_length_m, false, 1e-3, 100.0},
+      {"EI (flexural rigidity, N m^2)", flexural_rigidity_N_m2, false, 1e-6, 1e9},
+      {"rho (mass per length, kg/m)", mass_per_length_kg_m, false, 1e-6, 1e4},
+      {"Jh (hub inertia, kg m^2)", hub_inertia_kg_m2, false, 1e-9, 1e6},
+      {"bv (hub viscous damping, N m s/rad)", hub_damping_N_m_s, true, 0.0, 1e6},
+      {"ku (torque gain, N m/V)", torque_gain_N_m_per_V, false, 1e-9, 1e4},
+      {"Mt (payload mass, kg)", payload_mass_kg, true, 0.0, 1e4},
+      {"Jt (payload inertia, kg m^2)", payload_inertia_kg_m2, true, 0.0, 1e6},
+      {"zeta (modal damping ratio)", modal_damping_ratio, true, 0.0, 1.0},
   };
   for (const Rule& r : rules) {
     if (!std::isfinite(r.value)) return describe(r.name, r.value, "finite");
     if (r.zero_allowed ? r.value < 0.0 : r.value <= 0.0) {
       return describe(r.name, r.value, r.zero_allowed ? "non-negative" : "positive");
     }
+    if (!r.zero_allowed && r.value < r.min_positive) {
+      return describe(r.name, r.value, ("at least " + util::number_text(r.min_positive)).c_str());
+    }
+    if (r.value > r.max)
+      return describe(r.name, r.value, ("at most " + util::number_text(r.max)).c_str());
   }
   if (modal_damping_ratio >= 1.0) {
     return describe("zeta (modal damping ratio)", modal_damping_ratio, "below 1");

@@ -9,16 +9,17 @@
 namespace flextune::plant {
 
 /// Physical parameters with the DESIGN §1 "lab arm" defaults. SI units throughout.
-/// The JSON/CLI names are the DESIGN symbols given in each comment.
+/// The JSON/CLI names are the DESIGN symbols given in each comment, with the ranges
+/// validate() accepts (arm.cpp says why).
 struct ArmParams {
-  double link_length_m = 0.7;            ///< L     > 0
-  double flexural_rigidity_N_m2 = 6.3;   ///< EI    > 0
-  double mass_per_length_kg_m = 0.324;   ///< rho   > 0
-  double hub_inertia_kg_m2 = 2.0;        ///< Jh    > 0
-  double hub_damping_N_m_s = 3.0;        ///< bv    ≥ 0
-  double torque_gain_N_m_per_V = 0.035;  ///< ku    > 0
-  double payload_mass_kg = 0.5;          ///< Mt    ≥ 0
-  double payload_inertia_kg_m2 = 0.0;    ///< Jt    ≥ 0
+  double link_length_m = 0.7;            ///< L     in [1e-3, 100]
+  double flexural_rigidity_N_m2 = 6.3;   ///< EI    in [1e-6, 1e9]
+  double mass_per_length_kg_m = 0.324;   ///< rho   in [1e-6, 1e4]
+  double hub_inertia_kg_m2 = 2.0;        ///< Jh    in [1e-9, 1e6]
+  double hub_damping_N_m_s = 3.0;        ///< bv    in [0, 1e6]
+  double torque_gain_N_m_per_V = 0.035;  ///< ku    in [1e-9, 1e4]
+  double payload_mass_kg = 0.5;          ///< Mt    in [0, 1e4]
+  double payload_inertia_kg_m2 = 0.0;    ///< Jt    in [0, 1e6]
   double modal_damping_ratio = 0.005;    ///< zeta  in [0, 1)
   int modes = 2;                         ///< N     in 1..5
 
