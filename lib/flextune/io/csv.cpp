@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 
 namespace flextune::io {
 namespace {
@@ -67,7 +68,9 @@ double CsvTable::number(std::size_t row, std::size_t col) const {
 CsvTable parse_csv(const std::string& text, const std::string& source) {
   CsvTable table;
   table.source = source;
-  std::istringstream in(text);
+  // A byte-order mark would otherwise become part of the first column's name.
+  constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
+  std::istringstream in(std::string_view(text).substr(0, 3) == kUtf8Bom ? text.substr(3) : text);
   std::string line;
   int line_number = 0, header_line = 0;
   bool have_header = false;
@@ -106,8 +109,22 @@ CsvTable parse_csv(const std::string& text, const std::string& source) {
   return table;
 }
 
+std::string read_csv_text(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw std::invalid_argument(path.string() + " is a directory, not a CSV file");
+  }
+  const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
+  if (!ec && bytes > kMaxCsvBytes) {
+    throw std::invalid_argument(path.string() + ": " + std::to_string(bytes) +
+                                " bytes, more than the " + std::to_string(kMaxCsvBytes) +
+                                " a CSV may have (split or subsample it)");
+  }
+  return read_file(path);
+}
+
 CsvTable read_csv(const std::filesystem::path& path) {
-  return parse_csv(read_file(path), path.string());
+  return parse_csv(read_csv_text(path), path.string());
 }
 
 std::string format_number(double value) {

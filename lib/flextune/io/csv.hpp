@@ -3,6 +3,7 @@
 // are comments. Every malformed input is an error naming the file, line and column.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -25,12 +26,19 @@ struct CsvTable {
   double number_or_infinity(std::size_t row, std::size_t column) const;
 };
 
-/// Parses CSV text; `source` names it in messages. Throws std::invalid_argument on an
-/// empty input, a missing header, duplicate column names, or a row whose field count
-/// differs from the header's.
+/// Parses CSV text; `source` names it in messages. A UTF-8 byte-order mark at the start
+/// (spreadsheet exports) is skipped. Throws std::invalid_argument on an empty input, a missing
+/// header, duplicate column names, or a row whose field count differs from the header's.
 CsvTable parse_csv(const std::string& text, const std::string& source);
-/// Reads and parses a file (std::runtime_error if it cannot be read).
+/// Reads and parses a file (std::runtime_error if it cannot be read; see read_csv_text).
 CsvTable read_csv(const std::filesystem::path& path);
+/// The text of a CSV file to parse: std::invalid_argument when the path names a
+/// directory or a file larger than kMaxCsvBytes (it would not fit in memory once
+/// parsed), std::runtime_error when it cannot be read.
+std::string read_csv_text(const std::filesystem::path& path);
+/// 2 GiB: above the largest data set flextune dataset writes (1e7 rows of about 115
+/// bytes, 1.2 GB).
+inline constexpr std::uintmax_t kMaxCsvBytes = std::uintmax_t{2} << 30;
 
 /// Formats a table (header, rows, optional comment lines first) as CSV text.
 std::string format_csv(const CsvTable& table);

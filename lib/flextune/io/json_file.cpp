@@ -7,10 +7,15 @@
 namespace flextune::io {
 
 nlohmann::json read_json_file(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw std::invalid_argument(path.string() + " is a directory, not a JSON file");
+  }
   const std::string text = read_file(path);
   try {
     return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
+    // parse_error, and out_of_range for a number beyond double range (1e999).
     throw std::invalid_argument(path.string() + ": malformed JSON: " + e.what());
   }
 }

@@ -1,0 +1,1 @@
+flextune_add_test(test_csv_input unit test_csv_input.cpp)
