@@ -85,3 +85,5 @@ flextune_add_cli_failure_test(adaptive_cli_bad_case unit "--case"
   --case C)
 flextune_add_cli_failure_test(adaptive_cli_missing_plant_option unit "--plant is required"
   check --reference ${examples}/case_b_reference.json)
+flextune_add_test(adaptive_options unit adaptive_options.cpp)
+target_compile_definitions(adaptive_options PRIVATE FLEXTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -122,6 +122,15 @@ void AdaptiveOptions::validate() const {
   positive(max_gain_norm, "max_gain_norm");
   positive(integrator.relative_tolerance, "integrator.relative_tolerance");
   for (double a : integrator.absolute_tolerance) positive(a, "integrator.absolute_tolerance");
+  // In double: t_final_s / sample_interval_s may exceed any integer type (1e308 / 0.01).
+  const double samples = std::ceil(t_final_s / sample_interval_s - 1e-9);
+  if (!(samples <= static_cast<double>(max_samples))) {
+    throw std::invalid_argument(
+        "adaptive options: t_final_s / sample_interval_s = " + number_text(t_final_s) + " / " +
+        number_text(sample_interval_s) + " = " + number_text(samples) +
+        " samples: more than max_samples = " + std::to_string(max_samples) +
+        " (lengthen sample_interval_s or shorten t_final_s)");
+  }
   if (integrator.absolute_tolerance.size() != 1) {
     throw std::invalid_argument(
         "adaptive options: integrator.absolute_tolerance must hold one value (the closed-loop "
@@ -304,6 +313,7 @@ AdaptiveResult simulate_adaptive(const LinearPlant& plant_in, const ReferenceMod
   AdaptiveResult result;
   result.case_forced = options.forced_case.has_value();
   result.control_case = result.case_forced ? *options.forced_case : case_from_plant(plant);
+  if (result.case_forced) check_forced_case(plant, result.control_case);
 
   ClosedLoop loop(plant, ref, gains, result.control_case, options);
   std::vector<double> y0 = loop.initial_state();

@@ -68,12 +68,19 @@ struct GainMatrices {
 inline constexpr std::array<const char*, 4> kGainNames = {"K_P1", "K_D1", "K_P2", "K_D2"};
 
 struct AdaptiveOptions {
-  /// Empty: the case follows from CB (case_from_plant); set: forced.
+  /// Empty: the case follows from CB (case_from_plant); set: forced. A forced case must
+  /// fit the plant's relative degree, or the law has no authority over the error it
+  /// adapts to: Case B needs CB != 0, Case A needs CB or CAB != 0 (simulate_adaptive
+  /// refuses otherwise). Sign and symmetry may fail: forcing is for such experiments.
   std::optional<ControlCase> forced_case;
   double t_final_s = 100.0;  ///< > 0
   /// Samples every this many seconds (t = 0 and t_final included); the error maxima are
   /// taken over the samples, so keep it well below the reference's shortest period.
   double sample_interval_s = 0.01;
+  /// At most this many samples (t_final_s / sample_interval_s, rounded up): each stores
+  /// the state, the signals and four gain matrices, about 1 kB for the shipped examples,
+  /// so the default cap is 200 MB; the default run (100 s at 0.01 s) has 10 000.
+  std::size_t max_samples = 200'000;
   /// Divergence: max |e_y| component, and the Frobenius norm of any adjustable gain.
   double max_abs_error = 1e6;
   double max_gain_norm = 1e8;

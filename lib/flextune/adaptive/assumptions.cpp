@@ -255,6 +255,28 @@ ControlCase case_from_plant(const LinearPlant& plant_in, const CheckOptions& o) 
   throw std::invalid_argument(out.str());
 }
 
+void check_forced_case(const LinearPlant& plant_in, ControlCase forced, const CheckOptions& o) {
+  const LinearPlant p = plant_in.completed();
+  const Eigen::MatrixXd cb = p.C * p.B;
+  const Eigen::MatrixXd cab = p.C * p.A * p.B;
+  const auto is_zero = [&](const Eigen::MatrixXd& g, double scale) {
+    return scale == 0.0 || g.norm() <= o.zero_tolerance * scale;
+  };
+  const double scale_b = p.C.norm() * p.B.norm();
+  const double scale_ab = p.C.norm() * p.A.norm() * p.B.norm();
+  if (forced == ControlCase::B && is_zero(cb, scale_b)) {
+    throw std::invalid_argument("case B forced on a plant with CB = " + format_matrix(cb) +
+                                " = 0 (relative degree two or more: Case A's structure); "
+                                "Case B needs CB symmetric positive definite");
+  }
+  if (forced == ControlCase::A && is_zero(cb, scale_b) && is_zero(cab, scale_ab)) {
+    throw std::invalid_argument(
+        "case A forced on a plant with CB = 0 and CAB = " + format_matrix(cab) +
+        " = 0 (relative degree three or more); Case A needs CAB "
+        "symmetric positive definite");
+  }
+}
+
 std::string case_name(ControlCase c) {
   return c == ControlCase::A ? "A" : "B";
 }

@@ -111,6 +111,12 @@ ControlCase case_from_plant(const LinearPlant& plant, const CheckOptions& option
 std::string case_name(ControlCase c);
 /// "A" or "B" (also lower case); throws std::invalid_argument otherwise.
 ControlCase parse_case(const std::string& name);
+/// Throws std::invalid_argument, showing CB (and CAB), when a case is forced on a plant
+/// of the wrong relative degree: Case B with CB = 0 (its law feeds back e_y through CB
+/// only, so u cannot act on the error it adapts to), Case A with CB = CAB = 0 (relative
+/// degree three or more). The zero test is case_from_plant's.
+void check_forced_case(const LinearPlant& plant, ControlCase forced,
+                       const CheckOptions& options = {});
 
 /// Matrices and complex vectors in messages and reports.
 std::string format_matrix(const Eigen::MatrixXd& m);
