@@ -72,3 +72,4 @@ flextune_add_cli_failure_test(cli_dataset_adaptive_bad_fraction unit
 flextune_add_cli_failure_test(cli_dataset_rounds_without_adaptive unit
   "--rounds and --candidates-per-point apply to --design adaptive only"
   dataset --n 40 --design lhs --rounds 3 --out never.csv)
+flextune_add_test(test_train_options unit test_train_options.cpp)

@@ -173,7 +173,9 @@ RestartResult fit_classifier(const std::vector<int>& sizes, unsigned long long s
     return e + 0.5 * alpha * w.squaredNorm();
   };
   ScgOptions so;
-  so.max_iterations = o.classifier_max_iterations;
+  // The iteration cap of the options bounds every fit, the classifier's too (each of its
+  // iterations costs as much as the regressor's: both pass over all patterns).
+  so.max_iterations = std::min(o.classifier_max_iterations, o.max_iterations);
   so.gradient_tolerance = 1e-8;
   Eigen::VectorXd w = net.weights;
   const ScgSummary s = scg_minimize(f, w, so);
@@ -208,14 +210,14 @@ std::string TrainOptions::validation_error() const {
     out << "test_fraction = " << test_fraction << ": must be in [0, 0.9]";
   } else if (!(validation_fraction >= 0 && validation_fraction <= 0.5)) {
     out << "validation_fraction = " << validation_fraction << ": must be in [0, 0.5]";
-  } else if (max_iterations < 1) {
-    out << "max_iterations = " << max_iterations << ": must be >= 1";
+  } else if (max_iterations < 1 || max_iterations > kMaxIterations) {
+    out << "max_iterations = " << max_iterations << ": must be in 1.." << kMaxIterations;
   } else if (patience < 1) {
     out << "patience = " << patience << ": must be >= 1";
   } else if (lm_patience < 1) {
     out << "lm_patience = " << lm_patience << ": must be >= 1";
-  } else if (!(gradient_tolerance >= 0)) {
-    out << "gradient_tolerance = " << gradient_tolerance << ": must be >= 0";
+  } else if (!(gradient_tolerance >= 0 && std::isfinite(gradient_tolerance))) {
+    out << "gradient_tolerance = " << gradient_tolerance << ": must be finite and >= 0";
   } else if (!(output_bound_margin >= 0)) {
     out << "output_bound_margin = " << output_bound_margin << ": must be >= 0";
   } else if (classifier_hidden.empty() ||
@@ -226,10 +228,15 @@ std::string TrainOptions::validation_error() const {
         << kMaxLayerWidth;
   } else if (classifier_restarts < 1 || classifier_restarts > 1000) {
     out << "classifier_restarts = " << classifier_restarts << ": must be in 1..1000";
-  } else if (!(classifier_weight_decay >= 0)) {
-    out << "classifier_weight_decay = " << classifier_weight_decay << ": must be >= 0";
-  } else if (classifier_max_iterations < 1) {
-    out << "classifier_max_iterations = " << classifier_max_iterations << ": must be >= 1";
+  } else if (!(classifier_weight_decay >= 0 && std::isfinite(classifier_weight_decay))) {
+    // An infinite decay makes the objective infinite at any non-zero weight: the fit
+    // stops at once and saves an untrained classifier.
+    out << "classifier_weight_decay = " << classifier_weight_decay << ": must be finite and >= 0";
+  } else if (classifier_max_iterations < 1 || classifier_max_iterations > kMaxIterations) {
+    out << "classifier_max_iterations = " << classifier_max_iterations << ": must be in 1.."
+        << kMaxIterations;
+  } else if (max_patterns < 1) {
+    out << "max_patterns = 0: must be >= 1";
   } else {
     for (const auto& [name, offset] : log_offsets) {
       if (!std::isfinite(offset)) {
@@ -337,6 +344,13 @@ TrainReport train(const data::Dataset& d, const TrainOptions& o) {
   }
   d.domain.validate();
   const std::size_t N = d.size();
+  if (N > o.max_patterns) {
+    throw std::invalid_argument(
+        (d.source.empty() ? std::string("data set") : d.source) + ": " + std::to_string(N) +
+        " patterns, more than max_patterns = " + std::to_string(o.max_patterns) +
+        " (training time grows with patterns x iterations x committee x restarts; train on a "
+        "subsample, or raise the cap)");
+  }
   const std::size_t dims = d.domain.size();
   if (d.criterion.size() != N || d.stable.size() != N) {
     throw std::invalid_argument("data set columns have different lengths");

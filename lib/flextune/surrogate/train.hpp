@@ -18,6 +18,9 @@
 
 namespace flextune::surrogate {
 
+/// Upper bound of the iteration caps (a larger one is a typo: 3000 is the default).
+inline constexpr int kMaxIterations = 1'000'000;
+
 struct TrainOptions {
   /// Hidden layer sizes (each 1..256, at least one layer); the chapter's is {5, 7}. The
   /// default was chosen by measurement (220 LHS patterns, 484 fresh stable test patterns,
@@ -46,9 +49,10 @@ struct TrainOptions {
   /// 10 × 2 0.0099 (and less training time than 5 × 4), 16 × 2 0.0112. On LHS designs the
   /// committee of 5 already halved a single network's error.
   int committee = 10;
-  /// Per restart: iteration cap (≥ 1), and stop after this many iterations without a
-  /// new best validation error (≥ 1; 600 measured slightly better than 300: NMSE of log C
-  /// 0.0091 vs 0.0097 for the default network).
+  /// Per restart: iteration cap (1..kMaxIterations; it caps the classifier's fits too),
+  /// and stop after this many iterations without a new best validation error (≥ 1; 600
+  /// measured slightly better than 300: NMSE of log C 0.0091 vs 0.0097 for the default
+  /// network).
   int max_iterations = 3000;
   int patience = 600;
   /// Levenberg–Marquardt takes far larger steps than SCG, so its early stopping waits
@@ -75,7 +79,11 @@ struct TrainOptions {
   std::vector<int> classifier_hidden = {4, 4};
   int classifier_restarts = 4;
   double classifier_weight_decay = 0.03;
-  int classifier_max_iterations = 1000;
+  int classifier_max_iterations = 1000;  ///< also capped by max_iterations
+  /// Data sets with more patterns are refused (≥ 1): every iteration of every fit passes
+  /// over all of them. 200 000 is 900 times the default design (flextune dataset
+  /// writes up to 1e7).
+  std::size_t max_patterns = 200'000;
   /// Threads for the restarts (0: hardware concurrency). Results do not depend on it.
   unsigned threads = 0;
   /// Called after each network fit (done of total: committee × restarts regressors, then

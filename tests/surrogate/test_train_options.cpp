@@ -1,0 +1,56 @@
+// Training options: every one finite and in range, the iteration cap bounds the
+// classifier too, and a data set beyond max_patterns is refused before any work.
+#include <flextune/surrogate/train.hpp>
+
+#include "check.hpp"
+#include "smooth_data.hpp"
+
+#include <cmath>
+#include <limits>
+
+using namespace flextune;
+using namespace flextune::surrogate;
+
+int main() {
+  const double inf = std::numeric_limits<double>::infinity();
+  TrainOptions o;
+  CHECK(o.validation_error().empty());
+  o.classifier_weight_decay = inf;  // saved an untrained classifier
+  CHECK(o.validation_error() == "classifier_weight_decay = inf: must be finite and >= 0");
+  o = {};
+  o.classifier_weight_decay = std::nan("");
+  CHECK(o.validation_error() == "classifier_weight_decay = nan: must be finite and >= 0");
+  o = {};
+  o.gradient_tolerance = inf;
+  CHECK(o.validation_error() == "gradient_tolerance = inf: must be finite and >= 0");
+  o = {};
+  o.max_iterations = 2'000'000;
+  CHECK(o.validation_error() == "max_iterations = 2000000: must be in 1..1000000");
+  o = {};
+  o.classifier_max_iterations = 0;
+  CHECK(o.validation_error() == "classifier_max_iterations = 0: must be in 1..1000000");
+  o = {};
+  o.max_patterns = 0;
+  CHECK(o.validation_error() == "max_patterns = 0: must be >= 1");
+
+  const data::Dataset d = flextune_test::smooth_dataset(120, data::DesignKind::lhs, 1, true);
+  TrainOptions t;
+  t.hidden = {4};
+  t.committee = 1;
+  t.restarts = 1;
+  t.classifier_restarts = 1;
+  t.log_offsets.clear();
+  t.threads = 1;
+  t.max_patterns = 119;
+  CHECK_THROWS_WITH(train(d, t), "smooth: 120 patterns, more than max_patterns = 119");
+
+  // --max-iterations 5: the classifier stops at 5 too (it ran its own 1000).
+  t.max_patterns = 120;
+  t.max_iterations = 5;
+  const TrainReport r = train(d, t);
+  const auto& cls = r.model.info()["trainer"]["classifier"];
+  CHECK(cls["kind"] == "mlp");
+  CHECK(cls["iterations"].get<int>() <= 5);
+  CHECK(r.model.info()["trainer"]["iterations"].get<int>() <= 5);
+  return flextune_test::report();
+}
