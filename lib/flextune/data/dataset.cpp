@@ -26,16 +26,31 @@ std::filesystem::path sidecar_path(const std::filesystem::path& csv_path) {
   return csv_path.string() + ".meta.json";
 }
 
+namespace {
+
+// The CSV has no quoting: a reason keeps its words, with ',' and line breaks replaced.
+std::string csv_field(std::string text) {
+  for (char& c : text) {
+    if (c == ',') c = ';';
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  return text;
+}
+
+}  // namespace
+
 std::string format_dataset_csv(const Dataset& data) {
   // The design index is written when every row has one (generated data sets); a table
   // assembled otherwise has none, and no placeholder is invented for it.
   const bool with_index =
       data.index.size() == data.size() &&
       std::all_of(data.index.begin(), data.index.end(), [](std::int64_t i) { return i >= 0; });
+  const bool with_reason = data.reason.size() == data.size();
   io::CsvTable table;
   table.header = data.domain.names();
   table.header.insert(table.header.end(), {"criterion", "stable"});
   if (with_index) table.header.push_back("index");
+  if (with_reason) table.header.push_back("reason");
   table.rows.reserve(data.size());
   for (std::size_t r = 0; r < data.size(); ++r) {
     std::vector<std::string> row;
@@ -44,6 +59,7 @@ std::string format_dataset_csv(const Dataset& data) {
     row.push_back(io::format_number(data.criterion[r]));
     row.push_back(data.stable[r] ? "1" : "0");
     if (with_index) row.push_back(std::to_string(data.index[r]));
+    if (with_reason) row.push_back(csv_field(data.reason[r]));
     table.rows.push_back(std::move(row));
   }
   return io::format_csv(table);
@@ -90,6 +106,8 @@ Dataset parse_dataset(const std::string& csv_text, const nlohmann::json& sidecar
   const std::size_t s_col = table.column("stable");
   const bool has_index = table.has_column("index");
   const std::size_t i_col = has_index ? table.column("index") : 0;
+  const bool has_reason = table.has_column("reason");  // absent in older files
+  const std::size_t r_col = has_reason ? table.column("reason") : 0;
   // The inputs must be the first columns, in order, then criterion and stable: the
   // documented layout, which keeps files from different tools unambiguous.
   for (std::size_t k = 0; k < input_cols.size(); ++k) {
@@ -141,6 +159,7 @@ Dataset parse_dataset(const std::string& csv_text, const nlohmann::json& sidecar
     data.criterion.push_back(c);
     data.stable.push_back(stable ? 1 : 0);
     data.index.push_back(idx);
+    data.reason.push_back(has_reason && !stable ? table.rows[r][r_col] : std::string());
   }
   if (!have_sidecar) {
     data.domain.variables.clear();
@@ -169,7 +188,7 @@ Dataset parse_dataset(const std::string& csv_text, const nlohmann::json& sidecar
 
 Dataset load_dataset(const std::filesystem::path& csv_path,
                      const std::vector<std::string>& default_names) {
-  const std::string text = io::read_file(csv_path);
+  const std::string text = io::read_csv_text(csv_path);
   nlohmann::json sidecar = nlohmann::json::object();
   const auto meta = sidecar_path(csv_path);
   if (std::filesystem::exists(meta)) sidecar = io::read_json_file(meta);

@@ -3,7 +3,8 @@
 // header knows nothing of the arm, so the surrogate can learn from any such table.
 //
 // CSV columns: the domain's names (for the arm theta_ref_deg,payload_kg,kp,kd,kvc),
-// then criterion,stable, then any others (flextune writes index, the design index).
+// then criterion,stable, then any others (flextune writes index, the design index, and
+// reason, why an unstable run ended: diverged, or the solver failed).
 // Unstable rows are kept: criterion "inf", stable 0.
 #pragma once
 
@@ -29,6 +30,9 @@ struct Dataset {
   std::vector<double> criterion;            ///< +inf where unstable
   std::vector<char> stable;                 ///< 1 stable, 0 diverged
   std::vector<std::int64_t> index;          ///< design index per row (-1 when unknown)
+  /// Per row: "" when stable, else why the run ended ("" when unknown: files written
+  /// before the column existed, or tables assembled by hand). Empty vector: none known.
+  std::vector<std::string> reason;
   /// The sidecar: format_version, design, seed, n, domain, plant, law, flextune_version.
   /// Empty object when the CSV had no sidecar.
   nlohmann::json provenance = nlohmann::json::object();

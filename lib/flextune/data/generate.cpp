@@ -95,6 +95,7 @@ struct Row {
   double criterion = 0;
   bool stable = false;
   bool done = false;
+  std::string reason;  ///< why an unstable run ended; "" when stable
 };
 
 // Compares the recorded provenance with this run's, naming the first differing field.
@@ -124,6 +125,7 @@ Dataset assemble(const GenerateOptions& o, const nlohmann::json& provenance,
     d.criterion.push_back(rows[i].criterion);
     d.stable.push_back(rows[i].stable ? 1 : 0);
     d.index.push_back(static_cast<std::int64_t>(i));
+    d.reason.push_back(rows[i].reason);
   }
   return d;
 }
@@ -177,7 +179,8 @@ Dataset evaluate_points(const GenerateOptions& o, const std::vector<std::vector<
                                       ": inputs differ from design point " + std::to_string(idx) +
                                       " (the file was edited or made by another version)");
         }
-        rows[static_cast<std::size_t>(idx)] = {old.criterion[r], old.stable[r] == 1, true};
+        rows[static_cast<std::size_t>(idx)] = {old.criterion[r], old.stable[r] == 1, true,
+                                               old.reason[r]};
         ++resumed;
       }
     } else {
@@ -240,6 +243,7 @@ Dataset evaluate_points(const GenerateOptions& o, const std::vector<std::vector<
         const sim::SimulationResult r = sim::simulate(model, *law, so);
         row.stable = r.stable && std::isfinite(r.criteria.criterion);
         row.criterion = row.stable ? r.criteria.criterion : std::numeric_limits<double>::infinity();
+        if (!row.stable) row.reason = r.stable ? "non-finite criterion" : r.reason;
         row.done = true;
       } catch (...) {
         std::lock_guard<std::mutex> lock(mutex);
