@@ -105,7 +105,8 @@ TuneResult tune(const TuneRequest& request) {
     // Global search on the surrogate, then a gradient polish from its best point.
     MinimizeOptions o = base;
     o.optimizer = request.optimizer.empty() ? "direct-l" : request.optimizer;
-    o.max_evaluations = request.surrogate_budget;
+    // A grid has sweep_points per gain in every strategy, as the option says.
+    o.max_evaluations = o.optimizer == "grid" ? request.sweep_points : request.surrogate_budget;
     MinimizeResult proposal = minimize(*surrogate, o);
     result.optimizer = o.optimizer;
     if (request.optimizer.empty() && proposal.feasible) {

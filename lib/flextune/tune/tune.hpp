@@ -35,7 +35,7 @@ struct TuneRequest {
   int surrogate_budget = 200;  ///< surrogate evaluations for the global search
   int oracle_budget = 12;      ///< oracle evaluations of the `oracle` strategy
   int refine_budget = 6;       ///< oracle evaluations of the surrogate-then-oracle refinement
-  int sweep_points = 40;       ///< `sweep`
+  int sweep_points = 40;       ///< per gain: `sweep`, and optimizer "grid" in any strategy
   double x_tolerance = 1e-4;   ///< fraction of each gain's range
   /// surrogate-then-oracle: relative |C_oracle − C_surrogate| / C_oracle above which the
   /// network is not trusted and the oracle takes over.
