@@ -1,29 +1,186 @@
 #include "cli_common.hpp"
 
 #include <flextune/io/json_file.hpp>
+#include <flextune/util/number_text.hpp>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <numeric>
 #include <sstream>
 #include <stdexcept>
 
 namespace flextune::cli {
 
+namespace {
+
+// The whole text as a double (from_chars: no locale, no leading space; a leading '+' is
+// accepted as people type it). Empty when it is not a number.
+std::optional<double> parse_double(const std::string& text) {
+  const char* begin = text.data();
+  const char* end = text.data() + text.size();
+  if (begin != end && *begin == '+') ++begin;
+  double value = 0;
+  const auto [ptr, ec] = std::from_chars(begin, end, value);
+  if (begin == end || ec != std::errc() || ptr != end) return std::nullopt;
+  return value;
+}
+
+std::string in_quotes(const std::string& text) {
+  return "'" + text + "'";
+}
+
+// A finite number with lower bound `lo` (strict or not) and upper bound `hi`; `rule` is
+// how the message states it, e.g. "a finite number > 0".
+CLI::Validator number_rule(double lo, bool lo_strict, double hi, const std::string& rule,
+                           const std::string& description) {
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        const std::optional<double> v = parse_double(text);
+        const bool ok = v && std::isfinite(*v) && (lo_strict ? *v > lo : *v >= lo) && *v <= hi;
+        return ok ? std::string() : in_quotes(text) + " must be " + rule;
+      },
+      description);
+}
+
+}  // namespace
+
+CLI::Validator finite_number() {
+  const double inf = std::numeric_limits<double>::infinity();
+  return number_rule(-inf, false, inf, "a finite number", "FINITE");
+}
+
+CLI::Validator positive_number() {
+  return number_rule(0.0, true, std::numeric_limits<double>::infinity(), "a finite number > 0",
+                     "> 0");
+}
+
+CLI::Validator non_negative_number() {
+  return number_rule(0.0, false, std::numeric_limits<double>::infinity(), "a finite number >= 0",
+                     ">= 0");
+}
+
+CLI::Validator horizon_s(double max_s) {
+  const std::string max = util::number_text(max_s);
+  return number_rule(0.0, true, max_s,
+                     "a finite number > 0 and <= " + max +
+                         " s (the criterion's weight e^t overflows beyond 709 s)",
+                     "(0, " + max + "]");
+}
+
+CLI::Validator integer_in(std::int64_t lo, std::int64_t hi) {
+  const std::string range = std::to_string(lo) + ".." + std::to_string(hi);
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        std::int64_t v = 0;
+        const char* begin = text.data();
+        const char* end = text.data() + text.size();
+        const auto [ptr, ec] = std::from_chars(begin, end, v);
+        const bool ok = begin != end && ec == std::errc() && ptr == end && v >= lo && v <= hi;
+        return ok ? std::string() : in_quotes(text) + " must be an integer in " + range;
+      },
+      "INTEGER " + range);
+}
+
+CLI::Validator integer() {
+  return integer_in(std::numeric_limits<int>::min(), std::numeric_limits<int>::max());
+}
+
+CLI::Validator unsigned_in(std::uint64_t hi) {
+  const std::string range = "0.." + std::to_string(hi);
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        std::uint64_t v = 0;
+        const char* begin = text.data();
+        const char* end = text.data() + text.size();
+        // from_chars refuses a sign for unsigned types: "-1" is an error, not 2^64 - 1.
+        const auto [ptr, ec] = std::from_chars(begin, end, v);
+        const bool ok = begin != end && ec == std::errc() && ptr == end && v <= hi;
+        return ok ? std::string() : in_quotes(text) + " must be an integer in " + range;
+      },
+      "INTEGER " + range);
+}
+
+void refuse_empty_values(CLI::App& app) {
+  const CLI::Validator non_empty(
+      [](std::string& text) -> std::string {
+        return text.empty() ? "an empty value is not allowed (give one or leave the option out)"
+                            : std::string();
+      },
+      "");
+  for (CLI::Option* option : app.get_options()) {
+    if (option->get_type_size_max() == 0) continue;  // a flag takes no value
+    option->check(non_empty);
+  }
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+    refuse_empty_values(*sub);
+  }
+}
+
+std::vector<std::string> command_names(const CLI::App& app) {
+  std::vector<std::string> names;
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+    names.push_back(sub->get_name());
+  }
+  return names;
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  std::iota(row.begin(), row.end(), std::size_t{0});
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t substitute = diagonal + (a[i - 1] == b[j - 1] ? 0 : 1);
+      diagonal = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, substitute});
+    }
+  }
+  return row[b.size()];
+}
+
+std::string nearest(const std::string& word, const std::vector<std::string>& candidates) {
+  std::string best;
+  std::size_t best_distance = std::string::npos;
+  for (const std::string& c : candidates) {
+    // A candidate that extends the word ("--theta-ref" for "--theta-ref-deg") is the
+    // likeliest intent; otherwise the nearest by edit distance.
+    const std::size_t d = c.rfind(word, 0) == 0 ? 0 : edit_distance(word, c);
+    if (d < best_distance) {
+      best_distance = d;
+      best = c;
+    }
+  }
+  // Farther than half the word is not a typo but another word.
+  return best_distance <= std::max<std::size_t>(2, word.size() / 2) ? best : std::string();
+}
+
 void add_task_options(CLI::App& cmd, TaskOptions& task) {
   cmd.add_option("--theta-ref-deg", task.theta_ref_deg, "step reference (deg)")
+      ->check(finite_number())
       ->capture_default_str();
-  cmd.add_option("--payload-kg", task.payload_kg, "tip payload Mt (kg)")->capture_default_str();
-  cmd.add_option("--kp", task.kp, "proportional gain Kp (V/rad)")->capture_default_str();
-  cmd.add_option("--kd", task.kd, "derivative gain Kd (V s/rad)")->capture_default_str();
+  cmd.add_option("--payload-kg", task.payload_kg, "tip payload Mt (kg)")
+      ->check(finite_number())
+      ->capture_default_str();
+  cmd.add_option("--kp", task.kp, "proportional gain Kp (V/rad)")
+      ->check(finite_number())
+      ->capture_default_str();
+  cmd.add_option("--kd", task.kd, "derivative gain Kd (V s/rad)")
+      ->check(finite_number())
+      ->capture_default_str();
 }
 
 void add_plant_options(CLI::App& cmd, PlantOptions& plant) {
   cmd.add_option("--plant", plant.plant_file,
-                 "JSON object overriding plant parameters by DESIGN symbol "
-                 "(L, EI, rho, Jh, bv, ku, Jt, zeta, N)");
-  cmd.add_option("--modes", plant.modes, "retained flexible modes N (1..5)");
+                 "JSON file with an object of plant parameters by DESIGN symbol "
+                 "(L, EI, rho, Jh, bv, ku, Jt, zeta, N); the payload Mt is --payload-kg");
+  // The range 1..5 is the plant's rule (ArmParams::validate names N).
+  cmd.add_option_function<int>(
+         "--modes", [&plant](const int& n) { plant.modes = n; }, "retained flexible modes N (1..5)")
+      ->check(integer_in(std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));
 }
 
 namespace {
@@ -81,9 +238,15 @@ nlohmann::json plant_json(const plant::ArmParams& params) {
 plant::ArmParams arm_params(const PlantOptions& plant, double payload_kg) {
   plant::ArmParams params;
   if (!plant.plant_file.empty()) {
-    apply_plant_json(io::read_json_file(plant.plant_file), plant.plant_file, params);
+    const nlohmann::json j = io::read_json_file(plant.plant_file);
+    if (j.is_object() && j.contains("Mt")) {
+      throw std::invalid_argument(plant.plant_file +
+                                  ": 'Mt' is not a plant parameter here: the payload is the "
+                                  "task's (--payload-kg; for dataset, the domain's payload_kg)");
+    }
+    apply_plant_json(j, plant.plant_file, params);
   }
-  if (plant.modes != -1) params.modes = plant.modes;
+  if (plant.modes) params.modes = *plant.modes;
   params.payload_mass_kg = payload_kg;
   params.validate();
   return params;

@@ -7,10 +7,55 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
+#include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace flextune::cli {
+
+// Option values: one idiom for every command. Each validator reads the option's text
+// itself, whole and strictly (CLI11 would read "" as 0 and "-1" as 2^64 - 1 for an
+// unsigned option), and returns a message naming the value and the rule; CLI11 puts the
+// option's name in front, so the user reads "--rtol: 'nan' must be a finite number > 0".
+// Every bad value is a ValidationError, which main() turns into exit code 2. Ranges that
+// are the library's rules (a plant parameter, a training option) are left to the
+// library's validate(), whose message names the field.
+
+/// A finite number.
+CLI::Validator finite_number();
+/// A finite number > 0.
+CLI::Validator positive_number();
+/// A finite number >= 0.
+CLI::Validator non_negative_number();
+/// A finite number > 0 and <= max_s: a simulated horizon (the simulator's criterion
+/// weight e^t overflows beyond 709 s, so the arm's commands pass 700).
+CLI::Validator horizon_s(double max_s);
+/// A decimal integer (no sign for lo >= 0, no fraction, no exponent) in [lo, hi].
+CLI::Validator integer_in(std::int64_t lo, std::int64_t hi);
+/// A decimal integer in the range of int (the library checks its range, naming the field).
+CLI::Validator integer();
+/// A decimal integer in [0, hi] for unsigned options (refuses "-1", "1e23", 2^64).
+CLI::Validator unsigned_in(std::uint64_t hi);
+/// Largest grid of --points: each point is one simulation (about 20 ms), so 10 000 points
+/// are minutes of work and far finer than any use of a one-gain sweep.
+inline constexpr int kMaxGridPoints = 10000;
+/// Worker threads of dataset and train: more than this is a typo, not a machine.
+inline constexpr unsigned kMaxThreads = 256;
+/// The simulated horizon of the arm's commands (s).
+inline constexpr double kMaxArmHorizon_s = 700.0;
+
+/// Refuses an empty value ("" or "--opt=") for every option of `app` and its subcommands
+/// that takes a value: no option of flextune gives "" a meaning.
+void refuse_empty_values(CLI::App& app);
+
+/// The subcommand names of `app`, in registration order.
+std::vector<std::string> command_names(const CLI::App& app);
+/// Levenshtein distance (for "did you mean" suggestions).
+std::size_t edit_distance(const std::string& a, const std::string& b);
+/// The candidate nearest to `word`, or "" when none is close enough to be a likely typo.
+std::string nearest(const std::string& word, const std::vector<std::string>& candidates);
 
 inline constexpr double kPi = 3.14159265358979323846;
 inline double deg_to_rad(double deg) {
@@ -29,14 +74,16 @@ struct TaskOptions {
 };
 void add_task_options(CLI::App& cmd, TaskOptions& task);
 
-/// The arm: --plant plant.json (any subset of DESIGN §1 symbols) and --modes N.
+/// The arm: --plant plant.json (any subset of DESIGN §1 symbols but Mt) and --modes N.
 struct PlantOptions {
   std::string plant_file;
-  int modes = -1;  ///< -1: keep the plant's value
+  std::optional<int> modes;  ///< empty: keep the plant's value
 };
 void add_plant_options(CLI::App& cmd, PlantOptions& plant);
 
 /// DESIGN defaults, overridden by the plant file, then by --modes and the task's payload.
+/// A plant file holding Mt is refused: the payload is the task's (--payload-kg, or the
+/// data set's payload_kg range), and a silent override would hide which one was used.
 plant::ArmParams arm_params(const PlantOptions& plant, double payload_kg);
 
 /// Applies a JSON object of DESIGN symbols (L, EI, rho, Jh, bv, ku, Mt, Jt, zeta, N) to

@@ -111,18 +111,20 @@ int run_adaptive(const AdaptiveCliOptions& o) {
   }
 
   adaptive::AdaptiveOptions options;
-  if (!o.case_name.empty()) {
-    options.forced_case = adaptive::parse_case(o.case_name);
-  } else {
-    try {
-      (void)adaptive::case_from_plant(plant);  // fails early, naming the file
-    } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(o.plant_path + ": " + e.what());
+  try {  // fails early, naming the file
+    if (!o.case_name.empty()) {
+      options.forced_case = adaptive::parse_case(o.case_name);
+      adaptive::check_forced_case(plant, *options.forced_case);
+    } else {
+      (void)adaptive::case_from_plant(plant);
     }
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(o.plant_path + ": " + e.what());
   }
   options.t_final_s = o.t_final_s;
   options.sample_interval_s = o.sample_interval_s;
   options.integrator.method = ode::parse_method(o.integrator);
+  options.validate();  // before the checker, naming the options in the message
   const adaptive::AssumptionReport check = adaptive::check_assumptions(plant, reference);
   const adaptive::AdaptiveResult r = adaptive::simulate_adaptive(plant, reference, gains, options);
 
@@ -180,18 +182,25 @@ void add_adaptive_command(CLI::App& app) {
   auto options = std::make_shared<AdaptiveCliOptions>();
   CLI::App* cmd = app.add_subcommand(
       "adaptive", "simulate the adaptive PID (DESIGN 7) on a linear MIMO plant from JSON files");
-  cmd->add_option("--plant", options->plant_path, "plant JSON {A, B, C, d_i, d_o, x0}")->required();
-  cmd->add_option("--reference", options->reference_path,
-                  "reference model JSON {A_M, B_M, C_M, u_M, x_M0}")
+  cmd->add_option("--plant", options->plant_path,
+                  "JSON file with the plant {A, B, C, d_i, d_o, x0}")
       ->required();
-  cmd->add_option("--gains", options->gains_path,
-                  "gains JSON {gamma_I, H1, H2, K_P0, Gamma_P1, Gamma_D1, Gamma_P2, Gamma_D2}; "
-                  "default: gamma_I 2, H1 4, H2 2, K_P0 I, Gammas 20");
+  cmd->add_option("--reference", options->reference_path,
+                  "JSON file with the reference model {A_M, B_M, C_M, u_M, x_M0}")
+      ->required();
+  cmd->add_option(
+      "--gains", options->gains_path,
+      "JSON file with the gains {gamma_I, H1, H2, K_P0, Gamma_P1, Gamma_D1, Gamma_P2, Gamma_D2}; "
+      "default: gamma_I 2, H1 4, H2 2, K_P0 I, Gammas 20");
   cmd->add_option("--case", options->case_name, "force case A or B (default: from CB)")
       ->check(CLI::IsMember({"A", "B", "a", "b"}));
-  cmd->add_option("--t-final", options->t_final_s, "simulated time (s)")->capture_default_str();
+  cmd->add_option("--t-final", options->t_final_s, "simulated time (s)")
+      ->check(positive_number())
+      ->capture_default_str();
   cmd->add_option("--sample-interval", options->sample_interval_s,
-                  "sampling of the recorded signals and error maxima (s)")
+                  "sampling of the recorded signals and error maxima (s); at most " +
+                      std::to_string(adaptive::AdaptiveOptions{}.max_samples) + " samples per run")
+      ->check(positive_number())
       ->capture_default_str();
   cmd->add_option("--integrator", options->integrator, "cvode-adams, cvode-bdf or arkode-erk")
       ->capture_default_str();

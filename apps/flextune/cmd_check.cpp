@@ -1,5 +1,6 @@
 // flextune check: the adaptive PID's Assumptions 1–4 (DESIGN §7) for a known plant.
-// Exits 0 whenever the files are valid: a failed assumption is a finding, not an error.
+// Exits 0 when all four hold and 3 when one fails ("the property does not hold", as an
+// unstable loop is 3): a script can test the plant without parsing the report.
 #include "cli_common.hpp"
 #include "commands.hpp"
 
@@ -17,7 +18,7 @@ struct CheckCliOptions {
   bool json = false;
 };
 
-void run_check(const CheckCliOptions& o) {
+int run_check(const CheckCliOptions& o) {
   const adaptive::LinearPlant plant = adaptive::read_plant_file(o.plant_path);
   const adaptive::ReferenceModel reference = adaptive::read_reference_file(o.reference_path);
   try {
@@ -31,6 +32,11 @@ void run_check(const CheckCliOptions& o) {
   } else {
     std::printf("%s", report.FullReport().c_str());
   }
+  if (!report.all_hold()) {
+    std::fprintf(stderr, "flextune: an assumption fails: %s\n", report.BriefReport().c_str());
+    return 3;
+  }
+  return 0;
 }
 
 }  // namespace
@@ -39,12 +45,17 @@ void add_check_command(CLI::App& app) {
   auto options = std::make_shared<CheckCliOptions>();
   CLI::App* cmd = app.add_subcommand(
       "check", "report the adaptive PID's assumptions 1-4 for a known plant and reference");
-  cmd->add_option("--plant", options->plant_path, "plant JSON {A, B, C, d_i, d_o, x0}")->required();
+  cmd->add_option("--plant", options->plant_path,
+                  "JSON file with the plant {A, B, C, d_i, d_o, x0}")
+      ->required();
   cmd->add_option("--reference", options->reference_path,
-                  "reference model JSON {A_M, B_M, C_M, u_M, x_M0}")
+                  "JSON file with the reference model {A_M, B_M, C_M, u_M, x_M0}")
       ->required();
   cmd->add_flag("--json", options->json, "print one JSON object on stdout");
-  cmd->callback([options] { run_check(*options); });
+  cmd->callback([options] {
+    const int code = run_check(*options);
+    if (code != 0) throw CLI::RuntimeError(code);
+  });
 }
 
 }  // namespace flextune::cli

@@ -69,7 +69,10 @@ int run_compare(const CompareOptions& o) {
   request.arm = arm;
   request.model = &model;
   const tune::TuneResult tuned = tune::tune(request);
-  if (!tuned.found) throw std::runtime_error("tuning found no stable Kvc for this task");
+  if (!tuned.found) {
+    std::fprintf(stderr, "flextune: tuning found no stable Kvc for this task\n");
+    return 3;  // as tune: no stable gain
+  }
 
   std::vector<Row> rows;
   rows.push_back(simulate_fixed(m, "PD", control::PdLaw(o.task.kp, o.task.kd), theta_ref));
@@ -145,7 +148,14 @@ int run_compare(const CompareOptions& o) {
                   r.stable ? "" : "  UNSTABLE");
     }
   }
-  return 0;
+  int code = 0;
+  for (const Row& r : rows) {
+    if (!r.stable) {
+      std::fprintf(stderr, "flextune: %s is unstable\n", r.name.c_str());
+      code = 3;
+    }
+  }
+  return code;
 }
 
 }  // namespace
@@ -157,13 +167,17 @@ void add_compare_command(CLI::App& app) {
   add_task_options(*cmd, o->task);
   add_plant_options(*cmd, o->plant);
   cmd->add_option("--model", o->model_path,
-                  "surrogate model JSON (default: the default surrogate)");
+                  "surrogate model JSON file (default: the default surrogate)");
   cmd->add_option("--reference-tau", o->reference_time_constant_s,
                   "adaptive PID: time constant of the smooth step it tracks (s)")
+      ->check(positive_number())
       ->capture_default_str();
   cmd->add_option("--plot", o->plot_path, "overlaid responses (.png or .svg)");
   cmd->add_flag("--json", o->json, "print one JSON object");
-  cmd->callback([o] { run_compare(*o); });
+  cmd->callback([o] {
+    const int code = run_compare(*o);
+    if (code != 0) throw CLI::RuntimeError(code);
+  });
 }
 
 }  // namespace flextune::cli

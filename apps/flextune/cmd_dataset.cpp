@@ -88,7 +88,9 @@ void add_dataset_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "dataset",
       "run the simulator on a design (space-filling or adaptive) of (theta_ref, Mt, Kp, Kd, Kvc)");
-  cmd->add_option("--n", opt->n, "number of patterns")->capture_default_str();
+  cmd->add_option("--n", opt->n, "number of patterns")
+      ->check(unsigned_in(10'000'000))
+      ->capture_default_str();
   cmd->add_option("--design", opt->design,
                   "lhs, sobol, random, or adaptive (an LHS share, then stages chosen by a "
                   "screening model around the stability cliff)")
@@ -96,24 +98,32 @@ void add_dataset_command(CLI::App& app) {
   CLI::Option* fraction =
       cmd->add_option("--initial-fraction", opt->adaptive.initial_fraction,
                       "adaptive: share of the patterns in the first (LHS) stage")
+          ->check(finite_number())
           ->capture_default_str();
   CLI::Option* rounds =
       cmd->add_option("--rounds", opt->adaptive.rounds, "adaptive: further stages")
+          ->check(integer())
           ->capture_default_str();
   CLI::Option* candidates =
       cmd->add_option("--candidates-per-point", opt->adaptive.candidates_per_point,
                       "adaptive: candidates scored per point chosen")
+          ->check(unsigned_in(std::numeric_limits<std::size_t>::max()))
           ->capture_default_str();
-  cmd->add_option("--seed", opt->seed, "seed of the design")->capture_default_str();
+  cmd->add_option("--seed", opt->seed, "seed of the design")
+      ->check(unsigned_in(std::numeric_limits<std::uint64_t>::max()))
+      ->capture_default_str();
   cmd->add_option("--domain", opt->domain_file,
-                  "JSON object of ranges overriding the default domain, e.g. "
+                  "JSON file with an object of ranges overriding the default domain, e.g. "
                   "{\"kvc\": [0, 5e5]}");
   cmd->add_option("--out", opt->out, "CSV file (resumed if it exists with a matching sidecar)")
       ->required();
   cmd->add_option("--threads", opt->threads, "worker threads (0: all cores)")
+      ->check(unsigned_in(kMaxThreads))
       ->capture_default_str();
   cmd->add_option("--law", opt->law, "control law: pd, mpid, mpid-relay")->capture_default_str();
-  cmd->add_option("--t-final-s", opt->t_final_s, "criterion horizon ts (s)")->capture_default_str();
+  cmd->add_option("--t-final-s", opt->t_final_s, "criterion horizon ts (s)")
+      ->check(horizon_s(kMaxArmHorizon_s))
+      ->capture_default_str();
   cmd->add_flag("--json", opt->json, "print a JSON summary");
   add_plant_options(*cmd, opt->plant);
   cmd->callback([opt, fraction, rounds, candidates] {

@@ -66,7 +66,7 @@ void add_predict_command(CLI::App& app) {
   auto opt = std::make_shared<PredictOptions>();
   CLI::App* cmd =
       app.add_subcommand("predict", "predict the criterion and stability with a trained model");
-  cmd->add_option("--model", opt->model_file, "model JSON (from flextune train)")->required();
+  cmd->add_option("--model", opt->model_file, "model JSON file (from flextune train)")->required();
   cmd->add_option("--input", opt->input,
                   "CSV with columns theta_ref_deg,payload_kg,kp,kd,kvc (others are copied)")
       ->required();

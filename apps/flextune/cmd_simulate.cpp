@@ -11,6 +11,7 @@
 
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 namespace flextune::cli {
@@ -25,7 +26,7 @@ struct SimulateOptions {
   double t_final_s = 10.0;
   double u_max_V = 0.0;
   std::string integrator = "arkode-erk";
-  double rtol = 0.0;
+  std::optional<double> rtol;  ///< empty: the simulator's default
   std::string csv_path, plot_path;
   bool json = false;
 };
@@ -45,15 +46,14 @@ int run_simulate(const SimulateOptions& o) {
   options.theta_ref_rad = deg_to_rad(o.task.theta_ref_deg);
   options.t_final_s = o.t_final_s;
   options.time_domain_metrics = true;
-  if (o.u_max_V > 0) options.max_abs_command_V = o.u_max_V;
-  if (o.u_max_V < 0) throw std::invalid_argument("--u-max must be positive (0: no saturation)");
+  if (o.u_max_V > 0) options.max_abs_command_V = o.u_max_V;  // 0: none (checked >= 0)
   options.integrator.method = ode::parse_method(o.integrator);
-  if (o.rtol > 0) {
+  if (o.rtol) {
     // A user's rtol keeps the default ratio of absolute to relative tolerance.
     const double ratio =
         options.integrator.absolute_tolerance / options.integrator.relative_tolerance;
-    options.integrator.relative_tolerance = o.rtol;
-    options.integrator.absolute_tolerance = o.rtol * ratio;
+    options.integrator.relative_tolerance = *o.rtol;
+    options.integrator.absolute_tolerance = *o.rtol * ratio;
   }
   if (!o.csv_path.empty() || !o.plot_path.empty()) options.sample_interval_s = 1e-3;
 
@@ -144,12 +144,19 @@ void add_simulate_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--relay-epsilon", options->relay_epsilon,
                   "mpid-relay: sgn smoothing (rad/s); 0 = exact sign")
+      ->check(non_negative_number())
       ->capture_default_str();
-  cmd->add_option("--t-final", options->t_final_s, "simulated time ts (s)")->capture_default_str();
-  cmd->add_option("--u-max", options->u_max_V, "actuator saturation |u| <= u_max (V); 0: none");
+  cmd->add_option("--t-final", options->t_final_s, "simulated time ts (s)")
+      ->check(horizon_s(kMaxArmHorizon_s))
+      ->capture_default_str();
+  cmd->add_option("--u-max", options->u_max_V, "actuator saturation |u| <= u_max (V); 0: none")
+      ->check(non_negative_number());
   cmd->add_option("--integrator", options->integrator, "arkode-erk, cvode-adams or cvode-bdf")
       ->capture_default_str();
-  cmd->add_option("--rtol", options->rtol, "relative tolerance (default 1e-8)");
+  cmd->add_option_function<double>(
+         "--rtol", [options](const double& rtol) { options->rtol = rtol; },
+         "relative tolerance (default 1e-8)")
+      ->check(positive_number());
   cmd->add_option("--csv", options->csv_path, "write the trajectories (1 ms samples) to CSV");
   cmd->add_option("--plot", options->plot_path, "plot the responses (.png or .svg)");
   cmd->add_flag("--json", options->json, "print one JSON object on stdout");

@@ -24,7 +24,6 @@ struct SweepOptions {
 };
 
 int run_sweep(const SweepOptions& o) {
-  if (o.points < 2) throw std::invalid_argument("--points must be at least 2");
   if (!(o.kvc_min < o.kvc_max) || !std::isfinite(o.kvc_min) || !std::isfinite(o.kvc_max)) {
     throw std::invalid_argument("--kvc-min must be below --kvc-max, both finite");
   }
@@ -98,8 +97,10 @@ void add_sweep_command(CLI::App& app) {
   add_task_options(*cmd, o->task);
   add_plant_options(*cmd, o->plant);
   cmd->add_option("--model", o->model_path,
-                  "surrogate model JSON (default: the default surrogate)");
-  cmd->add_option("--points", o->points, "grid points")->capture_default_str();
+                  "surrogate model JSON file (default: the default surrogate)");
+  cmd->add_option("--points", o->points, "grid points")
+      ->check(integer_in(2, kMaxGridPoints))
+      ->capture_default_str();
   cmd->add_option("--kvc-min", o->kvc_min, "lower end")->capture_default_str();
   cmd->add_option("--kvc-max", o->kvc_max, "upper end")->capture_default_str();
   cmd->add_option("--plot", o->plot_path, "plot (chapter Fig. 16), .png or .svg");

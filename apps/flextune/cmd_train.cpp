@@ -165,28 +165,42 @@ void add_train_command(CLI::App& app) {
   auto& t = opt->train;
   CLI::App* cmd = app.add_subcommand("train", "train the surrogate network on a data set");
   cmd->add_option("--data", opt->data_file, "data set CSV (from flextune dataset)")->required();
-  cmd->add_option("--out", opt->out, "model JSON to write")->required();
+  cmd->add_option("--out", opt->out, "model JSON file to write")->required();
   cmd->add_option("--hidden", opt->hidden, "hidden layer sizes; the chapter's is 5,7")
       ->capture_default_str();
   cmd->add_option("--trainer", t.trainer, "scg or lm")->capture_default_str();
-  cmd->add_option("--seed", t.seed, "seed (split and initial weights)")->capture_default_str();
+  cmd->add_option("--seed", t.seed, "seed (split and initial weights)")
+      ->check(unsigned_in(std::numeric_limits<unsigned>::max()))
+      ->capture_default_str();
   cmd->add_option("--restarts", t.restarts, "random initialisations, best on validation kept")
+      ->check(integer())
       ->capture_default_str();
   cmd->add_option("--committee", t.committee,
                   "networks averaged, each early-stopped on its own fold (1: a single network)")
+      ->check(integer())
       ->capture_default_str();
   cmd->add_option("--test-fraction", t.test_fraction, "fraction held out for the test report")
+      ->check(finite_number())
       ->capture_default_str();
   cmd->add_option("--validation-fraction", t.validation_fraction,
                   "fraction of the rest for early stopping and restart choice")
+      ->check(finite_number())
       ->capture_default_str();
-  cmd->add_option("--max-iterations", t.max_iterations, "iterations per restart")
+  cmd->add_option("--max-iterations", t.max_iterations,
+                  "iterations per restart (the classifier's too, at most 1000)")
+      ->check(integer())
+      ->capture_default_str();
+  cmd->add_option("--max-patterns", t.max_patterns,
+                  "refuse a data set with more patterns (training time grows with them)")
+      ->check(unsigned_in(std::numeric_limits<std::size_t>::max()))
       ->capture_default_str();
   cmd->add_option("--patience", t.patience,
                   "early stop after this many iterations without a "
                   "better validation error")
+      ->check(integer())
       ->capture_default_str();
   cmd->add_option("--lm-patience", t.lm_patience, "the same for --trainer lm")
+      ->check(integer())
       ->capture_default_str();
   cmd->add_option("--log-inputs", opt->log_inputs,
                   "inputs scaled as log(x + offset), name:offset,... or none")
@@ -196,12 +210,14 @@ void add_train_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--classifier-decay", t.classifier_weight_decay,
                   "weight decay of the feasibility classifier")
+      ->check(non_negative_number())
       ->capture_default_str();
   cmd->add_option("--output-margin", t.output_bound_margin,
                   "predictions of log C bounded to the training range widened by this "
                   "fraction of it (inf: unbounded)")
       ->capture_default_str();
   cmd->add_option("--threads", t.threads, "threads for the restarts (0: all cores)")
+      ->check(unsigned_in(kMaxThreads))
       ->capture_default_str();
   cmd->add_option("--test-data", opt->test_data,
                   "an independent data set to report the metrics on as well");

@@ -97,8 +97,9 @@ void add_tune_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("tune", "find the Kvc that minimises the criterion");
   add_task_options(*cmd, o->task);
   add_plant_options(*cmd, o->plant);
-  cmd->add_option("--model", o->model_path,
-                  "surrogate model JSON (default: build and cache the default surrogate)");
+  CLI::Option* model =
+      cmd->add_option("--model", o->model_path,
+                      "surrogate model JSON file (default: build and cache the default surrogate)");
   cmd->add_option("--strategy", o->strategy, "surrogate, surrogate-then-oracle, oracle or sweep")
       ->check(CLI::IsMember(tune::strategy_names()))
       ->capture_default_str();
@@ -107,11 +108,27 @@ void add_tune_command(CLI::App& app) {
       ->check(CLI::IsMember(tune::optimizer_names()));
   cmd->add_option("--kvc-min", o->kvc_min, "lower bound on Kvc")->capture_default_str();
   cmd->add_option("--kvc-max", o->kvc_max, "upper bound on Kvc")->capture_default_str();
-  cmd->add_option("--points", o->points, "grid points of the sweep strategy")
-      ->capture_default_str();
+  CLI::Option* points = cmd->add_option("--points", o->points,
+                                        "grid points of the sweep strategy and of --optimizer grid")
+                            ->check(integer_in(2, kMaxGridPoints))
+                            ->capture_default_str();
+  CLI::Option* optimizer = cmd->get_option("--optimizer");
   cmd->add_option("--plot", o->plot_path, "responses with Kvc = 0, tuned and too large");
   cmd->add_flag("--json", o->json, "print one JSON object");
-  cmd->callback([o] {
+  cmd->callback([o, points, optimizer, model] {
+    if (model->count() > 0 && (o->strategy == "oracle" || o->strategy == "sweep")) {
+      throw std::invalid_argument("--model: the " + o->strategy +
+                                  " strategy uses the simulator only, no model");
+    }
+    // An option without effect in the chosen mode is refused, not ignored.
+    if (o->strategy == "sweep" && optimizer->count() > 0) {
+      throw std::invalid_argument("--optimizer " + o->optimizer +
+                                  ": the sweep strategy evaluates a grid of --points on the "
+                                  "oracle and uses no optimizer");
+    }
+    if (points->count() > 0 && o->strategy != "sweep" && o->optimizer != "grid") {
+      throw std::invalid_argument("--points applies to --strategy sweep and --optimizer grid only");
+    }
     const int code = run_tune(*o);
     if (code != 0) throw CLI::RuntimeError(code);
   });

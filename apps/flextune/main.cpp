@@ -1,14 +1,96 @@
 // flextune command line: tunes controller gains by optimisation (see README.md).
+#include "cli_common.hpp"
 #include "commands.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <exception>
+#include <optional>
 #include <stdexcept>
+#include <string>
+
+namespace {
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+std::string suggestion(const std::string& word, const std::vector<std::string>& candidates) {
+  const std::string near = flextune::cli::nearest(word, candidates);
+  return near.empty() ? std::string() : "; did you mean '" + near + "'?";
+}
+
+CLI::App* find_command(CLI::App& app, const std::string& name) {
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+    if (sub->get_name() == name) return sub;
+  }
+  return nullptr;
+}
+
+// What CLI11 would answer unhelpfully ("A subcommand is required", "The following
+// arguments were not expected"): no command, `help`, an unknown command, an unknown
+// option of a command. Returns the exit code when the command line is handled here.
+std::optional<int> check_command_line(CLI::App& app, int argc, char** argv) {
+  const std::vector<std::string> commands = flextune::cli::command_names(app);
+  if (argc < 2) {
+    std::fprintf(stderr, "flextune: a command is required: %s (flextune help lists them)\n",
+                 joined(commands).c_str());
+    return 2;
+  }
+  const std::string first = argv[1];
+  if (first == "help") {
+    if (argc == 2) {
+      std::printf("%s", app.help().c_str());
+      return 0;
+    }
+    const std::string name = argv[2];
+    if (CLI::App* sub = find_command(app, name); sub != nullptr && argc == 3) {
+      std::printf("%s", sub->help().c_str());
+      return 0;
+    }
+    std::fprintf(stderr, "flextune help: unknown command '%s'%s (commands: %s)\n", name.c_str(),
+                 suggestion(name, commands).c_str(), joined(commands).c_str());
+    return 2;
+  }
+  if (first.empty() || first[0] == '-') {
+    if (first == "--help" || first == "-h" || first == "--version") return std::nullopt;
+    std::fprintf(stderr, "flextune: unknown option '%s'%s (a command comes first: %s)\n",
+                 first.c_str(), suggestion(first, {"--help", "--version"}).c_str(),
+                 joined(commands).c_str());
+    return 2;
+  }
+  CLI::App* sub = find_command(app, first);
+  if (sub == nullptr) {
+    std::fprintf(stderr, "flextune: unknown command '%s'%s (commands: %s)\n", first.c_str(),
+                 suggestion(first, commands).c_str(), joined(commands).c_str());
+    return 2;
+  }
+  std::vector<std::string> options;
+  for (const CLI::Option* o : sub->get_options()) {
+    for (const std::string& name : o->get_lnames()) options.push_back("--" + name);
+  }
+  for (int i = 2; i < argc; ++i) {
+    const std::string token = argv[i];
+    if (token.size() <= 2 || token.compare(0, 2, "--") != 0) continue;
+    const std::string name = token.substr(0, token.find('='));
+    if (std::find(options.begin(), options.end(), name) != options.end()) continue;
+    std::fprintf(stderr, "flextune %s: unknown option '%s'%s (flextune %s --help lists them)\n",
+                 first.c_str(), name.c_str(), suggestion(name, options).c_str(), first.c_str());
+    return 2;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"flextune: tune controller gains of a flexible arm by optimisation"};
   app.require_subcommand(1);
   app.fallthrough(false);
+  app.set_version_flag("--version", std::string("flextune ") + FLEXTUNE_VERSION,
+                       "print flextune's version and exit");
   flextune::cli::add_simulate_command(app);
   flextune::cli::add_tune_command(app);
   flextune::cli::add_sweep_command(app);
@@ -18,6 +100,8 @@ int main(int argc, char** argv) {
   flextune::cli::add_predict_command(app);
   flextune::cli::add_adaptive_command(app);
   flextune::cli::add_check_command(app);
+  flextune::cli::refuse_empty_values(app);
+  if (const std::optional<int> code = check_command_line(app, argc, argv)) return *code;
   try {
     app.parse(argc, argv);
   } catch (const CLI::RuntimeError& e) {

@@ -39,5 +39,6 @@ flextune_add_cli_failure_test_code(cli_unstable_gain unit 3 "is unstable: diverg
 # A file that cannot be written is exit code 1 (not the user's input, the machine's).
 flextune_add_cli_failure_test_code(cli_unwritable_csv unit 1 "cannot create a temporary file beside"
   simulate --csv /nonexistent-folder/out.csv)
-flextune_add_cli_failure_test(cli_bad_horizon unit "t_final_s = 800: must be <= 700 s"
+flextune_add_cli_failure_test(cli_bad_horizon unit "--t-final: '800' must be a finite number > 0 and <= 700 s"
   simulate --t-final 800)
+include(trust_inputs.cmake)

@@ -1,0 +1,14 @@
+# Runs ${CLI} with ${ARGS} ('|'-separated); succeeds only when it exits with 0 AND its
+# stdout matches ${REGEX} (commands whose success and output are both the contract, such
+# as help and --version).
+string(REPLACE "|" ";" arg_list "${ARGS}")
+execute_process(COMMAND ${CLI} ${arg_list}
+  WORKING_DIRECTORY ${WORKDIR}
+  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 100)
+message("exit: ${rc}\nstdout: ${out}\nstderr: ${err}")
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "expected exit code 0, got ${rc}")
+endif()
+if(NOT "${out}" MATCHES "${REGEX}")
+  message(FATAL_ERROR "stdout does not match: ${REGEX}")
+endif()
