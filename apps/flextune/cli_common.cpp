@@ -72,6 +72,10 @@ CLI::Validator horizon_s(double max_s) {
 
 CLI::Validator integer_in(std::int64_t lo, std::int64_t hi) {
   const std::string range = std::to_string(lo) + ".." + std::to_string(hi);
+  // The whole range of int says nothing a user needs: the library states the real one.
+  const bool any_int =
+      lo == std::numeric_limits<int>::min() && hi == std::numeric_limits<int>::max();
+  const std::string rule = any_int ? "an integer" : "an integer in " + range;
   return CLI::Validator(
       [=](std::string& text) -> std::string {
         std::int64_t v = 0;
@@ -79,9 +83,9 @@ CLI::Validator integer_in(std::int64_t lo, std::int64_t hi) {
         const char* end = text.data() + text.size();
         const auto [ptr, ec] = std::from_chars(begin, end, v);
         const bool ok = begin != end && ec == std::errc() && ptr == end && v >= lo && v <= hi;
-        return ok ? std::string() : in_quotes(text) + " must be an integer in " + range;
+        return ok ? std::string() : in_quotes(text) + " must be " + rule;
       },
-      "INTEGER " + range);
+      any_int ? std::string("INTEGER") : "INTEGER " + range);
 }
 
 CLI::Validator integer() {
@@ -180,7 +184,7 @@ void add_plant_options(CLI::App& cmd, PlantOptions& plant) {
   // The range 1..5 is the plant's rule (ArmParams::validate names N).
   cmd.add_option_function<int>(
          "--modes", [&plant](const int& n) { plant.modes = n; }, "retained flexible modes N (1..5)")
-      ->check(integer_in(std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));
+      ->check(integer());
 }
 
 namespace {

@@ -86,7 +86,7 @@ std::optional<int> check_command_line(CLI::App& app, int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"flextune: tune controller gains of a flexible arm by optimisation"};
+  CLI::App app{"flextune: tune controller gains of a flexible arm by optimisation", "flextune"};
   app.require_subcommand(1);
   app.fallthrough(false);
   app.set_version_flag("--version", std::string("flextune ") + FLEXTUNE_VERSION,
