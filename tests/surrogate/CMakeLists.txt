@@ -79,3 +79,4 @@ flextune_add_test(test_model_domain unit test_model_domain.cpp)
 # A model is compared with the setting it is used in (plant, law, horizon, integrator).
 flextune_add_test(test_model_use unit test_model_use.cpp)
 target_compile_definitions(test_model_use PRIVATE FLEXTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+flextune_add_test(test_train_options unit test_train_options.cpp)

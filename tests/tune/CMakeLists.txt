@@ -53,9 +53,12 @@ flextune_add_cli_failure_test(cli_tune_kvc_max_beyond_cap unit
 flextune_add_cli_failure_test(cli_tune_kd_beyond_cap unit
   "kd = 1e\\+07.*<= 100000" tune --strategy oracle --kd 1e7)
 flextune_add_cli_failure_test(cli_tune_oracle_budget_absurd unit
-  "--oracle-budget: Value 1000000000 not in range 1 to 1000" tune --strategy oracle --oracle-budget 1000000000)
+  "--oracle-budget: '1000000000' must be an integer in 1..1000" tune --strategy oracle --oracle-budget 1000000000)
 flextune_add_cli_failure_test(cli_tune_refine_budget_zero unit
-  "--refine-budget: Value 0 not in range 1 to 1000" tune --model ${M} --refine-budget 0)
+  "--refine-budget: '0' must be an integer in 1..1000" tune --model ${M} --refine-budget 0)
+flextune_add_cli_failure_test(cli_tune_refine_budget_oracle unit
+  "--refine-budget applies to --strategy surrogate-then-oracle only"
+  tune --strategy oracle --refine-budget 3)
 flextune_add_cli_test(cli_tune_oracle_budget_used unit "\"oracle_evaluations\":7[,}]"
   tune --strategy oracle --oracle-budget 7 --json)
 # Kd = 1e5 makes every Kvc's joint creep: stable runs that never settle. The sweep took the

@@ -59,7 +59,8 @@ struct TuneRequest {
   /// Of oracle_budget, the evaluations of the default's local polish (0: none).
   int oracle_polish_budget = 6;
   int refine_budget = 6;  ///< oracle evaluations of the surrogate-then-oracle refinement
-  int sweep_points = 40;  ///< `sweep`, per gain; points^gains ≤ 1e5
+  int sweep_points = 40;  ///< per gain: `sweep`, and optimizer "grid" in any strategy;
+                          ///< points^gains ≤ 1e5
   /// The oracle's global search and polish see Kvc in the coordinate log(Kvc − lower +
   /// offset) (V s/m²; 0: linear): a wide range in linear coordinates starves DIRECT of
   /// points where the criterion changes. The sweep stays the chapter's linear grid.
