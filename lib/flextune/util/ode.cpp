@@ -1,4 +1,5 @@
 #include <flextune/util/fast_nvector.hpp>
+#include <flextune/util/number_text.hpp>
 #include <flextune/util/ode.hpp>
 #include <flextune/util/sundials.hpp>
 
@@ -7,6 +8,7 @@
 #include <cvodes/cvodes_ls.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
@@ -136,6 +138,14 @@ Integrator::Integrator(System& system, double t0, const std::vector<double>& y0,
     throw std::invalid_argument("absolute tolerance must have 1 or " + std::to_string(m.n) +
                                 " components");
   }
+  if (!(options.fixed_step_s >= 0) || !std::isfinite(options.fixed_step_s)) {
+    throw std::invalid_argument("fixed_step_s = " + util::number_text(options.fixed_step_s) +
+                                ": must be finite and >= 0");
+  }
+  if (options.fixed_step_s > 0 && options.method != Method::arkode_erk) {
+    throw std::invalid_argument("fixed_step_s = " + util::number_text(options.fixed_step_s) +
+                                ": a fixed step needs the arkode-erk method");
+  }
   m.y = sundials::make_vector(m.n, m.ctx);
   m.atol = sundials::make_vector(m.n, m.ctx);
   // Fused operations (one pass for a linear combination instead of several) with
@@ -162,6 +172,9 @@ Integrator::Integrator(System& system, double t0, const std::vector<double>& y0,
                     "ERKStepSVtolerances");
     sundials::check(ERKStepSetTableNum(mem, erk_table_id(options.erk_table)), "ERKStepSetTableNum");
     sundials::check(ERKStepSetMaxNumSteps(mem, options.max_steps), "ERKStepSetMaxNumSteps");
+    if (options.fixed_step_s > 0) {
+      sundials::check(ERKStepSetFixedStep(mem, options.fixed_step_s), "ERKStepSetFixedStep");
+    }
     // ARKODE's default Hermite interpolant (degree 5) costs extra right-hand-side
     // evaluations at every output time; cubic Hermite needs only the step's end values
     // and slopes and is accurate to O(h⁴), ample for sampled output (measured: 46 000 ->

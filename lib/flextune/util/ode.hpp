@@ -41,6 +41,9 @@ struct Options {
   /// One value for every component, or one per component.
   std::vector<double> absolute_tolerance = {1e-10};
   long max_steps = 500000;
+  /// > 0: ARKODE ERK takes steps of exactly this size (s) without error control, so a
+  /// method's order of convergence can be measured; 0: adaptive steps (the tolerances).
+  double fixed_step_s = 0.0;
 };
 
 struct Statistics {
