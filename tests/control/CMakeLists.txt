@@ -1,0 +1,1 @@
+flextune_add_test(test_laws unit test_laws.cpp)

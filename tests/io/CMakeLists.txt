@@ -1,0 +1,1 @@
+flextune_add_test(test_csv unit test_csv.cpp)
