@@ -2,7 +2,7 @@
 //  - θref → −θref gives the same criterion under mpid (the law is odd in the state);
 //  - PD comes to rest: θ(10 s) within 0.05° of θref;
 //  - some Kvc in [0, 1e6] lowers the criterion at least 10× below Kvc = 0;
-//  - Kvc = 3e6 is unstable or worse than Kvc = 0, and is reported as such;
+//  - Kvc = 3e6 completes inside the divergence bounds, with a criterion 1000× worse;
 //  - the joint overshoots to about 24.7° at Kvc = 8e5 (DESIGN §4).
 #include <flextune/control/law.hpp>
 #include <flextune/plant/arm.hpp>
@@ -55,8 +55,12 @@ int main() {
   const sim::SimulationResult large = run(control::MpidLaw({600, 400, 3e6}), 24);
   std::printf("Kvc = 3e6: stable %d, criterion %.4g, reason '%s'\n", large.stable,
               large.criteria.criterion, large.reason.c_str());
-  CHECK(!large.stable || large.criteria.criterion > c0);
-  if (!large.stable) CHECK(std::isinf(large.criteria.criterion));
+  // It stays inside the divergence bounds (so "stable" in DESIGN §3's sense: the run
+  // completes) but vibrates: the criterion is three orders of magnitude above Kvc = 0
+  // (measured 11.69 against 6.243e-3).
+  CHECK(large.stable);
+  CHECK(large.reason == "completed");
+  CHECK(large.criteria.criterion > 1000 * c0);
 
   const sim::SimulationResult overshoot = run(control::MpidLaw({600, 400, 8e5}), 24);
   std::printf("Kvc = 8e5: peak joint angle %.3f deg\n", overshoot.criteria.peak_theta_rad / kDeg);

@@ -1,14 +1,17 @@
 // The simulator's failure modes and guarantees: divergence is a result (stable = false,
 // criterion +∞, a reason), never an exception or a hang; invalid options throw
 // std::invalid_argument; runs are re-entrant across threads; the relay law with an exact
-// sign (root-finding on ė = 0) agrees with its smoothed form; saturation bounds u.
+// sign (root-finding on ė = 0) agrees with its smoothed form; saturation acts on the
+// dynamics (against an independent integration of the saturated phase).
 #include <flextune/control/law.hpp>
 #include <flextune/plant/arm.hpp>
 #include <flextune/sim/simulator.hpp>
 
 #include "check.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <thread>
 
@@ -29,6 +32,49 @@ class ThrowingLaw final : public control::ControlLaw {
     return 0.0;
   }
   std::string name() const override { return "throwing"; }
+};
+
+// θ(t) on the grid k·dt, k < count, of the arm at rest at t = 0 driven by a constant hub
+// torque (N m), integrated by classical RK4 with 100 steps per grid interval.
+std::vector<double> constant_torque_theta(const plant::ArmModel& m, double torque_N_m, double dt,
+                                          std::size_t count) {
+  const int n = m.dof();
+  const Eigen::MatrixXd minv = m.mass.inverse();
+  Eigen::VectorXd force = Eigen::VectorXd::Zero(n);
+  force(0) = torque_N_m;
+  auto f = [&](const Eigen::VectorXd& z) {
+    Eigen::VectorXd dz(2 * n);
+    dz.head(n) = z.tail(n);
+    dz.tail(n) = minv * (force - m.stiffness * z.head(n) - m.damping * z.tail(n));
+    return dz;
+  };
+  Eigen::VectorXd z = Eigen::VectorXd::Zero(2 * n);
+  std::vector<double> theta{0.0};
+  const int substeps = 100;
+  const double h = dt / substeps;
+  while (theta.size() < count) {
+    for (int s = 0; s < substeps; ++s) {
+      const Eigen::VectorXd k1 = f(z), k2 = f(z + 0.5 * h * k1), k3 = f(z + 0.5 * h * k2),
+                            k4 = f(z + h * k3);
+      z += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+    }
+    theta.push_back(z(0));
+  }
+  return theta;
+}
+
+// A law clamped by itself, so the simulator's own saturation is not involved.
+class SaturatedLaw final : public control::ControlLaw {
+ public:
+  SaturatedLaw(const control::ControlLaw& inner, double u_max_V) : inner_(inner), u_max_(u_max_V) {}
+  double command(const control::Signals& s) const override {
+    return std::clamp(inner_.command(s), -u_max_, u_max_);
+  }
+  std::string name() const override { return "saturated"; }
+
+ private:
+  const control::ControlLaw& inner_;
+  double u_max_;
 };
 
 int main() {
@@ -84,7 +130,8 @@ int main() {
   // than hang in ever closer crossings. Before it starts, both forms agree.
   const sim::SimulationResult exact =
       sim::simulate(m, control::MpidRelayLaw({600, 400, 1e4}, 0.0), o);
-  CHECK(exact.stable || exact.reason.find("sliding mode") != std::string::npos);
+  CHECK(!exact.stable);
+  CHECK(exact.reason.find("sliding mode") != std::string::npos);
   CHECK(exact.t_end_s > 1.0);
   sim::SimulationOptions until_slide = o;
   until_slide.t_final_s = 1.0;
@@ -95,13 +142,56 @@ int main() {
       sim::simulate(m, control::MpidRelayLaw({600, 400, 1e4}, 0.0), until_slide).criteria.criterion;
   CHECK_NEAR(exact_1s, smooth_1s, 0.02, 0);
 
-  // Saturation bounds the command.
-  sim::SimulationOptions sat = o;
-  sat.max_abs_command_V = 50;
-  sat.time_domain_metrics = true;
-  const sim::SimulationResult limited = sim::simulate(m, control::MpidLaw({600, 400, 2e5}), sat);
-  CHECK(limited.stable);
-  CHECK(limited.criteria.peak_abs_command_V <= 50 + 1e-12);
+  // Saturation acts on the dynamics, not only on the reported command. While |u| is
+  // saturated the arm is a linear system driven by the constant torque ku·u_max from rest,
+  // M ẍ + D ẋ + K x = e₀ ku u_max, which the test integrates itself (classical RK4, fixed
+  // step) from the model's matrices: the simulator's θ must follow that solution, and not
+  // the unsaturated one. The same run with the clamp written into the law instead of the
+  // options gives the same trajectory.
+  {
+    const double u_max_V = 50;
+    sim::SimulationOptions sat = o;
+    sat.max_abs_command_V = u_max_V;
+    sat.time_domain_metrics = true;
+    sat.sample_interval_s = 1e-3;
+    const control::MpidLaw mpid({600, 400, 2e5});
+    const sim::SimulationResult limited = sim::simulate(m, mpid, sat);
+    CHECK(limited.stable);
+    CHECK(limited.criteria.peak_abs_command_V <= u_max_V + 1e-12);
+    // The first samples where the law asks for more than u_max (u(0) = Kp θref = 251 V).
+    const sim::Trajectory& tr = limited.trajectory;
+    std::size_t saturated = 0;
+    while (saturated < tr.size() && std::fabs(tr.u_V[saturated]) == u_max_V) ++saturated;
+    std::printf("saturated at u_max = %g V for the first %zu ms\n", u_max_V, saturated);
+    CHECK(saturated >= 500);  // measured: 608 ms at u_max = 50 V
+    const std::vector<double> theta_rk4 =
+        constant_torque_theta(m, m.params.torque_gain_N_m_per_V * u_max_V, 1e-3, saturated);
+    const std::vector<double> theta_free = constant_torque_theta(
+        m, m.params.torque_gain_N_m_per_V * 600 * o.theta_ref_rad, 1e-3, saturated);
+    double worst = 0;
+    for (std::size_t k = 1; k < saturated; ++k) {
+      worst = std::max(worst, std::fabs(tr.theta_rad[k] - theta_rk4[k]) / theta_rk4[k]);
+    }
+    std::printf("saturated phase: max relative |theta - theta_rk4| = %.2e\n", worst);
+    // Measured 2.6e-8 (the simulator's rtol is 1e-8); the unsaturated torque gives 400 %.
+    CHECK(worst <= 1e-7);
+    CHECK(std::fabs(theta_free[saturated - 1] - theta_rk4[saturated - 1]) >
+          1.0 * theta_rk4[saturated - 1]);
+
+    // The clamp in the law instead of the options: the same motion throughout.
+    sim::SimulationOptions unlimited = sat;
+    unlimited.max_abs_command_V = std::numeric_limits<double>::infinity();
+    const sim::SimulationResult by_law = sim::simulate(m, SaturatedLaw(mpid, u_max_V), unlimited);
+    CHECK(by_law.trajectory.size() == tr.size());
+    for (std::size_t k = 0; k < tr.size() && k < by_law.trajectory.size(); k += 250) {
+      CHECK_NEAR(tr.theta_rad[k], by_law.trajectory.theta_rad[k], 1e-7, 1e-10);
+      CHECK_NEAR(tr.delta_m[k], by_law.trajectory.delta_m[k], 1e-5, 1e-9);
+    }
+    CHECK_NEAR(limited.criteria.criterion, by_law.criteria.criterion, 1e-6, 0);
+    // …and saturation changes the answer: u_max = 50 V is not a no-op on this task.
+    const double c_unlimited = sim::simulate(m, mpid, o).criteria.criterion;
+    CHECK(std::fabs(limited.criteria.criterion - c_unlimited) > 0.1 * c_unlimited);
+  }
 
   // Every supported number of modes runs and stays stable on the default task.
   for (int n = 1; n <= 5; ++n) {
