@@ -34,6 +34,27 @@ function(flextune_add_cli_failure_test name label regex)
   flextune_add_cli_failure_test_code(${name} ${label} 2 "${regex}" ${ARGN})
 endfunction()
 
+# flextune_add_plot_check(<writer test> <file> <width> <height> <texts> <min curve points>):
+# opens the plot <writer test> writes and checks it is a plot of the data (see
+# check_plot.cmake; <texts> '|'-separated, SVG only; <min curve points> 0 for none). The
+# file is deleted first, so a plot left by an earlier run cannot pass for a new one.
+function(flextune_add_plot_check writer file width height texts min_points)
+  if(NOT IS_ABSOLUTE "${file}")
+    set(file "${CMAKE_CURRENT_BINARY_DIR}/${file}")
+  endif()
+  add_test(NAME ${writer}_plot_clean COMMAND ${CMAKE_COMMAND} -E rm -f "${file}")
+  set_tests_properties(${writer}_plot_clean PROPERTIES LABELS integration
+    FIXTURES_SETUP ${writer}_plot_clean)
+  set_property(TEST ${writer} APPEND PROPERTY FIXTURES_REQUIRED ${writer}_plot_clean)
+  set_property(TEST ${writer} APPEND PROPERTY FIXTURES_SETUP ${writer}_plot)
+  add_test(NAME ${writer}_plot_file
+    COMMAND ${CMAKE_COMMAND} "-DFILE=${file}" -DWIDTH=${width} -DHEIGHT=${height}
+            "-DTEXTS=${texts}" -DMIN_CURVE_POINTS=${min_points}
+            -P ${PROJECT_SOURCE_DIR}/tests/check_plot.cmake)
+  set_tests_properties(${writer}_plot_file PROPERTIES LABELS integration TIMEOUT 60
+    FIXTURES_REQUIRED ${writer}_plot)
+endfunction()
+
 # Every tests/<module>/ with a CMakeLists.txt; FLEXTUNE_SKIP_TEST_DIRS (a list of folder
 # names) leaves some out, for working on one module while another is mid-change.
 set(FLEXTUNE_SKIP_TEST_DIRS "" CACHE STRING "test folders to leave out")

@@ -10,7 +10,7 @@ foreach(test_name IN ITEMS adaptive_case_a adaptive_case_b adaptive_lyapunov ada
   flextune_add_test(${test_name} integration ${test_name}.cpp)
   target_compile_definitions(${test_name} PRIVATE FLEXTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
-# Also the generator of examples/adaptive/arm_*.json (see the file's header).
+# The shipped examples/adaptive/arm_*.json against independently derived expectations.
 flextune_add_test(adaptive_arm_examples unit arm_examples.cpp)
 target_compile_definitions(adaptive_arm_examples PRIVATE FLEXTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
@@ -85,3 +85,6 @@ flextune_add_cli_failure_test(adaptive_cli_bad_case unit "--case"
   --case C)
 flextune_add_cli_failure_test(adaptive_cli_missing_plant_option unit "--plant is required"
   check --reference ${examples}/case_b_reference.json)
+
+# The plot adaptive_cli_case_b_csv_plot writes, opened.
+flextune_add_plot_check(adaptive_cli_case_b_csv_plot adaptive_case_b.png 1000 1100 "" 0)

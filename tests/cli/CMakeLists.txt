@@ -41,3 +41,15 @@ flextune_add_cli_failure_test_code(cli_unwritable_csv unit 1 "cannot create a te
   simulate --csv /nonexistent-folder/out.csv)
 flextune_add_cli_failure_test(cli_bad_horizon unit "t_final_s = 800: must be <= 700 s"
   simulate --t-final 800)
+
+# simulate's --integrator, --rtol, --u-max and --csv act as they say (a test program that
+# runs the CLI and reads its JSON and CSV itself).
+flextune_add_test(test_cli_outputs integration test_cli_outputs.cpp)
+target_compile_definitions(test_cli_outputs PRIVATE FLEXTUNE_CLI="$<TARGET_FILE:flextune_cli>")
+add_dependencies(test_cli_outputs flextune_cli)
+
+# The plot cli_simulate_plot writes: both runs' labels, the reference line, the panels'
+# axis labels and the title, and curves of the 10001 samples.
+flextune_add_plot_check(cli_simulate_plot ${CMAKE_CURRENT_BINARY_DIR}/responses.svg 1000 1100
+  "Kvc = 0|Kvc = 200000|theta_ref|joint angle theta (deg)|tip position L*theta + delta (m)|tip deflection delta (mm)|mpid: theta_ref 24 deg, Mt 0.5 kg, Kp 600, Kd 400"
+  10001)

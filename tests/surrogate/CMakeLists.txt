@@ -72,3 +72,6 @@ flextune_add_cli_failure_test(cli_dataset_adaptive_bad_fraction unit
 flextune_add_cli_failure_test(cli_dataset_rounds_without_adaptive unit
   "--rounds and --candidates-per-point apply to --design adaptive only"
   dataset --n 40 --design lhs --rounds 3 --out never.csv)
+
+# The plot cli_train_plot writes, opened.
+flextune_add_plot_check(cli_train_plot cli_fit.png 1000 800 "" 0)

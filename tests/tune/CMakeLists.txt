@@ -40,3 +40,19 @@ flextune_add_cli_failure_test(cli_tune_missing_model unit
   "model file .*no_such_model.json does not exist" tune --model no_such_model.json)
 flextune_add_cli_failure_test_code(cli_tune_no_stable_gain unit 3
   "no stable gain in bounds" tune --strategy oracle --kp 5000)
+
+# cli_compare prints three rows, each with its own content and none UNSTABLE: PD at the
+# DESIGN §4 value C(Kvc = 0) = 6.24308e-3, the tuned MPID well below it (< 1e-3), the
+# adaptive PID at its measured criterion; peak |u| = Kp θref = 251.3 V for the fixed laws.
+set_tests_properties(cli_compare PROPERTIES PASS_REGULAR_EXPRESSION
+  "\nPD +0\\.0062431 +[0-9.]+ s +[0-9.]+ % +251\\.3 V +[-0-9.e+]+ deg\nMPID \\(tuned Kvc [0-9]+\\) +0\\.000[0-9]+ +[0-9.]+ s +[0-9.]+ % +251\\.3 V +[-0-9.e+]+ deg\nadaptive PID +0\\.0003357 +[0-9.]+ s +[0-9.]+ % +109\\.7 V +[-0-9.e+]+ deg\n")
+# The plots the tune tests write, opened.
+flextune_add_plot_check(cli_tune_main_job ${CMAKE_CURRENT_BINARY_DIR}/tuned.png 1000 1100 "" 0)
+flextune_add_plot_check(cli_sweep ${CMAKE_CURRENT_BINARY_DIR}/fig16.svg 900 600
+  "simulator|network|criterion against Kvc (oracle ...|Kvc (V s/m^2)" 12)
+flextune_add_plot_check(cli_compare ${CMAKE_CURRENT_BINARY_DIR}/compare.svg 1000 1100
+  "PD|MPID (tuned Kvc ...|adaptive PID|PD vs tuned MPID vs adaptive PID: theta_ref 24 deg, Mt 0.5 kg|joint angle (deg)|tip deflection (mm)|command u (V)|t (s)"
+  10001)
+
+# The default surrogate's cache key covers what changes the data (a private cache folder).
+flextune_add_test(test_surrogate_cache_key integration test_surrogate_cache_key.cpp)
