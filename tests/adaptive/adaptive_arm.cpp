@@ -23,9 +23,15 @@ int main() {
     CHECK((p.C * p.A * p.B)(0, 0) > 0.0);
     Eigen::EigenSolver<Eigen::MatrixXd> eig(p.A);
     CHECK(eig.eigenvalues().cwiseAbs().minCoeff() < 1e-9);  // free hub: θ is not restored
+    // The tip output, by its physics rather than by its formula: a rigid rotation by
+    // 1 rad moves the tip by L, and the beam's first mode moves it too (the tip is the
+    // deflection's largest point: a mode shape that does not reach the tip is wrong).
     const fa::LinearPlant tip = fa::arm_linear_plant(arm, fa::ArmOutput::tip_position);
-    CHECK_NEAR(tip.C(0, 0), arm.params.link_length_m, 0, 0);
-    CHECK_NEAR(tip.C(0, 1), arm.tip_shape(0), 0, 0);
+    Eigen::VectorXd rotation = Eigen::VectorXd::Zero(p.states());
+    rotation(0) = 1.0;
+    CHECK_NEAR((tip.C * rotation)(0), arm.params.link_length_m, 1e-15, 0);
+    CHECK_NEAR((p.C * rotation)(0), 1.0, 1e-15, 0);
+    CHECK((p.A * rotation).isZero(1e-12));  // free hub: a rotated arm at rest stays there
   }
   // The reference: y_M(t) = θref (1 − (1 + t/τ) e^{−t/τ}).
   fa::ArmAdaptiveTask task;
@@ -51,9 +57,20 @@ int main() {
   }
   CHECK_NEAR(r.criterion_m2_s, trapezoid, 1e-3, 0);
   CHECK(r.criterion_m2_s > 0 && std::isfinite(r.criterion_m2_s));
-  // y_tip = L θ + δ.
-  CHECK_NEAR(r.y_tip_m[5000], arm.params.link_length_m * r.theta_rad[5000] + r.delta_m[5000], 1e-12,
-             1e-15);
+  // At rest at the end the beam is straight: δ ≈ 0 and the tip is at L θref (no gravity).
+  std::fprintf(stderr, "t = 10 s: delta %.3e m, y_tip %.9f m, L theta_ref %.9f m\n",
+               r.delta_m.back(), r.y_tip_m.back(), arm.params.link_length_m * task.theta_ref_rad);
+  CHECK(std::fabs(r.delta_m.back()) < 2e-5);  // measured 6.8e-6
+  CHECK_NEAR(r.y_tip_m.back(), arm.params.link_length_m * task.theta_ref_rad, 0, 3e-5);  // 8e-6
+  // While the hub accelerates forward (the first 0.2 s: u > 0, θ̇ rising) the beam lags
+  // behind it: δ < 0, and the tip is behind the rigid-arm position L θ.
+  {
+    int lagging = 0, samples = 0;
+    for (std::size_t k = 20; k <= 200; k += 20, ++samples) {
+      if (r.delta_m[k] < 0 && r.y_tip_m[k] < arm.params.link_length_m * r.theta_rad[k]) ++lagging;
+    }
+    CHECK(lagging == samples);
+  }
   // The shipped gains file holds the same gains.
   const fs::path dir = fs::path(FLEXTUNE_SOURCE_DIR) / "examples" / "adaptive";
   const fa::ArmAdaptiveResult from_file =

@@ -1,6 +1,6 @@
-// Data set generation: an interrupted run, resumed, gives exactly the file an
-// uninterrupted run writes; a resume with other options is refused; the thread count
-// does not change the result.
+// Data set generation: an interrupted run (rows missing anywhere, or stopped by the
+// progress callback), resumed, gives exactly the file an uninterrupted run writes; a resume with
+// other options is refused; the thread count does not change the result.
 #include <flextune/data/generate.hpp>
 #include <flextune/io/atomic_file.hpp>
 
@@ -48,27 +48,60 @@ int main() {
     CHECK(mem.criterion == full.criterion);
   }
 
-  // "Interrupt" after 10 patterns (the callback stops the run, as a Ctrl-C between
-  // checkpoints would lose at most the rows since the last one).
+  // An interrupted run, made deterministic: the complete file with some rows removed, as
+  // a checkpoint taken while the workers were busy leaves it (with several threads the
+  // rows present need not be a prefix). Rows kept: indices not ≡ 1 (mod 3), 16 of 24.
   o.out = dir / "part.csv";
-  GenerateSummary part_summary;
-  std::size_t calls = 0;
-  const Dataset part = generate(
-      o, [&](const Progress& p) { return ++calls < 10 && p.done < p.total; }, &part_summary);
-  CHECK(!part_summary.complete);
-  CHECK(part.size() >= 10 && part.size() < 24);
-  const Dataset on_disk = load_dataset(o.out);
-  CHECK(on_disk.size() == part.size());
-  CHECK(on_disk.missing_rows() == 24 - part.size());
+  {
+    fs::copy_file(dir / "full.csv", o.out);
+    fs::copy_file(sidecar_path(dir / "full.csv"), sidecar_path(o.out));
+    Dataset holes = load_dataset(o.out);
+    Dataset kept = holes;
+    kept.inputs.clear();
+    kept.criterion.clear();
+    kept.stable.clear();
+    kept.index.clear();
+    for (std::size_t i = 0; i < holes.size(); ++i) {
+      if (holes.index[i] % 3 == 1) continue;
+      kept.inputs.push_back(holes.inputs[i]);
+      kept.criterion.push_back(holes.criterion[i]);
+      kept.stable.push_back(holes.stable[i]);
+      kept.index.push_back(holes.index[i]);
+    }
+    save_dataset(kept, o.out);
+    CHECK(load_dataset(o.out).missing_rows() == 8);
+  }
 
-  // Resume: only the missing rows are computed, and the file equals the reference.
+  // Resume: only the missing rows are computed, each into its own design index, and the
+  // file equals the reference byte for byte.
   GenerateSummary resume_summary;
   const Dataset resumed = generate(o, {}, &resume_summary);
-  CHECK(resume_summary.resumed_rows == part.size());
-  CHECK(resume_summary.computed_rows == 24 - part.size());
+  CHECK(resume_summary.resumed_rows == 16);
+  CHECK(resume_summary.computed_rows == 8);
   CHECK(resume_summary.complete);
   CHECK(flextune::io::read_file(dir / "part.csv") == flextune::io::read_file(dir / "full.csv"));
   CHECK(resumed.criterion == full.criterion);
+  CHECK(resumed.inputs == full.inputs);
+
+  // Stopped by the progress callback: whatever number of rows the workers finished
+  // before the stop (that depends on thread timing), the file holds exactly those, and a
+  // resume computes exactly the rest into the reference file.
+  {
+    GenerateOptions s = o;
+    s.out = dir / "stopped.csv";
+    GenerateSummary stopped_summary;
+    const Dataset stopped = generate(
+        s, [](const Progress&) { return false; }, &stopped_summary);
+    CHECK(stopped.size() >= 1);  // the first call comes after a finished row
+    CHECK(stopped_summary.computed_rows == stopped.size());
+    CHECK(stopped_summary.complete == (stopped.size() == 24));
+    CHECK(load_dataset(s.out).size() == stopped.size());
+    GenerateSummary rest;
+    (void)generate(s, {}, &rest);
+    CHECK(rest.resumed_rows == stopped.size());
+    CHECK(rest.computed_rows == 24 - stopped.size());
+    CHECK(flextune::io::read_file(s.out) == flextune::io::read_file(dir / "full.csv"));
+  }
 
   // Resuming a complete file computes nothing.
   GenerateSummary again;

@@ -5,6 +5,7 @@
 //    file, and a complete one resumes without computing anything;
 //  - bad options are refused by name.
 #include <flextune/data/generate.hpp>
+#include <flextune/io/atomic_file.hpp>
 #include <flextune/surrogate/adaptive_design.hpp>
 
 #include "check.hpp"
@@ -83,22 +84,43 @@ int main() {
     CHECK(d.criterion == full.criterion);
   }
 
-  // Interrupted in the last stage, then resumed: the same file.
+  // Interrupted in the last stage, then resumed: the same file. Made deterministic: the
+  // complete file without the last stage's rows 70..79 (where a stop at 70 done rows
+  // would leave it, if no worker had finished another row in the meantime).
   {
     data::GenerateOptions p = o;
     p.out = dir / "part.csv";
-    data::GenerateSummary part;
-    const data::Dataset d = surrogate::generate_adaptive(
-        p, a, [](const data::Progress& q) { return q.done < 70; }, &part);
-    CHECK(!part.complete);
-    CHECK(d.size() < 80);
+    fs::copy_file(o.out, p.out);
+    fs::copy_file(data::sidecar_path(o.out), data::sidecar_path(p.out));
+    data::Dataset d = data::load_dataset(p.out);
+    d.inputs.resize(70);
+    d.criterion.resize(70);
+    d.stable.resize(70);
+    d.index.resize(70);
+    data::save_dataset(d, p.out);
     data::GenerateSummary resumed;
     const data::Dataset r = surrogate::generate_adaptive(p, a, {}, &resumed);
     CHECK(resumed.complete);
-    CHECK(resumed.computed_rows > 0 && resumed.computed_rows < 80);
+    CHECK(resumed.computed_rows == 10);
     CHECK(r.inputs == full.inputs);
     CHECK(r.criterion == full.criterion);
     CHECK(r.stable == full.stable);
+    CHECK(flextune::io::read_file(p.out) == flextune::io::read_file(o.out));
+  }
+  // Stopped by the progress callback in the last stage: however many rows were done by
+  // then (thread timing), the resume completes the same file.
+  {
+    data::GenerateOptions p = o;
+    p.out = dir / "stopped.csv";
+    data::GenerateSummary part;
+    (void)surrogate::generate_adaptive(
+        p, a, [](const data::Progress& q) { return q.done < 70; }, &part);
+    data::GenerateSummary resumed;
+    const data::Dataset r = surrogate::generate_adaptive(p, a, {}, &resumed);
+    CHECK(resumed.complete);
+    CHECK(r.inputs == full.inputs);
+    CHECK(r.criterion == full.criterion);
+    CHECK(flextune::io::read_file(p.out) == flextune::io::read_file(o.out));
   }
 
   // Another recipe does not resume this file.

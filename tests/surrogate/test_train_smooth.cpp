@@ -9,6 +9,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <utility>
 
 using namespace flextune;
 using namespace flextune::surrogate;
@@ -28,6 +30,8 @@ TrainOptions options(const std::string& trainer) {
   o.patience = 300;
   o.log_offsets.clear();
   o.threads = 2;
+  // No output bound: the fit itself must be good, not a clamp to the training range.
+  o.output_bound_margin = std::numeric_limits<double>::infinity();
   return o;
 }
 
@@ -102,13 +106,46 @@ int main() {
     CHECK(c.stable_flagged <= 0.04 * c.stable);
     const FitMetrics m = evaluate_fit(r.model, fresh_cliff);
     CHECK(m.nmse_log <= 5e-3);
-    // Predictions stay within the training range of log C.
+  }
+
+  // Censoring, with the output bound off: unstable patterns enter as "log C ≥ the largest
+  // stable log C". Here they are put where the smooth function is low (a < −0.5, log C
+  // from −1.6 to 1.9 against a largest stable 2.57), so a fit that honours the bound must
+  // rise there, and one that ignores the unstable patterns follows the function instead.
+  {
+    data::Dataset low_cliff = flextune_test::smooth_dataset(200, data::DesignKind::lhs, 2, false);
     double hi = -1e300;
-    for (std::size_t i = 0; i < with_cliff.size(); ++i) {
-      if (with_cliff.stable[i]) hi = std::max(hi, std::log(with_cliff.criterion[i]));
+    int unstable = 0;
+    for (std::size_t i = 0; i < low_cliff.size(); ++i) {
+      if (low_cliff.inputs[i][0] < -0.5) {
+        low_cliff.stable[i] = 0;
+        low_cliff.criterion[i] = std::numeric_limits<double>::infinity();
+        ++unstable;
+      } else {
+        hi = std::max(hi, std::log(low_cliff.criterion[i]));
+      }
     }
-    const double corner[2] = {1.0, 2.0};
-    CHECK(r.model.predict_log(corner) <= hi + 1e-12);
+    const auto mean_shortfall = [&](const Model& model) {
+      double sum = 0;
+      for (std::size_t i = 0; i < low_cliff.size(); ++i) {
+        if (!low_cliff.stable[i]) {
+          sum += std::max(0.0, hi - model.predict_log(low_cliff.inputs[i].data()));
+        }
+      }
+      return sum / unstable;
+    };
+    TrainOptions o = options("scg");
+    o.classifier_hidden = {6};
+    const double censored = mean_shortfall(train(low_cliff, o).model);
+    o.censored_unstable = false;
+    const double free = mean_shortfall(train(low_cliff, o).model);
+    std::printf(
+        "%d unstable patterns: mean shortfall of the prediction below the largest "
+        "stable log C %.2f (%.3f) censored, %.3f without\n",
+        unstable, hi, censored, free);
+    CHECK(unstable >= 40);
+    CHECK(censored <= 0.05);  // measured 0.009: the bound holds to the fit's error
+    CHECK(free >= 1.3);       // measured 2.6
   }
 
   // Misuse names the option.
