@@ -87,6 +87,19 @@ int main() {
   CHECK(std::isinf(unstable.criteria.criterion));
   CHECK(unstable.reason.find("diverged") != std::string::npos);
   CHECK(unstable.t_end_s < o.t_final_s);
+  // By the angle bound (the joint runs away; the beam stays far inside |δ| ≤ L/2).
+  CHECK(unstable.reason.find("|theta - theta_ref| exceeded its bound") != std::string::npos);
+  // A tighter bound ends the same run earlier, and a looser one later.
+  {
+    sim::SimulationOptions tight = o, loose = o;
+    tight.max_abs_error_rad = 1.0;
+    loose.max_abs_error_rad = 6.0;
+    const double t_tight = sim::simulate(m, control::PdLaw(-300, 10), tight).t_end_s;
+    const double t_loose = sim::simulate(m, control::PdLaw(-300, 10), loose).t_end_s;
+    std::printf("Kp = -300 diverges: |e| > 1 rad at %.4f s, > pi at %.4f s, > 6 rad at %.4f s\n",
+                t_tight, unstable.t_end_s, t_loose);
+    CHECK(t_tight < unstable.t_end_s && unstable.t_end_s < t_loose);
+  }
 
   // A law that returns NaN: a solver failure reported as a result.
   const sim::SimulationResult nan = sim::simulate(m, NanLaw{}, o);
