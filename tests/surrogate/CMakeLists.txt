@@ -80,3 +80,5 @@ flextune_add_test(test_model_domain unit test_model_domain.cpp)
 flextune_add_test(test_model_use unit test_model_use.cpp)
 target_compile_definitions(test_model_use PRIVATE FLEXTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 flextune_add_test(test_train_options unit test_train_options.cpp)
+# The plot cli_train_plot writes, opened.
+flextune_add_plot_check(cli_train_plot cli_fit.png 1000 800 "" 0)
