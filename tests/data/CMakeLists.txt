@@ -2,3 +2,5 @@ flextune_add_test(test_design unit test_design.cpp)
 flextune_add_test(test_dataset_io unit test_dataset_io.cpp)
 # Runs the oracle on a few dozen patterns (about 0.1 s in Release).
 flextune_add_test(test_dataset_resume integration test_dataset_resume.cpp)
+# A failed save or a failing pattern: a clean error, the last checkpoint kept (0.5 s).
+flextune_add_test(test_generate_failures integration test_generate_failures.cpp)

@@ -83,6 +83,18 @@ nlohmann::json generation_provenance(const GenerateOptions& o) {
           {"criterion", "integral of delta^2 e^t dt (m^2 s); inf when the run diverged"}};
 }
 
+std::filesystem::path lock_path(const std::filesystem::path& out) {
+  return io::write_target(out).string() + ".lock";
+}
+
+std::optional<io::FileLock> lock_output(const GenerateOptions& o) {
+  if (o.out.empty() || o.out_lock == GenerateOptions::OutLock::held_by_caller) return {};
+  io::check_writable(o.out, "data set file");
+  return std::optional<io::FileLock>(std::in_place, lock_path(o.out),
+                                     o.out_lock == GenerateOptions::OutLock::wait,
+                                     "data set " + o.out.string());
+}
+
 std::vector<std::vector<double>> design_points(const GenerateOptions& o) {
   auto points = unit_design(o.design, o.n, o.domain.size(), o.seed);
   for (auto& p : points) p = o.domain.from_unit(p);
@@ -140,6 +152,9 @@ Dataset evaluate_points(const GenerateOptions& o, const std::vector<std::vector<
                         const nlohmann::json& provenance, bool later_rows_allowed,
                         const ProgressCallback& progress, GenerateSummary* summary) {
   o.validate();
+  // Held for the whole run: declared before everything else here, so released after the
+  // last checkpoint is written.
+  const std::optional<io::FileLock> out_lock = lock_output(o);
   const auto start = std::chrono::steady_clock::now();
   const std::size_t n = points.size();
   std::vector<Row> rows(n);
@@ -264,9 +279,21 @@ Dataset evaluate_points(const GenerateOptions& o, const std::vector<std::vector<
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   };
   const auto checkpoint = [&](const std::vector<Row>& snapshot) {
-    if (to_disk) save_dataset(assemble(o, provenance, points, snapshot), o.out);
+    if (!to_disk) return;
+    try {
+      save_dataset(assemble(o, provenance, points, snapshot), o.out);
+    } catch (const std::exception& e) {
+      throw std::runtime_error("saving the data set " + o.out.string() +
+                               " failed (the last checkpoint written stays, and a rerun "
+                               "resumes from it): " +
+                               e.what());
+    }
   };
-  {
+  // Anything the coordinating loop throws (a checkpoint on a full disk, the progress
+  // callback) must not leave it while workers are joinable (std::terminate): it stops
+  // them, and is rethrown once they are joined.
+  std::exception_ptr coordinator_failure;
+  try {
     std::unique_lock<std::mutex> lock(mutex);
     std::size_t reported = 0;
     double last_checkpoint_s = elapsed();
@@ -296,11 +323,33 @@ Dataset evaluate_points(const GenerateOptions& o, const std::vector<std::vector<
         last_checkpoint_s = elapsed();
       }
     }
+  } catch (...) {
+    coordinator_failure = std::current_exception();
+    stop = true;
   }
   for (auto& t : pool) t.join();
-  // Written also after a failure or a stop, so no finished row is lost.
-  checkpoint(rows);
-  if (failure) std::rethrow_exception(failure);
+  // Written also after a failure or a stop, so no finished row is lost (after a failed
+  // checkpoint too: the condition may have passed, and if not, the previous file stays).
+  std::string save_error;
+  try {
+    checkpoint(rows);
+  } catch (const std::exception& e) {
+    save_error = e.what();
+  }
+  // The first cause is reported: a pattern's error keeps its type (it decides the exit
+  // code), with a failed save appended so that neither hides the other.
+  if (failure) {
+    if (save_error.empty()) std::rethrow_exception(failure);
+    try {
+      std::rethrow_exception(failure);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string(e.what()) + "; and " + save_error);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(std::string(e.what()) + "; and " + save_error);
+    }
+  }
+  if (coordinator_failure) std::rethrow_exception(coordinator_failure);
+  if (!save_error.empty()) throw std::runtime_error(save_error);
 
   Dataset result = assemble(o, provenance, points, rows);
   if (summary) {

@@ -5,11 +5,13 @@
 
 #include <flextune/data/dataset.hpp>
 #include <flextune/data/design.hpp>
+#include <flextune/io/file_lock.hpp>
 #include <flextune/plant/arm.hpp>
 
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 
 namespace flextune::data {
@@ -32,6 +34,15 @@ struct GenerateOptions {
   /// exists with a matching sidecar, its rows are kept and only missing indices computed.
   std::filesystem::path out;
   double checkpoint_interval_s = 1.0;  ///< > 0
+  /// Two runs on one `out` (two processes, or two calls in one) would overwrite each
+  /// other's rows, so a run holds an exclusive lock on lock_path(out) from start to end
+  /// (io::FileLock). When another run holds it, `refuse` throws std::runtime_error naming
+  /// the file (not bad input, so not std::invalid_argument: the same call succeeds once
+  /// the other run is done), `wait` blocks until it is free (a cache that the first run
+  /// fills for the second). `held_by_caller`: the caller holds the lock already (staged
+  /// designs, which call evaluate_points once per stage, lock once for all stages).
+  enum class OutLock { refuse, wait, held_by_caller };
+  OutLock out_lock = OutLock::refuse;
 
   /// Throws std::invalid_argument naming the offending field and value.
   void validate() const;
@@ -55,6 +66,15 @@ struct GenerateSummary {
   double wall_time_s = 0;
   unsigned threads = 0;
 };
+
+/// The lock file of a data set: beside the file a write to `out` reaches (symlinks
+/// followed), "<file>.lock"; it exists only while a run holds it.
+std::filesystem::path lock_path(const std::filesystem::path& out);
+
+/// The lock a run with these options holds (see GenerateOptions::out_lock): none for an
+/// in-memory run or `held_by_caller`. Checks first that `out` can be written
+/// (io::check_writable), so a missing folder is reported as such.
+std::optional<io::FileLock> lock_output(const GenerateOptions& options);
 
 /// The provenance (sidecar) a run with these options writes and a resume must match.
 nlohmann::json generation_provenance(const GenerateOptions& options);

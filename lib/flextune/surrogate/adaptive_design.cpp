@@ -134,6 +134,10 @@ data::Dataset generate_adaptive(const data::GenerateOptions& options,
                                 data::GenerateSummary* summary) {
   options.validate();
   adaptive.validate();
+  // One lock for all stages, so that no other run writes the file between two of them.
+  const std::optional<io::FileLock> out_lock = data::lock_output(options);
+  data::GenerateOptions stage_options = options;
+  stage_options.out_lock = data::GenerateOptions::OutLock::held_by_caller;
   const auto start = std::chrono::steady_clock::now();
   const nlohmann::json provenance = adaptive_provenance(options, adaptive);
   const std::size_t n = options.n;
@@ -159,7 +163,7 @@ data::Dataset generate_adaptive(const data::GenerateOptions& options,
   std::size_t computed = 0;
   data::GenerateSummary stage;
   data::Dataset d =
-      data::evaluate_points(options, points, provenance, true, stage_progress, &stage);
+      data::evaluate_points(stage_options, points, provenance, true, stage_progress, &stage);
   computed += stage.computed_rows;
 
   for (std::size_t r = 0; r < stages && points.size() < n && stage.complete; ++r) {
@@ -192,7 +196,7 @@ data::Dataset generate_adaptive(const data::GenerateOptions& options,
          choose_points(screen.model, candidates, points, options.domain, top, count)) {
       points.push_back(candidates[c]);
     }
-    d = data::evaluate_points(options, points, provenance, true, stage_progress, &stage);
+    d = data::evaluate_points(stage_options, points, provenance, true, stage_progress, &stage);
     computed += stage.computed_rows;
   }
   if (summary) {

@@ -71,6 +71,7 @@ DefaultSurrogate default_surrogate(const DefaultSurrogateOptions& options) {
                   " simulator runs + training) in " + dir.string());
     }
     gen.out = dir / "data.csv";  // checkpointed: an interrupted build resumes
+    gen.out_lock = data::GenerateOptions::OutLock::wait;  // a concurrent build: use its rows
     const data::Dataset dataset = data::generate(gen);
     surrogate::TrainReport report = surrogate::train(dataset, train);
     report.model.info()["recipe"] = recipe;
