@@ -95,6 +95,9 @@ void plot_run(const adaptive::AdaptiveResult& r, int m, const std::string& path,
 }
 
 int run_adaptive(const AdaptiveCliOptions& o) {
+  io::check_outputs(
+      {{"--csv", o.csv_path}, {"--plot", o.plot_path}},
+      {{"--plant", o.plant_path}, {"--reference", o.reference_path}, {"--gains", o.gains_path}});
   if (!o.plot_path.empty()) io::check_plot_path(o.plot_path);
   const adaptive::LinearPlant plant = adaptive::read_plant_file(o.plant_path);
   const adaptive::ReferenceModel reference = adaptive::read_reference_file(o.reference_path);

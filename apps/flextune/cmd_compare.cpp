@@ -5,6 +5,7 @@
 
 #include <flextune/adaptive/arm_adaptive.hpp>
 #include <flextune/criterion/step_metrics.hpp>
+#include <flextune/io/atomic_file.hpp>
 #include <flextune/io/plot.hpp>
 #include <flextune/sim/simulator.hpp>
 #include <flextune/tune/tune.hpp>
@@ -55,6 +56,8 @@ Row simulate_fixed(const plant::ArmModel& m, const std::string& name,
 }
 
 int run_compare(const CompareOptions& o) {
+  io::check_outputs({{"--plot", o.plot_path}},
+                    {{"--plant", o.plant.plant_file}, {"--model", o.model_path}});
   if (!o.plot_path.empty()) io::check_plot_path(o.plot_path);
   const plant::ArmParams arm = arm_params(o.plant, o.task.payload_kg);
   const plant::ArmModel m = plant::build_arm(arm);
@@ -86,6 +89,31 @@ int run_compare(const CompareOptions& o) {
   arow.metrics = criterion::step_metrics(arow.t, arow.theta, arow.u, theta_ref);
   rows.push_back(arow);
 
+  if (o.json) {
+    nlohmann::json j;
+    j["kvc"] = tuned.kvc;
+    j["controllers"] = nlohmann::json::array();
+    for (const Row& r : rows) {
+      j["controllers"].push_back({{"name", r.name},
+                                  {"criterion", finite_or_null(r.criterion)},
+                                  {"stable", r.stable},
+                                  {"settling_time_s", r.metrics.settling_time_s},
+                                  {"overshoot_percent", r.metrics.overshoot_percent},
+                                  {"peak_abs_command_V", r.metrics.peak_abs_command_V},
+                                  {"final_error_deg", rad_to_deg(r.metrics.final_error_rad)}});
+    }
+    print_json(j);
+  } else {
+    std::printf("%-26s %12s %10s %11s %12s %14s\n", "controller", "criterion", "settling",
+                "overshoot", "peak |u|", "final error");
+    for (const Row& r : rows) {
+      std::printf("%-26s %12.5g %8.3f s %9.2f %% %10.1f V %11.2e deg%s\n", r.name.c_str(),
+                  r.criterion, r.metrics.settling_time_s, r.metrics.overshoot_percent,
+                  r.metrics.peak_abs_command_V, rad_to_deg(r.metrics.final_error_rad),
+                  r.stable ? "" : "  UNSTABLE");
+    }
+  }
+  // Plotted after the table is printed: a plot that cannot be written must not lose it.
   if (!o.plot_path.empty()) {
     io::PlotRequest p;
     p.output = o.plot_path;
@@ -119,31 +147,6 @@ int run_compare(const CompareOptions& o) {
                curves(3) + "\nset ylabel 'command u (V)'\nplot " + curves(4) +
                "\nunset multiplot\n";
     io::render_plot(p);
-  }
-
-  if (o.json) {
-    nlohmann::json j;
-    j["kvc"] = tuned.kvc;
-    j["controllers"] = nlohmann::json::array();
-    for (const Row& r : rows) {
-      j["controllers"].push_back({{"name", r.name},
-                                  {"criterion", finite_or_null(r.criterion)},
-                                  {"stable", r.stable},
-                                  {"settling_time_s", r.metrics.settling_time_s},
-                                  {"overshoot_percent", r.metrics.overshoot_percent},
-                                  {"peak_abs_command_V", r.metrics.peak_abs_command_V},
-                                  {"final_error_deg", rad_to_deg(r.metrics.final_error_rad)}});
-    }
-    print_json(j);
-  } else {
-    std::printf("%-26s %12s %10s %11s %12s %14s\n", "controller", "criterion", "settling",
-                "overshoot", "peak |u|", "final error");
-    for (const Row& r : rows) {
-      std::printf("%-26s %12.5g %8.3f s %9.2f %% %10.1f V %11.2e deg%s\n", r.name.c_str(),
-                  r.criterion, r.metrics.settling_time_s, r.metrics.overshoot_percent,
-                  r.metrics.peak_abs_command_V, rad_to_deg(r.metrics.final_error_rad),
-                  r.stable ? "" : "  UNSTABLE");
-    }
   }
   return 0;
 }

@@ -3,6 +3,7 @@
 #include "commands.hpp"
 
 #include <flextune/data/generate.hpp>
+#include <flextune/io/atomic_file.hpp>
 #include <flextune/io/json_file.hpp>
 #include <flextune/surrogate/adaptive_design.hpp>
 
@@ -31,6 +32,8 @@ struct DatasetOptions {
 };
 
 void run_dataset(const DatasetOptions& opt) {
+  io::check_outputs({{"--out", opt.out}},
+                    {{"--domain", opt.domain_file}, {"--plant", opt.plant.plant_file}});
   data::GenerateOptions g;
   g.n = opt.n;
   const bool adaptive = opt.design == "adaptive";

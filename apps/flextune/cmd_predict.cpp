@@ -20,6 +20,7 @@ struct PredictOptions {
 };
 
 void run_predict(const PredictOptions& opt) {
+  io::check_outputs({{"--out", opt.out}}, {{"--model", opt.model_file}, {"--input", opt.input}});
   const surrogate::Model model = surrogate::Model::load(opt.model_file);
   io::CsvTable table = io::read_csv(opt.input);
   if (table.rows.empty()) throw std::invalid_argument(opt.input + ": no rows to predict");

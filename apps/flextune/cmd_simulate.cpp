@@ -38,6 +38,8 @@ std::string kvc_label(double kvc) {
 
 int run_simulate(const SimulateOptions& o) {
   const std::vector<double> kvcs = parse_number_list(o.kvc_list, "--kvc");
+  io::check_outputs({{"--csv", o.csv_path}, {"--plot", o.plot_path}},
+                    {{"--plant", o.plant.plant_file}});
   if (!o.plot_path.empty()) io::check_plot_path(o.plot_path);
   const plant::ArmModel model = plant::build_arm(arm_params(o.plant, o.task.payload_kg));
 

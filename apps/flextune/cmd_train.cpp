@@ -3,6 +3,7 @@
 #include "commands.hpp"
 
 #include <flextune/data/dataset.hpp>
+#include <flextune/io/atomic_file.hpp>
 #include <flextune/io/plot.hpp>
 #include <flextune/surrogate/train.hpp>
 
@@ -97,6 +98,8 @@ void run_train(TrainCliOptions& opt) {
   if (const std::string err = opt.train.validation_error(); !err.empty()) {
     throw std::invalid_argument("invalid option: " + err);
   }
+  io::check_outputs({{"--out", opt.out}, {"--plot", opt.plot}},
+                    {{"--data", opt.data_file}, {"--test-data", opt.test_data}});
   if (!opt.plot.empty()) io::check_plot_path(opt.plot);
   const data::Dataset d = data::load_dataset(opt.data_file);
   if (const std::size_t missing = d.missing_rows(); missing > 0) {

@@ -2,6 +2,7 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 
+#include <flextune/io/atomic_file.hpp>
 #include <flextune/io/plot.hpp>
 #include <flextune/sim/report.hpp>
 #include <flextune/tune/tune.hpp>
@@ -28,6 +29,8 @@ nlohmann::json finite_or_null(double v) {
 }
 
 int run_tune(const TuneCliOptions& o) {
+  io::check_outputs({{"--plot", o.plot_path}},
+                    {{"--plant", o.plant.plant_file}, {"--model", o.model_path}});
   if (!o.plot_path.empty()) io::check_plot_path(o.plot_path);
   const plant::ArmParams arm = arm_params(o.plant, o.task.payload_kg);
   tune::TuneRequest request;
@@ -48,23 +51,6 @@ int run_tune(const TuneCliOptions& o) {
   }
   const tune::TuneResult r = tune::tune(request);
 
-  if (!o.plot_path.empty() && r.found) {
-    const plant::ArmModel m = plant::build_arm(arm);
-    sim::SimulationOptions so;
-    so.theta_ref_rad = request.task.theta_ref_rad;
-    so.sample_interval_s = 1e-3;
-    std::vector<sim::LabelledRun> runs;
-    const double too_large = std::max(4.0 * r.kvc, o.kvc_max);
-    for (auto [label, kvc] :
-         {std::pair<std::string, double>{"Kvc = 0", 0.0},
-          {"tuned Kvc = " + std::to_string(static_cast<long>(r.kvc)), r.kvc},
-          {"too large Kvc = " + std::to_string(static_cast<long>(too_large)), too_large}}) {
-      runs.push_back(
-          {label, kvc, sim::simulate(m, control::MpidLaw({o.task.kp, o.task.kd, kvc}), so)});
-    }
-    sim::plot_responses(runs, so.theta_ref_rad, o.plot_path, "tuned MPID (" + r.strategy + ")");
-  }
-
   if (o.json) {
     nlohmann::json j;
     j["kvc"] = r.kvc;
@@ -83,6 +69,24 @@ int run_tune(const TuneCliOptions& o) {
   } else {
     std::printf("%s", r.report().c_str());
   }
+  // Plotted after the result is printed: a plot that cannot be written must not lose it.
+  if (!o.plot_path.empty() && r.found) {
+    const plant::ArmModel m = plant::build_arm(arm);
+    sim::SimulationOptions so;
+    so.theta_ref_rad = request.task.theta_ref_rad;
+    so.sample_interval_s = 1e-3;
+    std::vector<sim::LabelledRun> runs;
+    const double too_large = std::max(4.0 * r.kvc, o.kvc_max);
+    for (auto [label, kvc] :
+         {std::pair<std::string, double>{"Kvc = 0", 0.0},
+          {"tuned Kvc = " + std::to_string(static_cast<long>(r.kvc)), r.kvc},
+          {"too large Kvc = " + std::to_string(static_cast<long>(too_large)), too_large}}) {
+      runs.push_back(
+          {label, kvc, sim::simulate(m, control::MpidLaw({o.task.kp, o.task.kd, kvc}), so)});
+    }
+    sim::plot_responses(runs, so.theta_ref_rad, o.plot_path, "tuned MPID (" + r.strategy + ")");
+  }
+
   if (!r.found) {
     std::fprintf(stderr, "flextune: no stable gain in bounds [%g, %g]\n", o.kvc_min, o.kvc_max);
     return 3;

@@ -1,4 +1,5 @@
 // flextune command line: tunes controller gains by optimisation (see README.md).
+#include "cli_outputs.hpp"
 #include "commands.hpp"
 
 #include <cstdio>
@@ -18,6 +19,7 @@ int main(int argc, char** argv) {
   flextune::cli::add_predict_command(app);
   flextune::cli::add_adaptive_command(app);
   flextune::cli::add_check_command(app);
+  flextune::cli::refuse_empty_output_names(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::RuntimeError& e) {

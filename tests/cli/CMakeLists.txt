@@ -37,7 +37,9 @@ flextune_add_cli_failure_test(cli_bad_plot_extension unit "extension must be .pn
 flextune_add_cli_failure_test_code(cli_unstable_gain unit 3 "is unstable: diverged"
   simulate --kp -300 --kd 10)
 # A file that cannot be written is exit code 1 (not the user's input, the machine's).
-flextune_add_cli_failure_test_code(cli_unwritable_csv unit 1 "cannot create a temporary file beside"
+flextune_add_cli_failure_test_code(cli_unwritable_csv unit 1
+  "--csv: cannot write /nonexistent-folder/out.csv: folder /nonexistent-folder does not exist"
   simulate --csv /nonexistent-folder/out.csv)
 flextune_add_cli_failure_test(cli_bad_horizon unit "t_final_s = 800: must be <= 700 s"
   simulate --t-final 800)
+include(trust_io.cmake)

@@ -176,8 +176,9 @@ bool same_file(const std::filesystem::path& a, const std::filesystem::path& b) {
       // a loop of links: compared as written
     }
     std::error_code e;
-    const std::filesystem::path w = std::filesystem::weakly_canonical(t, e);
-    return e ? std::filesystem::absolute(t).lexically_normal() : w;
+    const std::filesystem::path absolute = std::filesystem::absolute(t, e).lexically_normal();
+    const std::filesystem::path w = std::filesystem::weakly_canonical(absolute, e);
+    return e ? absolute : w;
   };
   return resolved(a) == resolved(b);
 }

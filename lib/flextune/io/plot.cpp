@@ -10,12 +10,13 @@
 
 namespace flextune::io {
 
-void check_plot_path(const std::filesystem::path& output) {
+void check_plot_path(const std::filesystem::path& output, const std::string& what) {
   const std::string ext = output.extension().string();
   if (ext != ".png" && ext != ".svg") {
     throw std::invalid_argument("plot file " + output.string() +
                                 ": extension must be .png or .svg");
   }
+  check_writable(output, what);
 }
 
 std::string gnuplot_quote(const std::string& text) {

@@ -23,9 +23,11 @@ struct PlotRequest {
   std::string script;  ///< gnuplot commands after the terminal and output are set
 };
 
-/// Throws std::invalid_argument for an extension other than .png/.svg (checked before
-/// any work, so a bad --plot fails fast), std::runtime_error if gnuplot fails.
-void check_plot_path(const std::filesystem::path& output);
+/// Checked before any work, so a bad --plot fails fast: std::invalid_argument for an
+/// extension other than .png/.svg, then io::check_writable(output, what) (a missing or
+/// unwritable folder, ...). render_plot checks this first, then throws
+/// std::runtime_error if gnuplot fails.
+void check_plot_path(const std::filesystem::path& output, const std::string& what = "plot file");
 void render_plot(const PlotRequest& request);
 
 /// Quotes a string for a gnuplot script ('…' with embedded quotes doubled).
