@@ -1,5 +1,6 @@
 // flextune command line: tunes controller gains by optimisation (see README.md).
 #include "cli_common.hpp"
+#include "cli_outputs.hpp"
 #include "commands.hpp"
 
 #include <algorithm>
@@ -100,6 +101,7 @@ int main(int argc, char** argv) {
   flextune::cli::add_predict_command(app);
   flextune::cli::add_adaptive_command(app);
   flextune::cli::add_check_command(app);
+  flextune::cli::refuse_empty_output_names(app);
   flextune::cli::refuse_empty_values(app);
   if (const std::optional<int> code = check_command_line(app, argc, argv)) return *code;
   try {

@@ -37,7 +37,8 @@ flextune_add_cli_failure_test(cli_bad_plot_extension unit "extension must be .pn
 flextune_add_cli_failure_test_code(cli_unstable_gain unit 3 "is unstable: diverged"
   simulate --kp -300 --kd 10)
 # A file that cannot be written is exit code 1 (not the user's input, the machine's).
-flextune_add_cli_failure_test_code(cli_unwritable_csv unit 1 "cannot create a temporary file beside"
+flextune_add_cli_failure_test_code(cli_unwritable_csv unit 1
+  "--csv: cannot write /nonexistent-folder/out.csv: folder /nonexistent-folder does not exist"
   simulate --csv /nonexistent-folder/out.csv)
 flextune_add_cli_failure_test(cli_bad_horizon unit "--t-final: '800' must be a finite number > 0 and <= 700 s"
   simulate --t-final 800)
@@ -54,3 +55,4 @@ add_dependencies(test_cli_outputs flextune_cli)
 flextune_add_plot_check(cli_simulate_plot ${CMAKE_CURRENT_BINARY_DIR}/responses.svg 1000 1100
   "Kvc = 0|Kvc = 200000|theta_ref|joint angle theta (deg)|tip position L*theta + delta (m)|tip deflection delta (mm)|mpid: theta_ref 24 deg, Mt 0.5 kg, Kp 600, Kd 400"
   10001)
+include(trust_io.cmake)

@@ -187,6 +187,7 @@ DefaultSurrogate default_surrogate(const DefaultSurrogateOptions& options) {
     log("building the default surrogate (" + std::to_string(gen.n) +
         " simulator runs + training) in " + dir.string());
     gen.out = dir / "data.csv";  // checkpointed: an interrupted build resumes
+    gen.out_lock = data::GenerateOptions::OutLock::wait;  // a concurrent build: use its rows
     std::string why;
     if (std::filesystem::exists(gen.out) && !cached_data_usable(gen, recipe["data"], &why)) {
       log("cached data set " + gen.out.string() + " cannot be resumed (" + why +
