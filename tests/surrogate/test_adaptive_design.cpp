@@ -97,6 +97,7 @@ int main() {
     d.criterion.resize(70);
     d.stable.resize(70);
     d.index.resize(70);
+    d.reason.resize(70);
     data::save_dataset(d, p.out);
     data::GenerateSummary resumed;
     const data::Dataset r = surrogate::generate_adaptive(p, a, {}, &resumed);
