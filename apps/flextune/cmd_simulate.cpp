@@ -149,10 +149,10 @@ void add_simulate_command(CLI::App& app) {
   cmd->add_option("--law", options->law, "control law: mpid, pd or mpid-relay")
       ->check(CLI::IsMember(control::law_names()))
       ->capture_default_str();
-  cmd->add_option("--relay-epsilon", options->relay_epsilon,
-                  "mpid-relay: sgn smoothing (rad/s); 0 = exact sign")
-      ->check(non_negative_number())
-      ->capture_default_str();
+  CLI::Option* relay_epsilon = cmd->add_option("--relay-epsilon", options->relay_epsilon,
+                                               "mpid-relay: sgn smoothing (rad/s); 0 = exact sign")
+                                   ->check(non_negative_number())
+                                   ->capture_default_str();
   cmd->add_option("--t-final", options->t_final_s, "simulated time ts (s)")
       ->check(horizon_s(kMaxArmHorizon_s))
       ->capture_default_str();
@@ -167,7 +167,10 @@ void add_simulate_command(CLI::App& app) {
   cmd->add_option("--csv", options->csv_path, "write the trajectories (1 ms samples) to CSV");
   cmd->add_option("--plot", options->plot_path, "plot the responses (.png or .svg)");
   cmd->add_flag("--json", options->json, "print one JSON object on stdout");
-  cmd->callback([options] {
+  cmd->callback([options, relay_epsilon] {
+    if (relay_epsilon->count() > 0 && options->law != "mpid-relay") {
+      throw std::invalid_argument("--relay-epsilon applies to --law mpid-relay only");
+    }
     const int code = run_simulate(*options);
     if (code != 0) throw CLI::RuntimeError(code);
   });

@@ -6,6 +6,7 @@
 #include <flextune/io/atomic_file.hpp>
 #include <flextune/io/plot.hpp>
 #include <flextune/tune/objective.hpp>
+#include <flextune/util/number_text.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -39,6 +40,20 @@ int run_sweep(const SweepOptions& o) {
   task.payload_mass_kg = o.task.payload_kg;
   task.gains = {o.task.kp, o.task.kd, 0.0};
   const surrogate::Model model = load_or_build_model(o.model_path, arm, o.allow_model_mismatch);
+  // The range itself, named as the user gave it (the grid's first point outside would
+  // be refused too, but by a value the user never typed).
+  for (std::size_t k = 0; k < model.input_count(); ++k) {
+    if (model.input_names()[k] != "kvc") continue;
+    const double lo = model.input_lower()[k], hi = model.input_upper()[k];
+    for (const auto& [option, value] :
+         {std::pair{"--kvc-min", o.kvc_min}, {"--kvc-max", o.kvc_max}}) {
+      if (value < lo || value > hi) {
+        throw std::invalid_argument(std::string(option) + " " + util::number_text(value) +
+                                    " is outside the model's Kvc domain [" + util::number_text(lo) +
+                                    ", " + util::number_text(hi) + "]");
+      }
+    }
+  }
   const tune::SurrogateObjective network(model, task, {"kvc"});
   const tune::OracleObjective oracle(arm, task, {"kvc"});
 
@@ -111,8 +126,12 @@ void add_sweep_command(CLI::App& app) {
   cmd->add_option("--points", o->points, "grid points")
       ->check(integer_in(2, kMaxGridPoints))
       ->capture_default_str();
-  cmd->add_option("--kvc-min", o->kvc_min, "lower end")->capture_default_str();
-  cmd->add_option("--kvc-max", o->kvc_max, "upper end")->capture_default_str();
+  cmd->add_option("--kvc-min", o->kvc_min, "lower end")
+      ->check(finite_number())
+      ->capture_default_str();
+  cmd->add_option("--kvc-max", o->kvc_max, "upper end")
+      ->check(finite_number())
+      ->capture_default_str();
   cmd->add_option("--plot", o->plot_path, "plot (chapter Fig. 16), .png or .svg");
   cmd->add_flag("--json", o->json, "print one JSON object");
   cmd->callback([o] { run_sweep(*o); });

@@ -98,8 +98,15 @@ void run_train(TrainCliOptions& opt) {
   if (const std::string err = opt.train.validation_error(); !err.empty()) {
     throw std::invalid_argument("invalid option: " + err);
   }
+  // A data set's sidecar belongs to it: overwriting it breaks a later resume.
+  const auto sidecar = [](const std::string& csv) {
+    return csv.empty() ? std::string() : data::sidecar_path(csv).string();
+  };
   io::check_outputs({{"--out", opt.out}, {"--plot", opt.plot}},
-                    {{"--data", opt.data_file}, {"--test-data", opt.test_data}});
+                    {{"--data", opt.data_file},
+                     {"--data (its sidecar)", sidecar(opt.data_file)},
+                     {"--test-data", opt.test_data},
+                     {"--test-data (its sidecar)", sidecar(opt.test_data)}});
   if (!opt.plot.empty()) io::check_plot_path(opt.plot);
   const data::Dataset d = data::load_dataset(opt.data_file);
   if (const std::size_t missing = d.missing_rows(); missing > 0) {
@@ -197,14 +204,15 @@ void add_train_command(CLI::App& app) {
                   "refuse a data set with more patterns (training time grows with them)")
       ->check(unsigned_in(std::numeric_limits<std::size_t>::max()))
       ->capture_default_str();
-  cmd->add_option("--patience", t.patience,
-                  "early stop after this many iterations without a "
-                  "better validation error")
-      ->check(integer())
-      ->capture_default_str();
-  cmd->add_option("--lm-patience", t.lm_patience, "the same for --trainer lm")
-      ->check(integer())
-      ->capture_default_str();
+  CLI::Option* patience = cmd->add_option("--patience", t.patience,
+                                          "early stop after this many iterations without a "
+                                          "better validation error")
+                              ->check(integer())
+                              ->capture_default_str();
+  CLI::Option* lm_patience =
+      cmd->add_option("--lm-patience", t.lm_patience, "the same for --trainer lm")
+          ->check(integer())
+          ->capture_default_str();
   cmd->add_option("--log-inputs", opt->log_inputs,
                   "inputs scaled as log(x + offset), name:offset,... or none")
       ->capture_default_str();
@@ -226,7 +234,16 @@ void add_train_command(CLI::App& app) {
                   "an independent data set to report the metrics on as well");
   cmd->add_option("--plot", opt->plot, "PNG/SVG of simulator vs network criterion per pattern");
   cmd->add_flag("--json", opt->json, "print the metrics as JSON");
-  cmd->callback([opt] { run_train(*opt); });
+  cmd->callback([opt, patience, lm_patience] {
+    // An option without effect for the chosen trainer is refused, not ignored.
+    if (opt->train.trainer == "lm" && patience->count() > 0) {
+      throw std::invalid_argument("--patience applies to --trainer scg; use --lm-patience");
+    }
+    if (opt->train.trainer != "lm" && lm_patience->count() > 0) {
+      throw std::invalid_argument("--lm-patience applies to --trainer lm only");
+    }
+    run_train(*opt);
+  });
 }
 
 }  // namespace flextune::cli

@@ -121,8 +121,12 @@ void add_tune_command(CLI::App& app) {
   cmd->add_option("--optimizer", o->optimizer,
                   "direct-l, crs2, mlsl, bobyqa, cobyla, lbfgs, ceres or grid (default: measured)")
       ->check(CLI::IsMember(tune::optimizer_names()));
-  cmd->add_option("--kvc-min", o->kvc_min, "lower bound on Kvc")->capture_default_str();
-  cmd->add_option("--kvc-max", o->kvc_max, "upper bound on Kvc")->capture_default_str();
+  cmd->add_option("--kvc-min", o->kvc_min, "lower bound on Kvc")
+      ->check(finite_number())
+      ->capture_default_str();
+  cmd->add_option("--kvc-max", o->kvc_max, "upper bound on Kvc")
+      ->check(finite_number())
+      ->capture_default_str();
   CLI::Option* points = cmd->add_option("--points", o->points,
                                         "grid points of the sweep strategy and of --optimizer grid")
                             ->check(integer_in(2, kMaxGridPoints))

@@ -56,3 +56,4 @@ flextune_add_plot_check(cli_simulate_plot ${CMAKE_CURRENT_BINARY_DIR}/responses.
   "Kvc = 0|Kvc = 200000|theta_ref|joint angle theta (deg)|tip position L*theta + delta (m)|tip deflection delta (mm)|mpid: theta_ref 24 deg, Mt 0.5 kg, Kp 600, Kd 400"
   10001)
 include(trust_io.cmake)
+include(trust_probe.cmake)

@@ -72,7 +72,7 @@ flextune_add_cli_failure_test(cli_model_use_no_integrator_sweep unit
 
 # One domain rule: sweep refuses a Kvc beyond the network's domain, as tune and predict do.
 flextune_add_cli_failure_test(cli_model_use_sweep_outside_domain unit
-  "kvc = 2000000 is outside the model's domain \\[0, 1000000\\]"
+  "--kvc-max 2000000 is outside the model's Kvc domain \\[0, 1000000\\]"
   sweep --model ${CMAKE_SOURCE_DIR}/tests/surrogate/data/model.json --kvc-max 2e6 --points 3)
 
 # A data set whose sidecar predates the integrator record (tests/surrogate/data/small.csv)

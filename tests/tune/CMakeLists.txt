@@ -26,9 +26,9 @@ set(M ${CMAKE_SOURCE_DIR}/tests/surrogate/data/model.json)
 flextune_add_cli_failure_test(cli_tune_bounds_reversed unit
   "invalid bounds for kvc: \\[500000, 100000\\]" tune --model ${M} --kvc-min 5e5 --kvc-max 1e5)
 flextune_add_cli_failure_test(cli_tune_bounds_infinite unit
-  "invalid bounds for kvc: \\[0, inf\\]" tune --model ${M} --kvc-max inf)
+  "--kvc-max: 'inf' must be a finite number" tune --model ${M} --kvc-max inf)
 flextune_add_cli_failure_test(cli_tune_bounds_nan unit
-  "invalid bounds for kvc: \\[nan" tune --model ${M} --kvc-min nan)
+  "--kvc-min: 'nan' must be a finite number" tune --model ${M} --kvc-min nan)
 flextune_add_cli_failure_test(cli_tune_bounds_outside_model unit
   "bounds for kvc \\[0, 2e\\+06\\] reach outside the surrogate's domain \\[0, 1e\\+06\\]"
   tune --model ${M} --kvc-max 2e6)

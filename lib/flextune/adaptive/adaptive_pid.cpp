@@ -118,6 +118,12 @@ void AdaptiveOptions::validate() const {
   };
   positive(t_final_s, "t_final_s");
   positive(sample_interval_s, "sample_interval_s");
+  if (sample_interval_s > t_final_s) {
+    // One sample at t = 0 and one at t_final would be all: not the interval asked for.
+    throw std::invalid_argument(
+        "adaptive options: sample_interval_s = " + number_text(sample_interval_s) +
+        " s is longer than t_final_s = " + number_text(t_final_s) + " s");
+  }
   positive(max_abs_error, "max_abs_error");
   positive(max_gain_norm, "max_gain_norm");
   positive(integrator.relative_tolerance, "integrator.relative_tolerance");

@@ -28,7 +28,10 @@ void AdaptiveDesignOptions::validate() const {
     fail("initial_fraction = " + util::number_text(initial_fraction) + ": must be in (0, 1]");
   }
   if (rounds < 1) fail("rounds = " + std::to_string(rounds) + ": must be >= 1");
-  if (candidates_per_point < 1) fail("candidates_per_point must be >= 1");
+  if (candidates_per_point < 1 || candidates_per_point > kMaxCandidatesPerPoint) {
+    fail("candidates_per_point = " + std::to_string(candidates_per_point) + ": must be in 1.." +
+         std::to_string(kMaxCandidatesPerPoint));
+  }
   if (const std::string e = screening.validation_error(); !e.empty()) fail("screening: " + e);
 }
 
@@ -145,6 +148,14 @@ data::Dataset generate_adaptive(const data::GenerateOptions& options,
       static_cast<std::size_t>(std::lround(adaptive.initial_fraction * static_cast<double>(n))), 1,
       n);
   const auto stages = static_cast<std::size_t>(adaptive.rounds);
+  if (stages > n - std::min(first, n)) {
+    // Every further stage must choose at least one point; more stages than points left
+    // would silently run fewer than asked.
+    throw std::invalid_argument("adaptive design: rounds = " + std::to_string(stages) +
+                                ": more than the " + std::to_string(n - std::min(first, n)) +
+                                " patterns left after the initial stage of " +
+                                std::to_string(first) + " (n = " + std::to_string(n) + ")");
+  }
 
   // Progress over the whole run: each stage reports its cumulative count against n.
   data::ProgressCallback stage_progress;

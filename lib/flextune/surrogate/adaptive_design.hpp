@@ -23,6 +23,10 @@
 
 namespace flextune::surrogate {
 
+/// Each chosen point scores this many candidates at most: the candidate pool is held in
+/// memory (5 doubles a candidate), so the cap bounds it.
+inline constexpr std::size_t kMaxCandidatesPerPoint = 10000;
+
 struct AdaptiveDesignOptions {
   /// Share of the patterns in the first, space-filling (LHS) stage, in (0, 1]. 0.55 with
   /// two further stages measured better than 0.68 with two or 0.45 with three.
@@ -30,7 +34,7 @@ struct AdaptiveDesignOptions {
   int rounds = 2;  ///< further stages, ≥ 1; the remaining patterns split evenly
   /// Candidates scored per point to choose (a Sobol' set of this many times the stage's
   /// size, at least 2000); the screening model costs about 1 µs a candidate.
-  std::size_t candidates_per_point = 100;
+  std::size_t candidates_per_point = 100;  ///< 1..kMaxCandidatesPerPoint
   /// The screening model: a smaller committee, fewer restarts and iterations than the
   /// default model, which choose the same points at a third of the training time.
   TrainOptions screening = default_screening();
