@@ -6,6 +6,7 @@
 #include <flextune/io/plot.hpp>
 #include <flextune/sim/report.hpp>
 #include <flextune/tune/tune.hpp>
+#include <flextune/util/number_text.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -41,6 +42,21 @@ int run_tune(const TuneCliOptions& o) {
   request.task.payload_mass_kg = o.task.payload_kg;
   request.task.gains = {o.task.kp, o.task.kd, 0.0};
   request.arm = arm;
+  // The bounds named as the user gave them (the request's own check names the field).
+  if (!(o.kvc_min < o.kvc_max)) {
+    throw std::invalid_argument("--kvc-min " + util::number_text(o.kvc_min) +
+                                " must be below --kvc-max " + util::number_text(o.kvc_max));
+  }
+  for (const auto& [option, value] :
+       {std::pair{"--kvc-min", o.kvc_min}, {"--kvc-max", o.kvc_max}}) {
+    if (std::fabs(value) > tune::kMaxAbsKvc_V_s_per_m2) {
+      throw std::invalid_argument(
+          std::string(option) + " " + util::number_text(value) +
+          ": |value| must be <= " + util::number_text(tune::kMaxAbsKvc_V_s_per_m2) +
+          " (beyond it the simulator's cost grows without bound and no "
+          "step settles)");
+    }
+  }
   request.lower = {o.kvc_min};
   request.upper = {o.kvc_max};
   request.strategy = o.strategy;

@@ -35,3 +35,8 @@ flextune_add_cli_failure_test(cli_probe_dataset_candidates_cap unit
   dataset --n 20 --design adaptive --candidates-per-point 1000000 --out never.csv)
 flextune_add_cli_failure_test(cli_probe_tune_kvc_max_nan unit
   "--kvc-max: 'nan' must be a finite number" tune --strategy oracle --kvc-max nan)
+# simulate had no cap on the gains: Kvc 1e14 ran for half a minute, 1e308 without end.
+flextune_add_cli_failure_test(cli_probe_simulate_kvc_cap unit
+  "--kvc 1e\\+14: \\|value\\| must be <= 1000000000" simulate --kvc 0,1e14)
+flextune_add_cli_failure_test(cli_probe_simulate_kd_cap unit
+  "--kd 10000000: \\|value\\| must be <= 100000" simulate --kd 1e7)

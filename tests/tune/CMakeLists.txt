@@ -24,7 +24,7 @@ set_tests_properties(cli_tune_main_job cli_sweep cli_compare PROPERTIES
 # so none of them builds the default surrogate).
 set(M ${CMAKE_SOURCE_DIR}/tests/surrogate/data/model.json)
 flextune_add_cli_failure_test(cli_tune_bounds_reversed unit
-  "invalid bounds for kvc: \\[500000, 100000\\]" tune --model ${M} --kvc-min 5e5 --kvc-max 1e5)
+  "--kvc-min 500000 must be below --kvc-max 100000" tune --model ${M} --kvc-min 5e5 --kvc-max 1e5)
 flextune_add_cli_failure_test(cli_tune_bounds_infinite unit
   "--kvc-max: 'inf' must be a finite number" tune --model ${M} --kvc-max inf)
 flextune_add_cli_failure_test(cli_tune_bounds_nan unit
@@ -49,7 +49,7 @@ flextune_add_cli_failure_test_code(cli_tune_no_stable_gain unit 3
 flextune_add_cli_failure_test(cli_tune_zero_step unit
   "theta_ref_rad = 0: must be non-zero" tune --strategy oracle --theta-ref-deg 0)
 flextune_add_cli_failure_test(cli_tune_kvc_max_beyond_cap unit
-  "bounds for kvc: \\[0, 1e\\+308\\].*<= 1e\\+09" tune --strategy oracle --kvc-max 1e308)
+  "--kvc-max 1e\\+308: \\|value\\| must be <= 1000000000" tune --strategy oracle --kvc-max 1e308)
 flextune_add_cli_failure_test(cli_tune_kd_beyond_cap unit
   "kd = 1e\\+07.*<= 100000" tune --strategy oracle --kd 1e7)
 flextune_add_cli_failure_test(cli_tune_oracle_budget_absurd unit
