@@ -40,3 +40,7 @@ flextune_add_cli_failure_test(cli_probe_simulate_kvc_cap unit
   "--kvc 1e\\+14: \\|value\\| must be <= 1000000000" simulate --kvc 0,1e14)
 flextune_add_cli_failure_test(cli_probe_simulate_kd_cap unit
   "--kd 10000000: \\|value\\| must be <= 100000" simulate --kd 1e7)
+# A plant value of the wrong type was named without the value given.
+flextune_add_cli_failure_test(cli_probe_plant_text_value unit
+  "text_rigidity_plant.json: 'EI' must be a number, not \"stiff\""
+  simulate --plant ${PROJECT_SOURCE_DIR}/tests/cli/data/text_rigidity_plant.json)

@@ -29,7 +29,9 @@ double require_number(const nlohmann::json& j, const std::string& key, const std
     throw std::invalid_argument(what + ": missing key '" + key + "'");
   }
   const nlohmann::json& v = j.at(key);
-  if (!v.is_number()) throw std::invalid_argument(what + ": '" + key + "' must be a number");
+  if (!v.is_number()) {
+    throw std::invalid_argument(what + ": '" + key + "' must be a number, not " + v.dump());
+  }
   const double x = v.get<double>();
   if (!std::isfinite(x)) throw std::invalid_argument(what + ": '" + key + "' must be finite");
   return x;
