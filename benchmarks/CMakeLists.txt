@@ -15,4 +15,6 @@ target_compile_options(tune_timing PRIVATE -Wall -Wextra)
 
 add_executable(tune_regret tune_regret.cpp)
 target_link_libraries(tune_regret PRIVATE flextune::flextune)
+# The reference optimum is the one test_tune_regret measures against.
+target_include_directories(tune_regret PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_options(tune_regret PRIVATE -Wall -Wextra)

@@ -12,6 +12,8 @@
 #include <flextune/tune/default_surrogate.hpp>
 #include <flextune/tune/tune.hpp>
 
+#include "dense_optimum.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -26,36 +28,6 @@
 using namespace flextune;
 
 namespace {
-
-// C* and its Kvc: 201-point sweep, then golden-section search around the best point.
-double dense_optimum(const tune::OracleObjective& oracle, double* kvc_best, long* evaluations) {
-  const int n = 201;
-  auto C = [&](double k) {
-    ++*evaluations;
-    const tune::Evaluation e = oracle.evaluate(&k);
-    return e.feasible ? e.criterion : INFINITY;
-  };
-  double best = INFINITY;
-  int best_i = 0;
-  for (int i = 0; i < n; ++i) {
-    const double c = C(1e6 * i / (n - 1));
-    if (c < best) best = c, best_i = i;
-  }
-  *kvc_best = 1e6 * best_i / (n - 1);
-  double a = 1e6 * std::max(0, best_i - 1) / (n - 1),
-         b = 1e6 * std::min(n - 1, best_i + 1) / (n - 1);
-  const double g = (std::sqrt(5.0) - 1) / 2;
-  double x1 = b - g * (b - a), x2 = a + g * (b - a), f1 = C(x1), f2 = C(x2);
-  for (int it = 0; it < 30; ++it) {
-    if (f1 < f2) {
-      b = x2, x2 = x1, f2 = f1, x1 = b - g * (b - a), f1 = C(x1);
-    } else {
-      a = x1, x1 = x2, f1 = f2, x2 = a + g * (b - a), f2 = C(x2);
-    }
-  }
-  if (std::min(f1, f2) < best) *kvc_best = f1 < f2 ? x1 : x2;
-  return std::min({best, f1, f2});
-}
 
 struct Column {
   std::string name;
@@ -152,7 +124,8 @@ int main(int argc, char** argv) {
     const tune::OracleObjective oracle(base.arm, base.task, {"kvc"});
     double kvc_star = 0;
     const auto t0 = std::chrono::steady_clock::now();
-    const double c_star = dense_optimum(oracle, &kvc_star, &reference_evaluations);
+    const double c_star =
+        flextune_test::dense_kvc_optimum(oracle, &kvc_star, &reference_evaluations);
     reference_wall_s +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("task %2d  %4.1f deg %.2f kg Kp %3.0f Kd %3.0f  optimum Kvc %7.0f C %.4e", k,

@@ -283,6 +283,7 @@ std::vector<double> parse_number_list(const std::string& text, const std::string
 
 #include <flextune/surrogate/model_use.hpp>
 #include <flextune/tune/default_surrogate.hpp>
+#include <flextune/tune/tune.hpp>
 
 #include <unistd.h>
 
@@ -313,6 +314,15 @@ surrogate::Model load_or_build_model(const std::string& model_path, const plant:
   const std::string warning = surrogate::check_model_use(model, use, allow_mismatch);
   if (!warning.empty()) std::fprintf(stderr, "flextune: warning: %s\n", warning.c_str());
   return model;
+}
+
+void check_gain_cap(const std::string& option, const std::string& gain, double value) {
+  const double cap = tune::gain_cap(gain);
+  if (std::fabs(value) > cap) {
+    throw std::invalid_argument(option + " " + util::number_text(value) +
+                                ": |value| must be <= " + util::number_text(cap) +
+                                " (beyond it the simulator's cost grows without bound)");
+  }
 }
 
 void add_allow_model_mismatch_flag(CLI::App& cmd, bool& allow) {

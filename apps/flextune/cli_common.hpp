@@ -114,6 +114,10 @@ surrogate::Model load_or_build_model(const std::string& model_path, const plant:
 /// --allow-model-mismatch, for the commands that take --model.
 void add_allow_model_mismatch_flag(CLI::App& cmd, bool& allow);
 
+/// Refuses |value| above the tuner's cap for `gain` ("kp", "kd", "kvc"; tune::gain_cap),
+/// naming `option`: beyond it a simulator run's cost grows without bound.
+void check_gain_cap(const std::string& option, const std::string& gain, double value);
+
 /// True when stderr is a terminal (progress messages are shown only then).
 bool stderr_is_terminal();
 

@@ -8,10 +8,7 @@
 #include <flextune/plant/arm.hpp>
 #include <flextune/sim/report.hpp>
 #include <flextune/sim/simulator.hpp>
-#include <flextune/tune/tune.hpp>
-#include <flextune/util/number_text.hpp>
 
-#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -42,18 +39,10 @@ std::string kvc_label(double kvc) {
 
 int run_simulate(const SimulateOptions& o) {
   const std::vector<double> kvcs = parse_number_list(o.kvc_list, "--kvc");
-  // The tuner's caps: beyond them a run's cost grows without bound (tune.hpp says how much).
-  const auto capped = [](const char* option, const char* gain, double value) {
-    if (std::fabs(value) > tune::gain_cap(gain)) {
-      throw std::invalid_argument(
-          std::string(option) + " " + util::number_text(value) +
-          ": |value| must be <= " + util::number_text(tune::gain_cap(gain)) +
-          " (beyond it the simulator's cost grows without bound)");
-    }
-  };
-  for (double kvc : kvcs) capped("--kvc", "kvc", kvc);
-  capped("--kp", "kp", o.task.kp);
-  capped("--kd", "kd", o.task.kd);
+  // The tuner's caps (tune.hpp says what a run costs beyond them).
+  for (double kvc : kvcs) check_gain_cap("--kvc", "kvc", kvc);
+  check_gain_cap("--kp", "kp", o.task.kp);
+  check_gain_cap("--kd", "kd", o.task.kd);
   io::check_outputs({{"--csv", o.csv_path}, {"--plot", o.plot_path}},
                     {{"--plant", o.plant.plant_file}});
   if (!o.plot_path.empty()) io::check_plot_path(o.plot_path);

@@ -47,16 +47,8 @@ int run_tune(const TuneCliOptions& o) {
     throw std::invalid_argument("--kvc-min " + util::number_text(o.kvc_min) +
                                 " must be below --kvc-max " + util::number_text(o.kvc_max));
   }
-  for (const auto& [option, value] :
-       {std::pair{"--kvc-min", o.kvc_min}, {"--kvc-max", o.kvc_max}}) {
-    if (std::fabs(value) > tune::kMaxAbsKvc_V_s_per_m2) {
-      throw std::invalid_argument(
-          std::string(option) + " " + util::number_text(value) +
-          ": |value| must be <= " + util::number_text(tune::kMaxAbsKvc_V_s_per_m2) +
-          " (beyond it the simulator's cost grows without bound and no "
-          "step settles)");
-    }
-  }
+  check_gain_cap("--kvc-min", "kvc", o.kvc_min);
+  check_gain_cap("--kvc-max", "kvc", o.kvc_max);
   request.lower = {o.kvc_min};
   request.upper = {o.kvc_max};
   request.strategy = o.strategy;

@@ -13,46 +13,13 @@
 #include <flextune/tune/tune.hpp>
 
 #include "check.hpp"
+#include "dense_optimum.hpp"
 
 #include <cmath>
 #include <cstdio>
 
 using namespace flextune;
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
-
-double dense_optimum(const tune::OracleObjective& oracle, double* kvc_best) {
-  const int n = 201;
-  double best = INFINITY;
-  int best_i = 0;
-  std::vector<double> c(n);
-  for (int i = 0; i < n; ++i) {
-    const double k = 1e6 * i / (n - 1);
-    const tune::Evaluation e = oracle.evaluate(&k);
-    c[i] = e.feasible ? e.criterion : INFINITY;
-    if (c[i] < best) {
-      best = c[i];
-      best_i = i;
-    }
-  }
-  // Golden-section search inside the bracket around the best grid point.
-  double a = 1e6 * std::max(0, best_i - 1) / (n - 1),
-         b = 1e6 * std::min(n - 1, best_i + 1) / (n - 1);
-  const double g = (std::sqrt(5.0) - 1) / 2;
-  auto C = [&](double k) {
-    const tune::Evaluation e = oracle.evaluate(&k);
-    return e.feasible ? e.criterion : INFINITY;
-  };
-  double x1 = b - g * (b - a), x2 = a + g * (b - a), f1 = C(x1), f2 = C(x2);
-  for (int it = 0; it < 30; ++it) {
-    if (f1 < f2) {
-      b = x2, x2 = x1, f2 = f1, x1 = b - g * (b - a), f1 = C(x1);
-    } else {
-      a = x1, x1 = x2, f1 = f2, x2 = a + g * (b - a), f2 = C(x2);
-    }
-  }
-  *kvc_best = f1 < f2 ? x1 : x2;
-  return std::min({best, f1, f2});
-}
 
 int main() {
   tune::DefaultSurrogateOptions so;
@@ -68,7 +35,7 @@ int main() {
     request.model = &built.model;
     const tune::OracleObjective oracle(request.arm, request.task, {"kvc"});
     double kvc_star = 0;
-    const double c_star = dense_optimum(oracle, &kvc_star);
+    const double c_star = flextune_test::dense_kvc_optimum(oracle, &kvc_star);
     for (const char* strategy : {"surrogate-then-oracle", "surrogate", "oracle", "sweep"}) {
       request.strategy = strategy;
       const tune::TuneResult r = tune::tune(request);
