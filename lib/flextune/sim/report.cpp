@@ -1,6 +1,7 @@
 #include <flextune/io/atomic_file.hpp>
 #include <flextune/io/csv.hpp>
 #include <flextune/io/plot.hpp>
+#include <flextune/sim/metric.hpp>
 #include <flextune/sim/report.hpp>
 
 #include <cmath>
@@ -19,22 +20,13 @@ nlohmann::json number_or_null(double v) {
 nlohmann::json criteria_json(const SimulationResult& r) {
   const Criteria& c = r.criteria;
   nlohmann::json j;
-  j["criterion"] = number_or_null(c.criterion);
+  for (Metric m : all_metrics())
+    j[std::string(metric_name(m))] = number_or_null(metric_value(c, m));
   j["stable"] = r.stable;
   j["settled"] = r.settled;
   j["reason"] = r.reason;
   j["t_end_s"] = r.t_end_s;
-  j["integral_delta_sq"] = number_or_null(c.integral_delta_sq);
-  j["integral_t_delta_sq"] = number_or_null(c.integral_t_delta_sq);
-  j["ise_error"] = number_or_null(c.ise_error);
-  j["itae_error"] = number_or_null(c.itae_error);
-  j["settling_time_s"] = number_or_null(c.settling_time_s);
-  j["overshoot_percent"] = number_or_null(c.overshoot_percent);
-  j["rise_time_s"] = number_or_null(c.rise_time_s);
   j["peak_theta_deg"] = number_or_null(c.peak_theta_rad * kRadToDeg);
-  j["peak_abs_command_V"] = number_or_null(c.peak_abs_command_V);
-  j["final_error_deg"] = number_or_null(c.final_error_rad * kRadToDeg);
-  j["peak_tip_deflection_m"] = number_or_null(c.peak_tip_deflection_m);
   j["rhs_evaluations"] = r.rhs_evaluations;
   j["steps"] = r.steps;
   j["wall_time_s"] = r.wall_time_s;
