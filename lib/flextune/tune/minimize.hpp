@@ -6,40 +6,67 @@
 // predicted unstable) gets the worst feasible log C seen so far plus a margin of 5 (a
 // factor e⁵ ≈ 150), so the search is pushed back from the stability cliff without a
 // discontinuity to +∞; the best *feasible* point is what is returned.
+//
+// Requirements (upper bounds on metrics) enter the optimisers that cannot take
+// constraints as an exact penalty: a feasible point that violates them by a relative
+// amount v scores log J + kViolationPenalty·v, so the penalised minimum lies on the
+// constraint (for penalties above the Lagrange multiplier, which in these log units is of
+// order one). COBYLA and ISRES get them as NLopt constraints. Either way, only a point
+// that meets every requirement is returned as feasible.
 #pragma once
 
 #include <flextune/tune/objective.hpp>
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace flextune::tune {
 
-/// Names accepted by minimize(): direct-l, crs2, mlsl, bobyqa, cobyla, lbfgs, ceres, grid.
+/// The optimisers minimize() runs. cobyla and isres take the requirements as NLopt
+/// inequality constraints; every other one sees them through the penalty above.
+enum class Optimizer { direct_l, crs2, mlsl, isres, bobyqa, cobyla, lbfgs, ceres, grid };
+/// "direct-l", "crs2", "mlsl", "isres", "bobyqa", "cobyla", "lbfgs", "ceres", "grid".
+std::string_view optimizer_name(Optimizer optimizer);
+/// Throws std::invalid_argument naming the value and the accepted names.
+Optimizer parse_optimizer(std::string_view name);
 std::vector<std::string> optimizer_names();
 /// Whether the optimiser needs the objective's gradient (lbfgs, ceres).
-bool optimizer_needs_gradient(const std::string& name);
+bool optimizer_needs_gradient(Optimizer optimizer);
+/// Whether it handles the requirements as constraints itself (cobyla, isres).
+bool optimizer_takes_constraints(Optimizer optimizer);
 
 struct MinimizeOptions {
-  std::string optimizer = "direct-l";
+  Optimizer optimizer = Optimizer::direct_l;
   std::vector<double> lower, upper;  ///< bounds per gain, lower < upper, finite
   std::vector<double> start;         ///< local methods' start (empty: the box centre)
   /// Per gain (or empty): > 0 searches that gain in the coordinate log(g − lower + offset)
   /// instead of g, which spreads the evaluations over decades when the range is much wider
   /// than the scale on which the criterion changes (offset, in the gain's unit); 0: linear.
   std::vector<double> log_offset;
+  /// Upper bounds of the objective's requirement values (one per requirement_names()
+  /// entry, or empty: none). A point is accepted when it is feasible and every value is
+  /// ≤ its bound; violations are measured relative to |bound| (1 for a bound of 0).
+  std::vector<double> requirement_bounds;
   int max_evaluations = 200;  ///< ≥ 1; for "grid": the number of points per gain
   /// Stop when a step changes every gain by less than this fraction of its range (of its
   /// logarithmic coordinate's range for a gain with a log_offset).
   double x_tolerance = 1e-4;
+  /// Local methods' initial step, as a fraction of each coordinate's range.
+  double initial_step = 0.05;
   /// Throws std::invalid_argument naming the field and value.
   void validate(std::size_t dimension) const;
 };
 
 struct MinimizeResult {
-  std::vector<double> x;  ///< best feasible point (or the best point if none was feasible)
-  double criterion = 0;   ///< C there (+∞ if infeasible)
-  bool feasible = false;
+  /// The best accepted point; if none was accepted, the least-violating feasible point
+  /// (and failing that, the first point or the box centre).
+  std::vector<double> x;
+  double objective = 0;  ///< J there (+∞ if not feasible)
+  std::vector<double> requirement_values;  ///< there (empty if none evaluated)
+  bool feasible = false;  ///< x is accepted: feasible and every requirement holds
+  /// Σ relative violations at x (0 when feasible; +∞ when no feasible point was seen).
+  double violation = 0;
   std::string termination;  ///< the optimiser's own reason
   long evaluations = 0;     ///< of the objective, by this call
 };

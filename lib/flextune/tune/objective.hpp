@@ -5,6 +5,7 @@
 
 #include <flextune/control/law.hpp>
 #include <flextune/plant/arm.hpp>
+#include <flextune/sim/metric.hpp>
 #include <flextune/sim/simulator.hpp>
 #include <flextune/surrogate/model.hpp>
 
@@ -25,10 +26,15 @@ struct Task {
 void set_gain(control::Gains& gains, const std::string& name, double value);
 double get_gain(const control::Gains& gains, const std::string& name);
 
+/// One evaluation of an objective at some gains.
 struct Evaluation {
-  double criterion = 0;  ///< C, +∞ when the run diverged
+  double objective = 0;  ///< J (by default the criterion C); +∞ when the run diverged
+  /// The objective's requirement metrics, in requirement_names() order (the oracle's
+  /// values, or the surrogate's predictions); NaN where the run did not reach them.
+  std::vector<double> requirement_values;
   /// The oracle: the run is settled (DESIGN §9: stable, and inside the 2 % band at ts); the
-  /// surrogate: its classifier says stable. A tuner accepts only feasible points.
+  /// surrogate: its classifier says stable. A tuner accepts only feasible points, and of
+  /// those only the ones whose requirement values are within their bounds.
   bool feasible = false;
   std::string reason;  ///< why infeasible
   /// The oracle: infeasible only because the stable run did not settle.
@@ -36,53 +42,82 @@ struct Evaluation {
   bool stable() const { return feasible || unsettled; }
 };
 
+/// What tune() minimises: J(gains), and the metrics that requirements bound. A user's own
+/// objective derives from this and runs through every oracle strategy (and the surrogate
+/// ones with a model trained for it), the same verification and the same report.
 class Objective {
  public:
-  explicit Objective(std::vector<std::string> gain_names) : names_(std::move(gain_names)) {}
+  /// gain_names: what evaluate() takes, in order; requirement_names: the metrics its
+  /// Evaluation::requirement_values hold, in order (any names; the built-in oracle's are
+  /// DESIGN §9 metric names).
+  explicit Objective(std::vector<std::string> gain_names,
+                     std::vector<std::string> requirement_names = {})
+      : names_(std::move(gain_names)), requirement_names_(std::move(requirement_names)) {}
   virtual ~Objective() = default;
   const std::vector<std::string>& gain_names() const { return names_; }
+  const std::vector<std::string>& requirement_names() const { return requirement_names_; }
   std::size_t dimension() const { return names_.size(); }
-  /// C at the given gains (names order). Thread-safe for concurrent calls.
+  /// J at the given gains (gain_names() order). Thread-safe for concurrent calls.
   virtual Evaluation evaluate(const double* gains) const = 0;
-  /// Whether evaluate_with_gradient gives dC/dgain.
+  /// Whether evaluate_with_gradient gives dJ/dgain.
   virtual bool has_gradient() const { return false; }
-  virtual Evaluation evaluate_with_gradient(const double* gains, double* dC_dgain) const;
+  virtual Evaluation evaluate_with_gradient(const double* gains, double* dJ_dgain) const;
   long evaluations() const { return evaluations_.load(); }
 
  protected:
   void count() const { ++evaluations_; }
 
  private:
-  std::vector<std::string> names_;
+  std::vector<std::string> names_, requirement_names_;
   mutable std::atomic<long> evaluations_{0};
+};
+
+/// A term of a weighted-sum objective: weight · metric, weight > 0.
+struct ObjectiveTerm {
+  sim::Metric metric = sim::Metric::criterion;
+  double weight = 1.0;
 };
 
 /// The simulator: exact; feasible when the run is settled (DESIGN §9). A stable run that
 /// never settles can have a small criterion (the joint creeps, so the arm barely vibrates)
-/// and is infeasible with a reason. Settledness is read from the final state, so it costs
-/// nothing over the criterion-only run.
+/// and is infeasible with a reason. The run observes exactly what the objective terms and
+/// requirement metrics need (sim::enable_metrics), so a criterion-only objective costs a
+/// criterion-only run, and a requirement on overshoot is never silently NaN.
 class OracleObjective final : public Objective {
  public:
+  /// options: the simulator's (horizon, saturation, integrator); θref comes from the task.
   OracleObjective(const plant::ArmParams& arm, const Task& task, std::vector<std::string> names,
-                  std::string law = "mpid", sim::SimulationOptions options = {});
+                  std::string law = "mpid", sim::SimulationOptions options = {},
+                  std::vector<ObjectiveTerm> objective = {{sim::Metric::criterion, 1.0}},
+                  std::vector<sim::Metric> requirement_metrics = {});
   Evaluation evaluate(const double* gains) const override;
+  /// One run at the gains with every DESIGN §9 metric observed (for the report).
+  sim::SimulationResult simulate_all_metrics(const double* gains) const;
 
  private:
+  control::Gains gains_at(const double* gains) const;
   plant::ArmModel model_;
   Task task_;
   std::string law_;
   sim::SimulationOptions options_;
+  std::vector<ObjectiveTerm> objective_;
+  std::vector<sim::Metric> requirement_metrics_;
 };
 
-/// The network: cheap, with an exact gradient; feasible when its classifier says stable.
-/// Throws std::invalid_argument when the task lies outside the model's domain.
+/// The network: cheap; feasible when its classifier says stable. J = Σ weight · the
+/// model's output of that metric, each requirement value the output of its metric, every
+/// input found by name (the model's input_names()) with sizes from the model. Throws
+/// std::invalid_argument when the task lies outside the model's domain, or the model has
+/// no output for a metric asked for.
 class SurrogateObjective final : public Objective {
  public:
   SurrogateObjective(const surrogate::Model& model, const Task& task,
-                     std::vector<std::string> names);
+                     std::vector<std::string> names,
+                     std::vector<ObjectiveTerm> objective = {{sim::Metric::criterion, 1.0}},
+                     std::vector<std::string> requirement_names = {});
   Evaluation evaluate(const double* gains) const override;
   bool has_gradient() const override { return true; }
-  Evaluation evaluate_with_gradient(const double* gains, double* dC_dgain) const override;
+  Evaluation evaluate_with_gradient(const double* gains, double* dJ_dgain) const override;
   double stable_probability(const double* gains) const;
   /// The network is only trusted where it was trained: throws std::invalid_argument when
   /// the bounds of a tuned gain reach outside the model's domain.
@@ -90,11 +125,12 @@ class SurrogateObjective final : public Objective {
                                 const std::vector<double>& upper) const;
 
  private:
-  void inputs(const double* gains, double* x) const;
+  std::vector<double> inputs(const double* gains) const;
   const surrogate::Model& model_;
-  Task task_;
-  std::vector<int> index_;            ///< model input index of each tuned gain
+  std::vector<std::size_t> index_;    ///< model input index of each tuned gain
   std::vector<double> fixed_inputs_;  ///< the model's inputs for this task
+  std::vector<std::pair<std::size_t, double>> objective_outputs_;  ///< (output, weight)
+  std::vector<std::size_t> requirement_outputs_;
 };
 
 }  // namespace flextune::tune

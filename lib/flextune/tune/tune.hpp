@@ -18,7 +18,12 @@
 #include <flextune/tune/minimize.hpp>
 #include <flextune/tune/objective.hpp>
 
+#include <nlohmann/json.hpp>
+
+#include <limits>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace flextune::tune {
@@ -42,17 +47,43 @@ inline constexpr int kMaxOracleBudget = 1000;
 inline constexpr int kMaxSurrogateBudget = 100000;
 inline constexpr long kMaxSweepEvaluations = 100000;
 
+/// How tune() searches (see the top of this file).
+enum class Strategy { surrogate, surrogate_then_oracle, oracle, sweep };
+/// "surrogate", "surrogate-then-oracle", "oracle", "sweep".
+std::string_view strategy_name(Strategy strategy);
+/// Throws std::invalid_argument naming the value and the accepted names.
+Strategy parse_strategy(std::string_view name);
+std::vector<std::string> strategy_names();
+/// Whether the strategy needs a surrogate model.
+bool uses_surrogate(Strategy strategy);
+
+/// A requirement: a hard upper bound on one metric (DESIGN §9): it holds when the
+/// oracle's value is ≤ upper_bound. The metric is a DESIGN §9 name for the built-in
+/// oracle, or one of a custom objective's requirement_names().
+struct Requirement {
+  std::string metric;
+  double upper_bound = 0;
+};
+
 struct TuneRequest {
-  Task task;                                 ///< θref, Mt and the fixed gains Kp, Kd
-  plant::ArmParams arm;                      ///< the plant (its payload is the task's)
-  std::vector<std::string> gains = {"kvc"};  ///< tuned gains
+  Task task;               ///< θref, Mt and the fixed gains
+  plant::ArmParams arm;    ///< the plant (its payload is the task's)
+  std::string law = "mpid";  ///< control::make_law name
+  double t_final_s = 10.0;   ///< horizon ts of every oracle run (s)
+  /// Actuator limit |u| ≤ u_max applied in the plant while tuning (V); ∞: none.
+  double u_max_V = std::numeric_limits<double>::infinity();
+  std::vector<std::string> gains = {"kvc"};  ///< tuned gains (any of kp, kd, kvc)
   std::vector<double> lower = {0.0};         ///< bounds per tuned gain
   std::vector<double> upper = {1e6};
-  std::string strategy = "surrogate-then-oracle";
-  /// "" picks the measured default for the strategy: direct-l followed by lbfgs on the
-  /// surrogate, bobyqa for the oracle refinement, direct-l then a bobyqa polish for
-  /// `oracle` (and the fallback to it). A named optimizer runs alone on the whole budget.
-  std::string optimizer;
+  /// J = Σ weight · metric (default: the criterion alone). Not used with custom_oracle.
+  std::vector<ObjectiveTerm> objective = {{sim::Metric::criterion, 1.0}};
+  std::vector<Requirement> requirements;  ///< each a hard upper bound; at most one per metric
+  Strategy strategy = Strategy::surrogate_then_oracle;
+  /// Empty picks the measured default for the strategy: direct-l followed by lbfgs (cobyla
+  /// with requirements) on the surrogate, bobyqa (cobyla) for the oracle refinement,
+  /// direct-l then a bobyqa (cobyla) polish for `oracle` (and the fallback to it). A named
+  /// optimizer runs alone on the whole budget.
+  std::optional<Optimizer> optimizer;
   int surrogate_budget = 200;  ///< surrogate evaluations for the global search, ≤ 1e5
   /// Oracle evaluations of the `oracle` strategy (global search and polish), ≤ 1000.
   int oracle_budget = 16;
@@ -66,46 +97,77 @@ struct TuneRequest {
   /// points where the criterion changes. The sweep stays the chapter's linear grid.
   double kvc_log_offset = 1e4;
   double x_tolerance = 1e-4;  ///< fraction of each gain's range
-  /// surrogate-then-oracle: relative |C_oracle − C_surrogate| / C_oracle above which the
+  /// surrogate-then-oracle: relative |J_oracle − J_surrogate| / J_oracle above which the
   /// network is not trusted and the oracle takes over.
   double disagreement_tolerance = 0.5;
-  const surrogate::Model* model = nullptr;  ///< required by the surrogate strategies
-  /// The surrogate strategies refuse a model made for another plant, law, horizon or
-  /// integrator than this request's oracle (surrogate/model_use.hpp); true uses it anyway,
-  /// with a note in the result.
+  /// Required by the surrogate strategies: predicts every objective term's metric and
+  /// every requirement's (Model::output_names()).
+  const surrogate::Model* model = nullptr;
+  /// The surrogate strategies refuse a model made for another plant, law, horizon,
+  /// actuator limit or integrator than this request's oracle (surrogate/model_use.hpp);
+  /// true uses it anyway, with a note in the result.
   bool allow_model_mismatch = false;
+  /// A user's own objective in place of the built-in oracle (the simulator of `arm`):
+  /// its gain_names() must equal `gains` and every requirement must name one of its
+  /// requirement_names(). It is evaluated as the oracle is (it should be exact: the
+  /// answer is verified on it). With a model, that model must predict the user's
+  /// objective as its output "criterion" and each requirement under its name.
+  const Objective* custom_oracle = nullptr;
 
   /// Throws std::invalid_argument naming the field and its value (everything but the
   /// model, which tune() requires for the surrogate strategies).
   void validate() const;
 };
 
-struct TuneResult {
+/// One requirement at the answer.
+struct RequirementCheck {
+  std::string metric;
+  double upper_bound = 0;
+  double oracle = 0;     ///< the oracle's value (NaN if the run did not reach it)
+  double surrogate = 0;  ///< the surrogate's prediction (NaN without a model)
+  double margin = 0;     ///< upper_bound − oracle: ≥ 0 when it holds
+  bool holds = false;    ///< oracle ≤ upper_bound
+};
+
+struct TuneSummary {
   std::vector<std::string> gain_names;
   std::vector<double> gains;       ///< the tuned values
   double kvc = 0;                  ///< convenience: the tuned Kvc (or the fixed one)
-  double criterion_oracle = 0;     ///< verified on the simulator (+∞ if unstable)
-  double criterion_surrogate = 0;  ///< the network's value there (NaN without a model)
-  bool stable = false;             ///< the oracle's run at the gain did not diverge
+  double objective_oracle = 0;     ///< J verified on the oracle (+∞ if unstable)
+  double objective_surrogate = 0;  ///< the network's J there (NaN without a model)
+  bool stable = false;             ///< the oracle's run at the gains did not diverge
   bool settled = false;            ///< ... and settled (DESIGN §9)
-  bool found = false;              ///< false: no settled gain in bounds
+  /// Settled with every requirement holding on the oracle. When false, the gains are the
+  /// least-violating design seen (or the best unsettled one), never presented as a success.
+  bool feasible = false;
+  std::vector<RequirementCheck> requirements;  ///< in request order
+  /// Every DESIGN §9 metric at the answer on the built-in oracle (empty for a custom one),
+  /// by name; from one more oracle run, counted in oracle_evaluations.
+  std::vector<std::pair<std::string, double>> metrics;
   /// Tuned gains within 1 % of the range from a bound (the optimum may lie beyond it);
   /// each also has a note naming the bound. The range is that of the coordinate searched
   /// (logarithmic for Kvc, see kvc_log_offset; linear for the sweep).
   std::vector<std::string> at_bound;
   long oracle_evaluations = 0, surrogate_evaluations = 0;
   double wall_time_s = 0;
-  std::string strategy, optimizer;
+  Strategy strategy = Strategy::surrogate_then_oracle;
+  std::string optimizer;    ///< what ran, e.g. "direct-l+cobyla + oracle cobyla"
   std::string termination;  ///< the optimiser's reason, and any fallback
   std::vector<std::string> notes;
 
-  /// A few lines for people: gain, criteria, cost, termination.
-  std::string report() const;
+  /// A few lines for people: gains, objective, violated requirements, cost.
+  std::string brief_report() const;
+  /// Everything: gains (bounds named), objective on both, each requirement with bound,
+  /// oracle, surrogate, margin and verdict, the metrics at the answer, cost, notes.
+  std::string full_report() const;
+  /// DESIGN §8's fields: gains, objective_oracle, objective_surrogate, feasible,
+  /// requirements (name → {bound, oracle, surrogate, margin, holds}), at_bound,
+  /// oracle_evaluations, surrogate_evaluations, wall_time_s, strategy; and stable,
+  /// settled, metrics, optimizer, termination, notes (∞ and NaN as null).
+  nlohmann::json to_json() const;
 };
 
-std::vector<std::string> strategy_names();
-
-/// Thread-safe: every call owns its objectives; the model is only read.
-TuneResult tune(const TuneRequest& request);
+/// Thread-safe: every call owns its objectives; the model (and a custom oracle) is only read.
+TuneSummary tune(const TuneRequest& request);
 
 }  // namespace flextune::tune
