@@ -79,7 +79,7 @@ int main(int argc, char** argv) {
   std::vector<Column> columns;
   {
     Column c;
-    c.settings.strategy = "oracle";
+    c.settings.strategy = flextune::tune::parse_strategy("oracle");
     const tune::TuneRequest d;
     c.name = "oracle (default " + std::to_string(d.oracle_budget) + ":" +
              std::to_string(d.oracle_polish_budget) + ":" + std::to_string(d.kvc_log_offset) + ")";
@@ -87,7 +87,7 @@ int main(int argc, char** argv) {
   }
   for (const auto& config : oracle_configs) {
     Column c;
-    c.settings.strategy = "oracle";
+    c.settings.strategy = flextune::tune::parse_strategy("oracle");
     int budget = 0, polish = 0;
     double offset = 0;
     if (std::sscanf(config.c_str(), "%d:%d:%lf", &budget, &polish, &offset) != 3) {
@@ -103,7 +103,7 @@ int main(int argc, char** argv) {
   for (std::size_t m = 0; m < models.size(); ++m) {
     for (const char* s : {"surrogate", "surrogate-then-oracle"}) {
       Column c;
-      c.settings.strategy = s;
+      c.settings.strategy = flextune::tune::parse_strategy(s);
       c.settings.model = &models[m];
       c.name = std::string(s) + " (" + model_names[m] + ")";
       columns.push_back(c);
@@ -134,10 +134,10 @@ int main(int argc, char** argv) {
     for (Column& c : columns) {
       tune::TuneRequest r = c.settings;
       r.task = base.task;
-      const tune::TuneResult got = tune::tune(r);
+      const tune::TuneSummary got = tune::tune(r);
       // An unsettled answer is an infinite regret; nothing should beat the refined sweep.
-      const double g =
-          got.found ? got.criterion_oracle / c_star - 1 : std::numeric_limits<double>::infinity();
+      const double g = got.feasible ? got.objective_oracle / c_star - 1
+                                    : std::numeric_limits<double>::infinity();
       c.regret.push_back(g);
       c.oracle_evaluations.push_back(got.oracle_evaluations);
       c.wall_s += got.wall_time_s;

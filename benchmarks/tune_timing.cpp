@@ -37,13 +37,13 @@ int main(int argc, char** argv) {
   for (int r = 0; r < repetitions * 4; ++r) {
     const double k = 1e5 + 2e4 * r;
     auto t0 = clock_type::now();
-    sink += oracle.evaluate(&k).criterion;
+    sink += oracle.evaluate(&k).objective;
     oracle_s.push_back(std::chrono::duration<double>(clock_type::now() - t0).count());
     const int inner = 100000;
     t0 = clock_type::now();
     for (int i = 0; i < inner; ++i) {
       const double kk = k + i;
-      sink += network.evaluate(&kk).criterion;
+      sink += network.evaluate(&kk).objective;
     }
     network_s.push_back(std::chrono::duration<double>(clock_type::now() - t0).count() / inner);
   }
@@ -53,26 +53,26 @@ int main(int argc, char** argv) {
 
   struct Row {
     const char* strategy;
-    double time_s, criterion, kvc;
+    double time_s, objective, kvc;
     long oracle_evals, surrogate_evals;
   };
   std::vector<Row> rows;
   for (const char* strategy : {"sweep", "oracle", "surrogate", "surrogate-then-oracle"}) {
-    request.strategy = strategy;
+    request.strategy = flextune::tune::parse_strategy(strategy);
     request.sweep_points = 40;
     std::vector<double> times;
-    tune::TuneResult r;
+    tune::TuneSummary r;
     for (int k = 0; k < repetitions; ++k) {
       r = tune::tune(request);
       times.push_back(r.wall_time_s);
     }
-    rows.push_back({strategy, median(times), r.criterion_oracle, r.kvc, r.oracle_evaluations,
+    rows.push_back({strategy, median(times), r.objective_oracle, r.kvc, r.oracle_evaluations,
                     r.surrogate_evaluations});
   }
   std::printf("\n%-22s %10s %12s %10s %8s %10s %9s\n", "strategy", "Kvc", "C oracle", "time",
               "oracle", "surrogate", "vs sweep");
   for (const Row& r : rows) {
-    std::printf("%-22s %10.0f %12.5e %8.2f ms %8ld %10ld %8.1fx\n", r.strategy, r.kvc, r.criterion,
+    std::printf("%-22s %10.0f %12.5e %8.2f ms %8ld %10ld %8.1fx\n", r.strategy, r.kvc, r.objective,
                 r.time_s * 1e3, r.oracle_evals, r.surrogate_evals, rows[0].time_s / r.time_s);
   }
   std::printf(

@@ -17,7 +17,7 @@ inline double dense_kvc_optimum(const flextune::tune::OracleObjective& oracle, d
   auto C = [&](double k) {
     if (evaluations) ++*evaluations;
     const flextune::tune::Evaluation e = oracle.evaluate(&k);
-    return e.feasible ? e.criterion : INFINITY;
+    return e.feasible ? e.objective : INFINITY;
   };
   double best = INFINITY;
   int best_i = 0;

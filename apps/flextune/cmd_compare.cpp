@@ -73,8 +73,8 @@ int run_compare(const CompareOptions& o) {
   request.arm = arm;
   request.model = &model;
   request.allow_model_mismatch = o.allow_model_mismatch;  // warned about above
-  const tune::TuneResult tuned = tune::tune(request);
-  if (!tuned.found) {
+  const tune::TuneSummary tuned = tune::tune(request);
+  if (!tuned.feasible) {
     std::fprintf(stderr, "flextune: tuning found no settled Kvc for this task\n");
     return 3;  // as tune: no settled gain
   }

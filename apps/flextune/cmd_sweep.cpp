@@ -66,10 +66,10 @@ int run_sweep(const SweepOptions& o) {
   // simulator has spent any time.
   using clock = std::chrono::steady_clock;
   auto t0 = clock::now();
-  for (int i = 0; i < o.points; ++i) c_network[i] = network.evaluate(&grid[i]).criterion;
+  for (int i = 0; i < o.points; ++i) c_network[i] = network.evaluate(&grid[i]).objective;
   const double network_s = std::chrono::duration<double>(clock::now() - t0).count();
   t0 = clock::now();
-  for (int i = 0; i < o.points; ++i) c_oracle[i] = oracle.evaluate(&grid[i]).criterion;
+  for (int i = 0; i < o.points; ++i) c_oracle[i] = oracle.evaluate(&grid[i]).objective;
   const double oracle_s = std::chrono::duration<double>(clock::now() - t0).count();
 
   if (!o.plot_path.empty()) {

@@ -28,10 +28,6 @@ struct TuneCliOptions {
   bool allow_model_mismatch = false;
 };
 
-nlohmann::json finite_or_null(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
-}
-
 int run_tune(const TuneCliOptions& o) {
   io::check_outputs({{"--plot", o.plot_path}},
                     {{"--plant", o.plant.plant_file}, {"--model", o.model_path}});
@@ -51,8 +47,8 @@ int run_tune(const TuneCliOptions& o) {
   check_gain_cap("--kvc-max", "kvc", o.kvc_max);
   request.lower = {o.kvc_min};
   request.upper = {o.kvc_max};
-  request.strategy = o.strategy;
-  request.optimizer = o.optimizer;
+  request.strategy = tune::parse_strategy(o.strategy);
+  if (!o.optimizer.empty()) request.optimizer = tune::parse_optimizer(o.optimizer);
   request.sweep_points = o.points;
   request.oracle_budget = o.oracle_budget;
   // A smaller budget than the default's polish leaves the global search the larger share.
@@ -61,34 +57,21 @@ int run_tune(const TuneCliOptions& o) {
   request.allow_model_mismatch = o.allow_model_mismatch;
   request.validate();  // before the (possibly long) model build
   surrogate::Model model;
-  if (o.strategy == "surrogate" || o.strategy == "surrogate-then-oracle") {
+  if (tune::uses_surrogate(request.strategy)) {
     model = load_or_build_model(o.model_path, arm, o.allow_model_mismatch);
     request.model = &model;
   }
-  const tune::TuneResult r = tune::tune(request);
+  const tune::TuneSummary r = tune::tune(request);
 
   if (o.json) {
-    nlohmann::json j;
+    nlohmann::json j = r.to_json();
     j["kvc"] = r.kvc;
-    j["criterion_oracle"] = finite_or_null(r.criterion_oracle);
-    j["criterion_surrogate"] = finite_or_null(r.criterion_surrogate);
-    j["stable"] = r.stable;
-    j["settled"] = r.settled;
-    j["at_bound"] = r.at_bound;
-    j["found"] = r.found;
-    j["oracle_evaluations"] = r.oracle_evaluations;
-    j["surrogate_evaluations"] = r.surrogate_evaluations;
-    j["wall_time_s"] = r.wall_time_s;
-    j["strategy"] = r.strategy;
-    j["optimizer"] = r.optimizer;
-    j["termination"] = r.termination;
-    j["notes"] = r.notes;
     print_json(j);
   } else {
-    std::printf("%s", r.report().c_str());
+    std::printf("%s", r.brief_report().c_str());
   }
   // Plotted after the result is printed: a plot that cannot be written must not lose it.
-  if (!o.plot_path.empty() && r.found) {
+  if (!o.plot_path.empty() && r.feasible) {
     const plant::ArmModel m = plant::build_arm(arm);
     sim::SimulationOptions so;
     so.theta_ref_rad = request.task.theta_ref_rad;
@@ -102,10 +85,11 @@ int run_tune(const TuneCliOptions& o) {
       runs.push_back(
           {label, kvc, sim::simulate(m, control::MpidLaw({o.task.kp, o.task.kd, kvc}), so)});
     }
-    sim::plot_responses(runs, so.theta_ref_rad, o.plot_path, "tuned MPID (" + r.strategy + ")");
+    sim::plot_responses(runs, so.theta_ref_rad, o.plot_path,
+                        "tuned MPID (" + std::string(tune::strategy_name(r.strategy)) + ")");
   }
 
-  if (!r.found) {
+  if (!r.feasible) {
     std::fprintf(stderr, "flextune: no settled gain in bounds [%g, %g]\n", o.kvc_min, o.kvc_max);
     return 3;
   }

@@ -11,14 +11,14 @@ int main() {
   request.task.theta_ref_rad = 20.0 * 3.14159265358979323846 / 180.0;
   request.task.payload_mass_kg = 0.4;
   request.task.gains = {600.0, 400.0, 0.0};  // Kp, Kd fixed; Kvc tuned
-  request.strategy = "oracle";
-  const flextune::tune::TuneResult direct = flextune::tune::tune(request);
-  std::printf("oracle only:\n%s\n", direct.report().c_str());
+  request.strategy = flextune::tune::parse_strategy("oracle");
+  const flextune::tune::TuneSummary direct = flextune::tune::tune(request);
+  std::printf("oracle only:\n%s\n", direct.brief_report().c_str());
 
   const flextune::tune::DefaultSurrogate surrogate = flextune::tune::default_surrogate({});
   request.model = &surrogate.model;
-  request.strategy = "surrogate-then-oracle";
-  const flextune::tune::TuneResult fast = flextune::tune::tune(request);
-  std::printf("surrogate, refined on the oracle:\n%s", fast.report().c_str());
-  return direct.found && fast.found ? 0 : 1;
+  request.strategy = flextune::tune::parse_strategy("surrogate-then-oracle");
+  const flextune::tune::TuneSummary fast = flextune::tune::tune(request);
+  std::printf("surrogate, refined on the oracle:\n%s", fast.brief_report().c_str());
+  return direct.feasible && fast.feasible ? 0 : 1;
 }

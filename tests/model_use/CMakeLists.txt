@@ -31,9 +31,9 @@ endforeach()
 
 # The comparison is with this run's setting, not with the defaults: the same models are
 # accepted where the run matches them.
-flextune_add_cli_test(cli_model_use_modes_match integration "\"found\":true"
+flextune_add_cli_test(cli_model_use_modes_match integration "\"feasible\":true"
   tune --model mu_modes.json --modes 3 --json)
-flextune_add_cli_test(cli_model_use_plant_match integration "\"found\":true"
+flextune_add_cli_test(cli_model_use_plant_match integration "\"feasible\":true"
   tune --model mu_plant.json --plant ${P}/heavy_hub_plant.json --json)
 set_tests_properties(cli_model_use_modes_match PROPERTIES FIXTURES_REQUIRED mu_model_modes
   FAIL_REGULAR_EXPRESSION "trained for")
@@ -43,7 +43,7 @@ set_tests_properties(cli_model_use_plant_match PROPERTIES FIXTURES_REQUIRED mu_m
 # The override: used anyway, and said so (tune as a note in its result, sweep and compare
 # as a warning on stderr).
 flextune_add_cli_test(cli_model_use_override_tune integration
-  "\"found\":true.*\"notes\":\\[.*\"mu_law.json was trained for law 'pd', this run uses 'mpid'; used anyway \\(--allow-model-mismatch\\)\""
+  "\"feasible\":true.*\"notes\":\\[.*\"mu_law.json was trained for law 'pd', this run uses 'mpid'; used anyway \\(--allow-model-mismatch\\)\""
   tune --model mu_law.json --allow-model-mismatch --json)
 flextune_add_cli_test(cli_model_use_override_sweep integration
   "warning: mu_horizon.json was trained for horizon t_final_s = 5 s, this run uses 10 s; used anyway"

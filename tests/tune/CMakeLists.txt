@@ -7,7 +7,7 @@ set_tests_properties(test_tune_regret PROPERTIES ENVIRONMENT ${surrogate_cache}
   RESOURCE_LOCK default_surrogate)
 
 # The README's main job, and the comparison with the adaptive PID.
-flextune_add_cli_test(cli_tune_main_job integration "\"found\":true.*\"stable\":true"
+flextune_add_cli_test(cli_tune_main_job integration "\"feasible\":true.*\"stable\":true"
   tune --theta-ref-deg 24 --payload-kg 0.5 --kp 600 --kd 400 --json
   --plot ${CMAKE_CURRENT_BINARY_DIR}/tuned.png)
 # The simulator column at DESIGN §4's check values (Kvc 0 → 6.24308e-3, 8e5 → 7.23167e-4),
@@ -59,7 +59,8 @@ flextune_add_cli_failure_test(cli_tune_refine_budget_zero unit
 flextune_add_cli_failure_test(cli_tune_refine_budget_oracle unit
   "--refine-budget applies to --strategy surrogate-then-oracle only"
   tune --strategy oracle --refine-budget 3)
-flextune_add_cli_test(cli_tune_oracle_budget_used unit "\"oracle_evaluations\":7[,}]"
+# the budget of 7, and the report's all-metrics run at the answer
+flextune_add_cli_test(cli_tune_oracle_budget_used unit "\"oracle_evaluations\":8[,}]"
   tune --strategy oracle --oracle-budget 7 --json)
 # Kd = 1e5 makes every Kvc's joint creep: stable runs that never settle. The sweep took the
 # smallest criterion among them; a tuner accepts only settled runs (DESIGN §9).
@@ -77,7 +78,7 @@ flextune_add_cli_test(cli_tune_at_bound_note integration
 # settles (C 0.0715) and the optimum is near Kvc 170 (C 0.0711, 0.6 % lower); the log
 # coordinate finds that corner, and the note says the optimum may lie beyond the bound.
 flextune_add_cli_test(cli_tune_small_optimum integration
-  "criterion on the oracle 0\\.071[0-9]*, stable and settled.*within 1 % of its lower bound 0"
+  "objective on the oracle 0\\.071[0-9]*, stable and settled.*within 1 % of its lower bound 0"
   tune --strategy oracle --kp 5000)
 flextune_add_test(test_tune_trust integration test_tune_trust.cpp)
 target_compile_definitions(test_tune_trust PRIVATE

@@ -21,12 +21,12 @@ class Recording final : public Objective {
     count();
     std::lock_guard<std::mutex> lock(mutex_);
     seen_.push_back(g[0]);
-    return {std::exp(g[0]), true, ""};
+    return {std::exp(g[0]), {}, true, ""};
   }
   bool has_gradient() const override { return true; }
   Evaluation evaluate_with_gradient(const double* g, double* grad) const override {
     const Evaluation e = evaluate(g);
-    grad[0] = e.criterion;
+    grad[0] = e.objective;
     return e;
   }
   std::vector<double> seen() const {
@@ -46,7 +46,7 @@ int main() {
   for (const char* optimizer : {"grid", "direct-l", "bobyqa", "lbfgs", "ceres"}) {
     Recording f;
     MinimizeOptions o;
-    o.optimizer = optimizer;
+    o.optimizer = flextune::tune::parse_optimizer(optimizer);
     o.lower = {lower};
     o.upper = {upper};
     o.max_evaluations = std::string(optimizer) == "grid" ? 2 : 40;

@@ -24,14 +24,14 @@ class MultiModal final : public Objective {
   }
   Evaluation evaluate(const double* g) const override {
     count();
-    return {std::exp(f(g[0] / 1e6)), true, ""};
+    return {std::exp(f(g[0] / 1e6)), {}, true, ""};
   }
   bool has_gradient() const override { return true; }
   Evaluation evaluate_with_gradient(const double* g, double* grad) const override {
     count();
     const double c = std::exp(f(g[0] / 1e6));
     grad[0] = c * df(g[0] / 1e6) / 1e6;
-    return {c, true, ""};
+    return {c, {}, true, ""};
   }
 };
 
@@ -40,7 +40,7 @@ class AlwaysUnstable final : public Objective {
   AlwaysUnstable() : Objective({"kvc"}) {}
   Evaluation evaluate(const double*) const override {
     count();
-    return {INFINITY, false, "diverged"};
+    return {INFINITY, {}, false, "diverged"};
   }
 };
 
@@ -48,7 +48,7 @@ int main() {
   const MultiModal objective;
   for (const char* name : {"direct-l", "crs2", "mlsl", "grid"}) {
     MinimizeOptions o;
-    o.optimizer = name;
+    o.optimizer = flextune::tune::parse_optimizer(name);
     o.lower = {0};
     o.upper = {1e6};
     o.max_evaluations = std::string(name) == "grid" ? 201 : 400;
@@ -57,11 +57,11 @@ int main() {
                 r.termination.c_str());
     CHECK(r.feasible);
     CHECK_NEAR(r.x[0] / 1e6, 0.5, 0, std::string(name) == "grid" ? 5e-3 : 2e-3);
-    CHECK_NEAR(std::log(r.criterion), -1.0, 0, 1e-3);
+    CHECK_NEAR(std::log(r.objective), -1.0, 0, 1e-3);
   }
   for (const char* name : {"bobyqa", "cobyla", "lbfgs", "ceres"}) {
     MinimizeOptions o;
-    o.optimizer = name;
+    o.optimizer = flextune::tune::parse_optimizer(name);
     o.lower = {0};
     o.upper = {1e6};
     o.start = {0.45e6};  // inside the global basin (its neighbours are at 0.2 and 0.8)
@@ -81,13 +81,12 @@ int main() {
   o.max_evaluations = 30;
   const MinimizeResult none = minimize(unstable, o);
   CHECK(!none.feasible);
-  CHECK(std::isinf(none.criterion));
+  CHECK(std::isinf(none.objective));
 
-  o.optimizer = "newton";
-  CHECK_THROWS_WITH(minimize(objective, o), "unknown optimizer 'newton'");
-  o.optimizer = "lbfgs";
+  CHECK_THROWS_WITH(flextune::tune::parse_optimizer("newton"), "unknown optimizer 'newton'");
+  o.optimizer = flextune::tune::parse_optimizer("lbfgs");
   CHECK_THROWS_WITH(minimize(unstable, o), "needs a gradient");
-  o.optimizer = "bobyqa";
+  o.optimizer = flextune::tune::parse_optimizer("bobyqa");
   o.lower = {1e6};
   o.upper = {0};
   CHECK_THROWS_WITH(minimize(objective, o), "invalid bounds");

@@ -37,15 +37,15 @@ int main() {
     double kvc_star = 0;
     const double c_star = flextune_test::dense_kvc_optimum(oracle, &kvc_star);
     for (const char* strategy : {"surrogate-then-oracle", "surrogate", "oracle", "sweep"}) {
-      request.strategy = strategy;
-      const tune::TuneResult r = tune::tune(request);
-      const double regret = r.criterion_oracle / c_star - 1;
+      request.strategy = flextune::tune::parse_strategy(strategy);
+      const tune::TuneSummary r = tune::tune(request);
+      const double regret = r.objective_oracle / c_star - 1;
       std::printf(
           "task %4.1f deg %.2f kg Kp %3.0f Kd %3.0f | %-22s Kvc %9.0f C %.5e regret %+8.4f %% "
           "| %ld oracle, %ld surrogate evals, %.3f s (optimum Kvc %.0f C %.5e)\n",
-          tc.theta_deg, tc.mt, tc.kp, tc.kd, strategy, r.kvc, r.criterion_oracle, 100 * regret,
+          tc.theta_deg, tc.mt, tc.kp, tc.kd, strategy, r.kvc, r.objective_oracle, 100 * regret,
           r.oracle_evaluations, r.surrogate_evaluations, r.wall_time_s, kvc_star, c_star);
-      CHECK(r.found && r.stable && r.settled);
+      CHECK(r.feasible && r.stable && r.settled);
       CHECK(regret > -1e-6);  // nothing beats the refined dense sweep
       const std::string s = strategy;
       const double limit = s == "surrogate" ? 5e-3 : s == "sweep" ? 2e-3 : 2e-4;
@@ -58,7 +58,8 @@ int main() {
   outside.model = &built.model;
   CHECK_THROWS_WITH(tune::tune(outside), "outside the surrogate's domain");
   CHECK_THROWS_WITH(tune::tune(outside), "theta_ref_deg");
-  outside.strategy = "oracle";  // the oracle has no domain: it simply runs
+  outside.strategy =
+      flextune::tune::parse_strategy("oracle");  // the oracle has no domain: it simply runs
   CHECK(tune::tune(outside).oracle_evaluations > 0);
   return flextune_test::report();
 }

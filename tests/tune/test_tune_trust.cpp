@@ -15,7 +15,7 @@ constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 namespace {
 
-bool has_note(const tune::TuneResult& r, const std::string& text) {
+bool has_note(const tune::TuneSummary& r, const std::string& text) {
   for (const auto& n : r.notes) {
     if (n.find(text) != std::string::npos) return true;
   }
@@ -39,30 +39,30 @@ int main() {
   // is the simulator's at the reported gains; it beats the box's centre.
   {
     tune::TuneRequest r;
-    r.strategy = "oracle";
+    r.strategy = flextune::tune::parse_strategy("oracle");
     r.gains = {"kp", "kd", "kvc"};
     r.lower = {300, 100, 0};
     r.upper = {800, 400, 1e6};
     r.oracle_budget = 60;
     r.oracle_polish_budget = 20;
-    const tune::TuneResult got = tune::tune(r);
+    const tune::TuneSummary got = tune::tune(r);
     std::printf("kp %g kd %g kvc %g: C %g (%ld oracle runs)\n", got.gains[0], got.gains[1],
-                got.gains[2], got.criterion_oracle, got.oracle_evaluations);
-    CHECK(got.found && got.settled && got.gains.size() == 3);
+                got.gains[2], got.objective_oracle, got.oracle_evaluations);
+    CHECK(got.feasible && got.settled && got.gains.size() == 3);
     CHECK(got.kvc == got.gains[2]);
-    CHECK(got.oracle_evaluations <= 60);
+    CHECK(got.oracle_evaluations <= 61);  // the budget, and the report's all-metrics run
     const tune::OracleObjective oracle(r.arm, r.task, r.gains);
     const tune::Evaluation at_answer = oracle.evaluate(got.gains.data());
     CHECK(at_answer.feasible);
-    CHECK(at_answer.criterion == got.criterion_oracle);
+    CHECK(at_answer.objective == got.objective_oracle);
     const double centre[] = {550, 250, 5e5};
-    CHECK(got.criterion_oracle < oracle.evaluate(centre).criterion);
+    CHECK(got.objective_oracle < oracle.evaluate(centre).objective);
     for (std::size_t i = 0; i < 3; ++i)
       CHECK(got.gains[i] >= r.lower[i] && got.gains[i] <= r.upper[i]);
-    // The sweep over three gains is the full grid: 3³ runs.
-    r.strategy = "sweep";
+    // The sweep over three gains is the full grid: 3³ runs (and the report's run).
+    r.strategy = flextune::tune::parse_strategy("sweep");
     r.sweep_points = 3;
-    CHECK(tune::tune(r).oracle_evaluations == 27);
+    CHECK(tune::tune(r).oracle_evaluations == 27 + 1);
   }
   // Two gains with the surrogate first: verified on the oracle too.
   {
@@ -71,33 +71,33 @@ int main() {
     r.gains = {"kd", "kvc"};
     r.lower = {100, 0};
     r.upper = {400, 1e6};
-    const tune::TuneResult got = tune::tune(r);
-    CHECK(got.found && got.settled);
+    const tune::TuneSummary got = tune::tune(r);
+    CHECK(got.feasible && got.settled);
     const tune::OracleObjective oracle(r.arm, r.task, r.gains);
-    CHECK(oracle.evaluate(got.gains.data()).criterion == got.criterion_oracle);
+    CHECK(oracle.evaluate(got.gains.data()).objective == got.objective_oracle);
   }
 
   // Fallbacks of surrogate-then-oracle, each forced; the answer is then the oracle
   // strategy's, after the one oracle run that checked the proposal.
   tune::TuneRequest oracle_only;
-  oracle_only.strategy = "oracle";
-  const tune::TuneResult direct = tune::tune(oracle_only);
+  oracle_only.strategy = flextune::tune::parse_strategy("oracle");
+  const tune::TuneSummary direct = tune::tune(oracle_only);
   {  // the network and the simulator disagree beyond the tolerance
     tune::TuneRequest r;
     r.model = &model;
     r.disagreement_tolerance = 1e-12;
-    const tune::TuneResult got = tune::tune(r);
+    const tune::TuneSummary got = tune::tune(r);
     CHECK(has_note(got, "disagrees with the oracle"));
     CHECK(got.oracle_evaluations == direct.oracle_evaluations + 1);
-    CHECK(got.criterion_oracle == direct.criterion_oracle);
+    CHECK(got.objective_oracle == direct.objective_oracle);
   }
   {  // the network finds no stable gain
     const surrogate::Model never = with_constant_classifier(0.0);
     tune::TuneRequest r;
     r.model = &never;
-    const tune::TuneResult got = tune::tune(r);
+    const tune::TuneSummary got = tune::tune(r);
     CHECK(has_note(got, "the surrogate found no stable gain; fell back to the oracle"));
-    CHECK(got.found && got.criterion_oracle == direct.criterion_oracle);
+    CHECK(got.feasible && got.objective_oracle == direct.objective_oracle);
   }
   {  // the network's proposal diverges on the oracle: at 25 deg, 0.25 kg, Kp 800, Kd 100
      // every Kvc in [8e5, 1e6] diverges (simulate shows it), yet the classifier says stable
@@ -109,23 +109,23 @@ int main() {
     r.task.gains = {800, 100, 0};
     r.lower = {8e5};
     r.upper = {1e6};
-    const tune::TuneResult got = tune::tune(r);
+    const tune::TuneSummary got = tune::tune(r);
     CHECK(has_note(got, "the surrogate's proposal is unstable on the oracle"));
     tune::TuneRequest o = r;
-    o.strategy = "oracle";
+    o.strategy = flextune::tune::parse_strategy("oracle");
     o.model = nullptr;
     CHECK(got.oracle_evaluations == tune::tune(o).oracle_evaluations + 1);
-    CHECK(!got.found);  // and it says so, rather than returning the proposal
+    CHECK(!got.feasible);  // and it says so, rather than returning the proposal
   }
 
   // Only settled runs count: at Kd 1e5 every Kvc's joint creeps (stable, never settles).
   {
     tune::TuneRequest r;
-    r.strategy = "sweep";
+    r.strategy = flextune::tune::parse_strategy("sweep");
     r.sweep_points = 6;
     r.task.gains.kd_V_s_per_rad = 1e5;
-    const tune::TuneResult got = tune::tune(r);
-    CHECK(!got.found && !got.settled);
+    const tune::TuneSummary got = tune::tune(r);
+    CHECK(!got.feasible && !got.settled);
     CHECK(has_note(got, "no settled gain in bounds"));
     const tune::OracleObjective oracle(r.arm, r.task, {"kvc"});
     const double zero = 0;
@@ -137,9 +137,9 @@ int main() {
   // An optimum cut off by a bound is named with the bound; an interior one is not.
   {
     tune::TuneRequest r;
-    r.strategy = "oracle";
+    r.strategy = flextune::tune::parse_strategy("oracle");
     r.upper = {1e5};
-    const tune::TuneResult got = tune::tune(r);
+    const tune::TuneSummary got = tune::tune(r);
     CHECK(got.at_bound.size() == 1 && got.at_bound[0] == "kvc");
     CHECK(has_note(got, "is within 1 % of its upper bound 100000"));
     CHECK(direct.at_bound.empty());

@@ -187,6 +187,24 @@ double Model::predict_log(const double* x, double* dlogC_dx, Extrapolation extra
   return bounded;
 }
 
+// Interim single-output form (the multi-output model replaces it).
+const std::vector<std::string>& Model::output_names() const {
+  static const std::vector<std::string> names = {"criterion"};
+  return names;
+}
+
+std::optional<std::size_t> Model::find_output(std::string_view name) const {
+  if (name == "criterion") return 0;
+  return std::nullopt;
+}
+
+double Model::predict_output(std::size_t k, const double* x, double* dy_dx,
+                             Extrapolation extrapolation) const {
+  if (k != 0) throw std::invalid_argument("model output index out of range");
+  return dy_dx != nullptr ? predict_with_gradient(x, dy_dx, extrapolation)
+                          : predict(x, extrapolation);
+}
+
 double Model::predict(const double* x, Extrapolation extrapolation) const {
   return std::exp(predict_log(x, nullptr, extrapolation));
 }

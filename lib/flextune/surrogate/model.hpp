@@ -19,7 +19,9 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace flextune::surrogate {
@@ -76,6 +78,12 @@ class Model {
   /// log C (bounded), and optionally d log C / dx_i.
   double predict_log(const double* x, double* dlogC_dx = nullptr,
                      Extrapolation extrapolation = Extrapolation::refuse) const;
+  /// Output names; output 0 is "criterion" (the data set's criterion column).
+  const std::vector<std::string>& output_names() const;
+  std::optional<std::size_t> find_output(std::string_view name) const;
+  /// Output k in its own unit, and when dy_dx != nullptr dy/dx_i in physical units.
+  double predict_output(std::size_t k, const double* x, double* dy_dx = nullptr,
+                        Extrapolation extrapolation = Extrapolation::refuse) const;
   /// Probability that x is stable, in [0, 1]; stable if ≥ 0.5.
   double stable_probability(const double* x,
                             Extrapolation extrapolation = Extrapolation::refuse) const;

@@ -14,21 +14,60 @@
 
 namespace flextune::tune {
 
-std::vector<std::string> optimizer_names() {
-  return {"direct-l", "crs2", "mlsl", "bobyqa", "cobyla", "lbfgs", "ceres", "grid"};
+namespace {
+
+struct OptimizerInfo {
+  Optimizer optimizer;
+  std::string_view name;
+  bool gradient, constraints;
+};
+
+constexpr OptimizerInfo kOptimizers[] = {
+    {Optimizer::direct_l, "direct-l", false, false}, {Optimizer::crs2, "crs2", false, false},
+    {Optimizer::mlsl, "mlsl", false, false},         {Optimizer::isres, "isres", false, true},
+    {Optimizer::bobyqa, "bobyqa", false, false},     {Optimizer::cobyla, "cobyla", false, true},
+    {Optimizer::lbfgs, "lbfgs", true, false},        {Optimizer::ceres, "ceres", true, false},
+    {Optimizer::grid, "grid", false, false},
+};
+
+const OptimizerInfo& info(Optimizer o) {
+  for (const auto& i : kOptimizers) {
+    if (i.optimizer == o) return i;
+  }
+  throw std::logic_error("unknown optimizer");
 }
 
-bool optimizer_needs_gradient(const std::string& name) {
-  return name == "lbfgs" || name == "ceres";
+}  // namespace
+
+std::string_view optimizer_name(Optimizer optimizer) {
+  return info(optimizer).name;
+}
+
+std::vector<std::string> optimizer_names() {
+  std::vector<std::string> v;
+  for (const auto& i : kOptimizers) v.emplace_back(i.name);
+  return v;
+}
+
+Optimizer parse_optimizer(std::string_view name) {
+  std::string list;
+  for (const auto& i : kOptimizers) {
+    if (i.name == name) return i.optimizer;
+    list += (list.empty() ? "" : ", ") + std::string(i.name);
+  }
+  throw std::invalid_argument("unknown optimizer '" + std::string(name) + "' (expected " + list +
+                              ")");
+}
+
+bool optimizer_needs_gradient(Optimizer optimizer) {
+  return info(optimizer).gradient;
+}
+bool optimizer_takes_constraints(Optimizer optimizer) {
+  return info(optimizer).constraints;
 }
 
 void MinimizeOptions::validate(std::size_t dimension) const {
-  const auto names = optimizer_names();
-  if (std::find(names.begin(), names.end(), optimizer) == names.end()) {
-    throw std::invalid_argument("unknown optimizer '" + optimizer +
-                                "' (expected direct-l, crs2, mlsl, bobyqa, cobyla, lbfgs, ceres "
-                                "or grid)");
-  }
+  (void)info(optimizer);  // a value outside the enum is a programming error
   if (lower.size() != dimension || upper.size() != dimension) {
     throw std::invalid_argument("bounds must have one entry per tuned gain");
   }
@@ -66,14 +105,32 @@ void MinimizeOptions::validate(std::size_t dimension) const {
   if (!(x_tolerance > 0 && x_tolerance < 1)) {
     throw std::invalid_argument("x_tolerance must be in (0, 1)");
   }
+  if (!(initial_step > 0 && initial_step <= 1)) {
+    throw std::invalid_argument("initial_step = " + util::number_text(initial_step) +
+                                ": must be in (0, 1]");
+  }
+  for (double b : requirement_bounds) {
+    if (!std::isfinite(b)) {
+      throw std::invalid_argument("requirement bound " + util::number_text(b) + ": must be finite");
+    }
+  }
 }
 
 namespace {
 
 constexpr double kInfeasibleMargin = 5.0;
+/// Per unit of relative violation, in log J: a 10 % excess over a bound costs a factor e.
+/// Above the Lagrange multipliers measured on the arm's requirements (of order one in these
+/// units), so the penalised minimum sits on the active constraint rather than beyond it.
+constexpr double kViolationPenalty = 10.0;
+/// One requirement's relative violation counts at most this much (an infinite settling
+/// time must not make the penalty infinite: DIRECT needs finite values).
+constexpr double kMaxViolationTerm = 10.0;
+/// J = 0 (a zero overshoot objective, say) is as good as it gets; its log is capped.
+constexpr double kSmallestObjective = 1e-300;
 
 // Works in s ∈ [0, 1]ⁿ (each gain scaled by its range, or its log coordinate by that
-// coordinate's range), on f = log C with the penalty.
+// coordinate's range), on f = log J with the penalties.
 class Search {
  public:
   Search(const Objective& objective, const MinimizeOptions& options)
@@ -112,39 +169,85 @@ class Search {
     return g;
   }
 
-  // f(s) and, when grad != nullptr, ∂f/∂s.
-  double f(const double* s, double* grad) {
+  std::size_t requirement_count() const { return options_.requirement_bounds.size(); }
+
+  /// Requirement j's relative excess (≤ 0 holds), capped; NaN counts as violated.
+  double relative_excess(std::size_t j, double value) const {
+    const double b = options_.requirement_bounds[j];
+    const double scale = b != 0 ? std::fabs(b) : 1.0;
+    const double r = (value - b) / scale;
+    if (std::isnan(r)) return 1.0;
+    return std::min(r, kMaxViolationTerm);
+  }
+
+  // f(s) and, when grad != nullptr, ∂f/∂s. With `penalise_requirements` false (the
+  // constrained methods) a violating point scores its plain log J; its violations go to
+  // the constraints (constraints()).
+  double f(const double* s, double* grad, bool penalise_requirements = true) {
     const std::vector<double> g = to_gains(s);
     Evaluation e;
-    std::vector<double> dC(n_, 0.0);
+    std::vector<double> dJ(n_, 0.0);
     if (grad != nullptr) {
-      e = objective_.evaluate_with_gradient(g.data(), dC.data());
+      e = objective_.evaluate_with_gradient(g.data(), dJ.data());
     } else {
       e = objective_.evaluate(g.data());
     }
     ++evaluations_;
-    const bool finite = std::isfinite(e.criterion) && e.criterion > 0;
+    if (e.requirement_values.size() != requirement_count()) {
+      throw std::logic_error(
+          "the objective returned " + std::to_string(e.requirement_values.size()) +
+          " requirement values for " + std::to_string(requirement_count()) + " bounds");
+    }
+    last_s_.assign(s, s + n_);
+    last_excess_.assign(requirement_count(), 1.0);
+    const bool finite = std::isfinite(e.objective) && e.objective >= 0;
+    const double log_j = finite ? std::log(std::max(e.objective, kSmallestObjective)) : 0.0;
     double value;
     if (e.feasible && finite) {
-      value = std::log(e.criterion);
+      double violation = 0;
+      for (std::size_t j = 0; j < requirement_count(); ++j) {
+        last_excess_[j] = relative_excess(j, e.requirement_values[j]);
+        violation += std::max(0.0, last_excess_[j]);
+      }
+      value = log_j + (penalise_requirements ? kViolationPenalty * violation : 0.0);
       worst_feasible_ = std::max(worst_feasible_, value);
-      if (value < best_value_) {
-        best_value_ = value;
-        best_ = g;
-        best_criterion_ = e.criterion;
+      if (violation == 0) {
+        if (log_j < best_value_) {
+          best_value_ = log_j;
+          best_ = g;
+          best_objective_ = e.objective;
+          best_values_ = e.requirement_values;
+        }
+      } else if (violation < least_violation_) {
+        least_violation_ = violation;
+        least_violating_ = g;
+        least_violating_objective_ = e.objective;
+        least_violating_values_ = e.requirement_values;
       }
     } else {
       const double base = std::isfinite(worst_feasible_) ? worst_feasible_ : 0.0;
-      value = (finite ? std::max(std::log(e.criterion), base) : base) + kInfeasibleMargin;
-      if (best_.empty() && !any_point_) fallback_ = g;
-      any_point_ = true;
+      value = (finite ? std::max(log_j, base) : base) + kInfeasibleMargin;
+      if (fallback_.empty()) {
+        fallback_ = g;
+        fallback_values_ = e.requirement_values;
+      }
     }
     if (grad != nullptr) {
+      const bool smooth = e.feasible && finite && e.objective > kSmallestObjective;
       for (std::size_t i = 0; i < n_; ++i) {
-        grad[i] = finite ? dC[i] / e.criterion * slope(i, g[i]) : 0.0;
+        grad[i] = smooth ? dJ[i] / e.objective * slope(i, g[i]) : 0.0;
       }
     }
     return value;
+  }
+
+  /// The constraints at s (relative excess per requirement, ≤ 0 holds), from the last
+  /// evaluation when it was at s (NLopt asks for the objective first at each point).
+  void constraints(const double* s, double* out) {
+    if (last_s_.size() != n_ || !std::equal(last_s_.begin(), last_s_.end(), s)) {
+      f(s, nullptr, false);
+    }
+    for (std::size_t j = 0; j < requirement_count(); ++j) out[j] = last_excess_[j];
   }
 
   MinimizeResult result(std::string termination) const {
@@ -153,12 +256,20 @@ class Search {
     r.evaluations = evaluations_;
     if (!best_.empty()) {
       r.x = best_;
-      r.criterion = best_criterion_;
+      r.objective = best_objective_;
+      r.requirement_values = best_values_;
       r.feasible = true;
+      r.violation = 0;
+    } else if (!least_violating_.empty()) {
+      r.x = least_violating_;
+      r.objective = least_violating_objective_;
+      r.requirement_values = least_violating_values_;
+      r.violation = least_violation_;
     } else {
       r.x = fallback_.empty() ? to_gains(std::vector<double>(n_, 0.5).data()) : fallback_;
-      r.criterion = std::numeric_limits<double>::infinity();
-      r.feasible = false;
+      r.requirement_values = fallback_values_;
+      r.objective = std::numeric_limits<double>::infinity();
+      r.violation = std::numeric_limits<double>::infinity();
     }
     return r;
   }
@@ -181,9 +292,13 @@ class Search {
   long evaluations_ = 0;
   double best_value_ = std::numeric_limits<double>::infinity();
   double worst_feasible_ = -std::numeric_limits<double>::infinity();
-  double best_criterion_ = std::numeric_limits<double>::infinity();
-  std::vector<double> best_, fallback_;
-  bool any_point_ = false;
+  double best_objective_ = std::numeric_limits<double>::infinity();
+  std::vector<double> best_, best_values_;
+  double least_violation_ = std::numeric_limits<double>::infinity();
+  double least_violating_objective_ = std::numeric_limits<double>::infinity();
+  std::vector<double> least_violating_, least_violating_values_;
+  std::vector<double> fallback_, fallback_values_;
+  std::vector<double> last_s_, last_excess_;
 };
 
 std::string nlopt_result_name(nlopt::result r) {
@@ -209,14 +324,33 @@ std::string nlopt_result_name(nlopt::result r) {
   }
 }
 
-nlopt::algorithm algorithm_of(const std::string& name) {
-  if (name == "direct-l") return nlopt::GN_DIRECT_L;
-  if (name == "crs2") return nlopt::GN_CRS2_LM;
-  if (name == "mlsl") return nlopt::G_MLSL_LDS;
-  if (name == "bobyqa") return nlopt::LN_BOBYQA;
-  if (name == "cobyla") return nlopt::LN_COBYLA;
-  return nlopt::LD_LBFGS;
+nlopt::algorithm algorithm_of(Optimizer o) {
+  switch (o) {
+    case Optimizer::direct_l:
+      return nlopt::GN_DIRECT_L;
+    case Optimizer::crs2:
+      return nlopt::GN_CRS2_LM;
+    case Optimizer::mlsl:
+      return nlopt::G_MLSL_LDS;
+    case Optimizer::isres:
+      return nlopt::GN_ISRES;
+    case Optimizer::bobyqa:
+      return nlopt::LN_BOBYQA;
+    case Optimizer::cobyla:
+      return nlopt::LN_COBYLA;
+    case Optimizer::lbfgs:
+      return nlopt::LD_LBFGS;
+    case Optimizer::ceres:
+    case Optimizer::grid:
+      break;
+  }
+  throw std::logic_error("not an NLopt optimizer");
 }
+
+struct NloptContext {
+  Search* search;
+  bool constrained;
+};
 
 MinimizeResult run_nlopt(Search& search, bool use_gradient) {
   const MinimizeOptions& o = search.options();
@@ -226,24 +360,36 @@ MinimizeResult run_nlopt(Search& search, bool use_gradient) {
   opt.set_upper_bounds(std::vector<double>(n, 1.0));
   opt.set_maxeval(o.max_evaluations);
   opt.set_xtol_abs(o.x_tolerance);
-  if (o.optimizer == "crs2" || o.optimizer == "mlsl") opt.set_population(0);
+  if (o.optimizer == Optimizer::crs2 || o.optimizer == Optimizer::mlsl ||
+      o.optimizer == Optimizer::isres) {
+    opt.set_population(0);
+  }
   // Local derivative-free methods start with a trust region of 5 % of the box: NLopt's
   // default (a quarter of the box) leaves the start's basin on a multimodal objective.
-  if (o.optimizer == "bobyqa" || o.optimizer == "cobyla") {
-    opt.set_initial_step(std::vector<double>(n, 0.05));
+  if (o.optimizer == Optimizer::bobyqa || o.optimizer == Optimizer::cobyla) {
+    opt.set_initial_step(std::vector<double>(n, o.initial_step));
   }
   // Deterministic runs: NLopt's stochastic methods draw from its own generator.
   nlopt::srand(12345);
-  if (o.optimizer == "mlsl") {
+  if (o.optimizer == Optimizer::mlsl) {
     nlopt::opt local(use_gradient ? nlopt::LD_LBFGS : nlopt::LN_BOBYQA, n);
     local.set_xtol_abs(o.x_tolerance);
     local.set_maxeval(std::max(5, o.max_evaluations / 10));
     opt.set_local_optimizer(local);
   }
+  NloptContext context{&search,
+                       optimizer_takes_constraints(o.optimizer) && search.requirement_count() > 0};
   auto callback = [](unsigned, const double* s, double* grad, void* data) {
-    return static_cast<Search*>(data)->f(s, grad);
+    auto* c = static_cast<NloptContext*>(data);
+    return c->search->f(s, grad, !c->constrained);
   };
-  opt.set_min_objective(callback, &search);
+  opt.set_min_objective(callback, &context);
+  if (context.constrained) {
+    auto constraints = [](unsigned, double* result, unsigned, const double* s, double*,
+                          void* data) { static_cast<Search*>(data)->constraints(s, result); };
+    opt.add_inequality_mconstraint(constraints, &search,
+                                   std::vector<double>(search.requirement_count(), 1e-6));
+  }
   std::vector<double> s = search.start();
   double value = 0;
   nlopt::result r;
@@ -251,13 +397,16 @@ MinimizeResult run_nlopt(Search& search, bool use_gradient) {
     r = opt.optimize(s, value);
   } catch (const nlopt::roundoff_limited&) {
     r = nlopt::ROUNDOFF_LIMITED;
+  } catch (const nlopt::forced_stop&) {
+    r = nlopt::FORCED_STOP;
   } catch (const std::runtime_error& e) {
-    // NLopt reports a generic failure as runtime_error; our own exceptions are
-    // std::invalid_argument or other types and propagate.
-    if (std::string(e.what()).find("nlopt") == std::string::npos) throw;
+    // NLopt reports a generic failure as std::runtime_error ("nlopt failure"); flextune's
+    // own errors are std::invalid_argument or std::logic_error and propagate.
+    if (std::string_view(e.what()).substr(0, 5) != "nlopt") throw;
     r = nlopt::FAILURE;
   }
-  return search.result("NLopt " + o.optimizer + ": " + nlopt_result_name(r));
+  return search.result("NLopt " + std::string(optimizer_name(o.optimizer)) + ": " +
+                       nlopt_result_name(r));
 }
 
 // Ceres' GradientProblemSolver is unconstrained: s = (1 + sin z)/2 maps ℝ onto [0, 1].
@@ -328,14 +477,29 @@ double search_coordinate(const MinimizeOptions& o, std::size_t i, double g) {
 MinimizeResult minimize(const Objective& objective, const MinimizeOptions& options) {
   options.validate(objective.dimension());
   const bool gradient = optimizer_needs_gradient(options.optimizer);
+  const std::string name(optimizer_name(options.optimizer));
   if (gradient && !objective.has_gradient()) {
-    throw std::invalid_argument("optimizer '" + options.optimizer +
+    throw std::invalid_argument("optimizer '" + name +
                                 "' needs a gradient, which this objective (the oracle) lacks");
   }
+  if (options.requirement_bounds.size() != objective.requirement_names().size()) {
+    throw std::invalid_argument(
+        "requirement_bounds has " + std::to_string(options.requirement_bounds.size()) +
+        " entries for the objective's " + std::to_string(objective.requirement_names().size()) +
+        " requirement metrics");
+  }
+  // A gradient method would see the penalty without its gradient (none is provided for
+  // the requirement metrics) and stall on it.
+  if (gradient && !options.requirement_bounds.empty()) {
+    throw std::invalid_argument("optimizer '" + name +
+                                "' follows gradients, and the requirements have none here: use "
+                                "cobyla, isres or direct-l with requirements");
+  }
   Search search(objective, options);
-  if (options.optimizer == "grid") return run_grid(search);
-  if (options.optimizer == "ceres") return run_ceres(search);
-  return run_nlopt(search, gradient || (options.optimizer == "mlsl" && objective.has_gradient()));
+  if (options.optimizer == Optimizer::grid) return run_grid(search);
+  if (options.optimizer == Optimizer::ceres) return run_ceres(search);
+  return run_nlopt(search,
+                   gradient || (options.optimizer == Optimizer::mlsl && objective.has_gradient()));
 }
 
 }  // namespace flextune::tune

@@ -62,9 +62,9 @@ struct MinimizeResult {
   /// The best accepted point; if none was accepted, the least-violating feasible point
   /// (and failing that, the first point or the box centre).
   std::vector<double> x;
-  double objective = 0;  ///< J there (+∞ if not feasible)
+  double objective = 0;                    ///< J there (+∞ if not feasible)
   std::vector<double> requirement_values;  ///< there (empty if none evaluated)
-  bool feasible = false;  ///< x is accepted: feasible and every requirement holds
+  bool feasible = false;                   ///< x is accepted: feasible and every requirement holds
   /// Σ relative violations at x (0 when feasible; +∞ when no feasible point was seen).
   double violation = 0;
   std::string termination;  ///< the optimiser's own reason

@@ -1,5 +1,6 @@
 #include <flextune/tune/objective.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -35,8 +36,15 @@ Evaluation Objective::evaluate_with_gradient(const double*, double*) const {
 
 OracleObjective::OracleObjective(const plant::ArmParams& arm, const Task& task,
                                  std::vector<std::string> names, std::string law,
-                                 sim::SimulationOptions options)
-    : Objective(std::move(names)),
+                                 sim::SimulationOptions options,
+                                 std::vector<ObjectiveTerm> objective,
+                                 std::vector<sim::Metric> requirement_metrics)
+    : Objective(std::move(names),
+                [&] {
+                  std::vector<std::string> r;
+                  for (sim::Metric m : requirement_metrics) r.emplace_back(sim::metric_name(m));
+                  return r;
+                }()),
       model_(plant::build_arm([&] {
         plant::ArmParams p = arm;
         p.payload_mass_kg = task.payload_mass_kg;
@@ -44,62 +52,123 @@ OracleObjective::OracleObjective(const plant::ArmParams& arm, const Task& task,
       }())),
       task_(task),
       law_(std::move(law)),
-      options_(std::move(options)) {
+      options_(std::move(options)),
+      objective_(std::move(objective)),
+      requirement_metrics_(std::move(requirement_metrics)) {
+  if (objective_.empty()) throw std::invalid_argument("the objective has no term");
+  for (const auto& t : objective_) {
+    if (!(std::isfinite(t.weight) && t.weight > 0)) {
+      throw std::invalid_argument("objective weight of " + std::string(sim::metric_name(t.metric)) +
+                                  " = " + std::to_string(t.weight) + ": must be finite and > 0");
+    }
+  }
   options_.theta_ref_rad = task.theta_ref_rad;
+  // Observe exactly what is asked for: the criterion alone is the cheapest run.
   options_.secondary_criteria = false;
+  options_.time_domain_metrics = false;
+  std::vector<sim::Metric> needed = requirement_metrics_;
+  for (const auto& t : objective_) needed.push_back(t.metric);
+  sim::enable_metrics(options_, needed);
   options_.validate(model_);
   control::Gains probe = task.gains;
   for (const auto& n : gain_names()) set_gain(probe, n, get_gain(probe, n));
   (void)control::make_law(law_, probe);  // rejects an unknown law now, not mid-search
 }
 
-Evaluation OracleObjective::evaluate(const double* gains) const {
-  count();
+control::Gains OracleObjective::gains_at(const double* gains) const {
   control::Gains g = task_.gains;
   for (std::size_t i = 0; i < dimension(); ++i) set_gain(g, gain_names()[i], gains[i]);
-  const auto law = control::make_law(law_, g);
+  return g;
+}
+
+Evaluation OracleObjective::evaluate(const double* gains) const {
+  count();
+  const auto law = control::make_law(law_, gains_at(gains));
   const sim::SimulationResult r = sim::simulate(model_, *law, options_);
-  std::string reason;
+  Evaluation e;
   if (!r.stable) {
-    reason = r.reason;
+    e.reason = r.reason;
   } else if (!r.settled) {
     std::ostringstream out;
     out.precision(4);
     out << "not settled: |theta - theta_ref| = " << r.criteria.final_error_rad * kDeg
         << " deg at t_final, outside the " << 100 * options_.settling_band_fraction << " % band";
-    reason = out.str();
+    e.reason = out.str();
   }
-  return {r.criteria.criterion, r.settled, reason, r.stable && !r.settled};
+  e.feasible = r.settled;
+  e.unsettled = r.stable && !r.settled;
+  if (r.stable) {
+    e.objective = 0;
+    for (const auto& t : objective_)
+      e.objective += t.weight * sim::metric_value(r.criteria, t.metric);
+  } else {
+    e.objective = std::numeric_limits<double>::infinity();
+  }
+  e.requirement_values.reserve(requirement_metrics_.size());
+  for (sim::Metric m : requirement_metrics_) {
+    e.requirement_values.push_back(sim::metric_value(r.criteria, m));
+  }
+  return e;
+}
+
+sim::SimulationResult OracleObjective::simulate_all_metrics(const double* gains) const {
+  count();
+  sim::SimulationOptions o = options_;
+  sim::enable_metrics(o, sim::all_metrics());
+  const auto law = control::make_law(law_, gains_at(gains));
+  return sim::simulate(model_, *law, o);
 }
 
 namespace {
 
-int input_index(const surrogate::Model& m, const std::string& name) {
+std::size_t input_index(const surrogate::Model& m, const std::string& name) {
   for (std::size_t i = 0; i < m.input_count(); ++i) {
-    if (m.input_names()[i] == name) return static_cast<int>(i);
+    if (m.input_names()[i] == name) return i;
   }
   throw std::invalid_argument("the surrogate has no input '" + name + "'");
+}
+
+std::size_t output_index(const surrogate::Model& m, const std::string& name) {
+  if (auto k = m.find_output(name)) return *k;
+  std::string have;
+  for (const auto& n : m.output_names()) have += (have.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("the surrogate" +
+                              (m.source().empty() ? std::string() : " " + m.source()) +
+                              " has no output '" + name + "' (it predicts " + have +
+                              "): train one with that output, or use the oracle strategy");
 }
 
 }  // namespace
 
 SurrogateObjective::SurrogateObjective(const surrogate::Model& model, const Task& task,
-                                       std::vector<std::string> names)
-    : Objective(std::move(names)), model_(model), task_(task) {
+                                       std::vector<std::string> names,
+                                       std::vector<ObjectiveTerm> objective,
+                                       std::vector<std::string> requirement_names)
+    : Objective(std::move(names), std::move(requirement_names)), model_(model) {
   for (const auto& n : gain_names()) index_.push_back(input_index(model, n));
+  for (const auto& t : objective) {
+    objective_outputs_.emplace_back(output_index(model, std::string(sim::metric_name(t.metric))),
+                                    t.weight);
+  }
+  if (objective_outputs_.empty()) throw std::invalid_argument("the objective has no term");
+  for (const auto& r : this->requirement_names()) {
+    requirement_outputs_.push_back(output_index(model, r));
+  }
   // The task (and the fixed gains) must lie in the model's domain; the tuned gains are
-  // bounded by the tuner.
+  // bounded by the tuner. Inputs that are neither stay at the domain's centre.
   std::vector<double> x(model.input_count());
   for (std::size_t i = 0; i < model.input_count(); ++i) {
     x[i] = 0.5 * (model.input_lower()[i] + model.input_upper()[i]);
   }
-  const std::vector<std::string> fixed = {"theta_ref_deg", "payload_kg", "kp", "kd", "kvc"};
-  const double values[] = {task.theta_ref_rad * kDeg, task.payload_mass_kg, task.gains.kp_V_per_rad,
-                           task.gains.kd_V_s_per_rad, task.gains.kvc_V_s_per_m2};
-  for (std::size_t k = 0; k < fixed.size(); ++k) {
+  const std::pair<const char*, double> fixed[] = {{"theta_ref_deg", task.theta_ref_rad * kDeg},
+                                                  {"payload_kg", task.payload_mass_kg},
+                                                  {"kp", task.gains.kp_V_per_rad},
+                                                  {"kd", task.gains.kd_V_s_per_rad},
+                                                  {"kvc", task.gains.kvc_V_s_per_m2}};
+  for (const auto& [name, value] : fixed) {
     bool tuned = false;
-    for (const auto& n : gain_names()) tuned = tuned || n == fixed[k];
-    if (!tuned) x[input_index(model, fixed[k])] = values[k];
+    for (const auto& n : gain_names()) tuned = tuned || n == name;
+    if (!tuned) x[input_index(model, name)] = value;
   }
   fixed_inputs_ = x;  // the tuned entries are overwritten per evaluation
   std::string why;
@@ -111,7 +180,7 @@ SurrogateObjective::SurrogateObjective(const surrogate::Model& model, const Task
 void SurrogateObjective::require_bounds_in_domain(const std::vector<double>& lower,
                                                   const std::vector<double>& upper) const {
   for (std::size_t g = 0; g < dimension(); ++g) {
-    const auto i = static_cast<std::size_t>(index_[g]);
+    const auto i = index_[g];
     const double lo = model_.input_lower()[i], hi = model_.input_upper()[i];
     if (lower[g] < lo || upper[g] > hi) {
       std::ostringstream out;
@@ -123,33 +192,38 @@ void SurrogateObjective::require_bounds_in_domain(const std::vector<double>& low
   }
 }
 
-void SurrogateObjective::inputs(const double* gains, double* x) const {
-  for (std::size_t k = 0; k < fixed_inputs_.size(); ++k) x[k] = fixed_inputs_[k];
+std::vector<double> SurrogateObjective::inputs(const double* gains) const {
+  std::vector<double> x = fixed_inputs_;
   for (std::size_t i = 0; i < dimension(); ++i) x[index_[i]] = gains[i];
+  return x;
 }
 
 double SurrogateObjective::stable_probability(const double* gains) const {
-  double x[8];
-  inputs(gains, x);
-  return model_.stable_probability(x);
+  return model_.stable_probability(inputs(gains).data());
 }
 
 Evaluation SurrogateObjective::evaluate(const double* gains) const {
-  count();
-  double x[8];
-  inputs(gains, x);
-  const bool feasible = model_.stable_probability(x) >= 0.5;
-  return {model_.predict(x), feasible, feasible ? std::string() : "predicted unstable"};
+  return evaluate_with_gradient(gains, nullptr);
 }
 
 Evaluation SurrogateObjective::evaluate_with_gradient(const double* gains, double* grad) const {
   count();
-  double x[8], dx[8];
-  inputs(gains, x);
-  const double c = model_.predict_with_gradient(x, dx);
-  for (std::size_t i = 0; i < dimension(); ++i) grad[i] = dx[index_[i]];
-  const bool feasible = model_.stable_probability(x) >= 0.5;
-  return {c, feasible, feasible ? std::string() : "predicted unstable"};
+  const std::vector<double> x = inputs(gains);
+  Evaluation e;
+  e.objective = 0;
+  std::vector<double> dy(grad != nullptr ? x.size() : 0);
+  if (grad != nullptr) std::fill(grad, grad + dimension(), 0.0);
+  for (const auto& [k, w] : objective_outputs_) {
+    e.objective += w * model_.predict_output(k, x.data(), grad != nullptr ? dy.data() : nullptr);
+    for (std::size_t i = 0; grad != nullptr && i < dimension(); ++i) grad[i] += w * dy[index_[i]];
+  }
+  e.requirement_values.reserve(requirement_outputs_.size());
+  for (std::size_t k : requirement_outputs_) {
+    e.requirement_values.push_back(model_.predict_output(k, x.data()));
+  }
+  e.feasible = model_.stable_probability(x.data()) >= 0.5;
+  if (!e.feasible) e.reason = "predicted unstable";
+  return e;
 }
 
 }  // namespace flextune::tune

@@ -6,13 +6,48 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 
 namespace flextune::tune {
 
+namespace {
+
+struct StrategyInfo {
+  Strategy strategy;
+  std::string_view name;
+};
+constexpr StrategyInfo kStrategies[] = {{Strategy::surrogate, "surrogate"},
+                                        {Strategy::surrogate_then_oracle, "surrogate-then-oracle"},
+                                        {Strategy::oracle, "oracle"},
+                                        {Strategy::sweep, "sweep"}};
+
+}  // namespace
+
+std::string_view strategy_name(Strategy strategy) {
+  for (const auto& s : kStrategies) {
+    if (s.strategy == strategy) return s.name;
+  }
+  throw std::logic_error("unknown strategy");
+}
+
+Strategy parse_strategy(std::string_view name) {
+  for (const auto& s : kStrategies) {
+    if (s.name == name) return s.strategy;
+  }
+  throw std::invalid_argument("unknown strategy '" + std::string(name) +
+                              "' (expected surrogate, surrogate-then-oracle, oracle or sweep)");
+}
+
 std::vector<std::string> strategy_names() {
-  return {"surrogate", "surrogate-then-oracle", "oracle", "sweep"};
+  std::vector<std::string> v;
+  for (const auto& s : kStrategies) v.emplace_back(s.name);
+  return v;
+}
+
+bool uses_surrogate(Strategy strategy) {
+  return strategy == Strategy::surrogate || strategy == Strategy::surrogate_then_oracle;
 }
 
 double gain_cap(const std::string& name) {
@@ -35,14 +70,15 @@ void require_budget(const char* name, long value, long low, long cap, const char
 }  // namespace
 
 void TuneRequest::validate() const {
-  const auto strategies = strategy_names();
-  if (std::find(strategies.begin(), strategies.end(), strategy) == strategies.end()) {
-    throw std::invalid_argument("unknown strategy '" + strategy +
-                                "' (expected surrogate, surrogate-then-oracle, oracle or sweep)");
-  }
+  (void)strategy_name(strategy);
   if (gains.empty()) throw std::invalid_argument("no gain to tune");
   control::Gains probe;
   for (const auto& g : gains) set_gain(probe, g, 0.0);  // rejects unknown names
+  for (std::size_t i = 0; i < gains.size(); ++i) {
+    for (std::size_t k = 0; k < i; ++k) {
+      if (gains[k] == gains[i]) throw std::invalid_argument("gain '" + gains[i] + "' tuned twice");
+    }
+  }
   if (lower.size() != gains.size() || upper.size() != gains.size()) {
     throw std::invalid_argument("bounds must have one entry per tuned gain");
   }
@@ -68,13 +104,73 @@ void TuneRequest::validate() const {
       throw std::invalid_argument(out.str());
     }
   }
-  if (!optimizer.empty()) {
-    const auto names = optimizer_names();
-    if (std::find(names.begin(), names.end(), optimizer) == names.end()) {
-      throw std::invalid_argument("unknown optimizer '" + optimizer +
-                                  "' (expected direct-l, crs2, mlsl, bobyqa, cobyla, lbfgs, "
-                                  "ceres or grid)");
+  // The objective: weights > 0 on distinct metrics; a custom oracle computes its own.
+  if (objective.empty())
+    throw std::invalid_argument("objective: no term (the default is criterion 1)");
+  for (std::size_t i = 0; i < objective.size(); ++i) {
+    const std::string name(sim::metric_name(objective[i].metric));
+    if (!(std::isfinite(objective[i].weight) && objective[i].weight > 0)) {
+      throw std::invalid_argument("objective weight of " + name + " = " +
+                                  util::number_text(objective[i].weight) +
+                                  ": must be finite and > 0");
     }
+    for (std::size_t k = 0; k < i; ++k) {
+      if (objective[k].metric == objective[i].metric) {
+        throw std::invalid_argument("objective: metric " + name + " given twice");
+      }
+    }
+  }
+  if (custom_oracle != nullptr) {
+    if (!(objective.size() == 1 && objective[0].metric == sim::Metric::criterion &&
+          objective[0].weight == 1.0)) {
+      throw std::invalid_argument(
+          "objective terms describe the built-in oracle's objective; a custom_oracle computes "
+          "its own (leave objective at its default, criterion 1)");
+    }
+    if (custom_oracle->gain_names() != gains) {
+      std::string have;
+      for (const auto& g : custom_oracle->gain_names()) have += (have.empty() ? "" : ", ") + g;
+      throw std::invalid_argument("custom_oracle takes the gains (" + have +
+                                  "), which must equal the tuned gains in order");
+    }
+  }
+  for (std::size_t i = 0; i < requirements.size(); ++i) {
+    const Requirement& r = requirements[i];
+    if (custom_oracle != nullptr) {
+      const auto& names = custom_oracle->requirement_names();
+      if (std::find(names.begin(), names.end(), r.metric) == names.end()) {
+        std::string have;
+        for (const auto& n : names) have += (have.empty() ? "" : ", ") + n;
+        throw std::invalid_argument(
+            "requirement on '" + r.metric + "': the custom objective computes " +
+            (have.empty() ? std::string("no requirement metric") : "only " + have));
+      }
+    } else {
+      try {
+        (void)sim::parse_metric(r.metric);
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument(std::string("requirement: ") + e.what());
+      }
+    }
+    if (!std::isfinite(r.upper_bound)) {
+      throw std::invalid_argument("requirement " + r.metric + " <= " +
+                                  util::number_text(r.upper_bound) + ": the bound must be finite");
+    }
+    for (std::size_t k = 0; k < i; ++k) {
+      if (requirements[k].metric == r.metric) {
+        throw std::invalid_argument("requirement on " + r.metric + " given twice");
+      }
+    }
+  }
+  if (optimizer && optimizer_needs_gradient(*optimizer) && !requirements.empty()) {
+    throw std::invalid_argument("optimizer '" + std::string(optimizer_name(*optimizer)) +
+                                "' follows gradients, and the requirements have none: use "
+                                "cobyla, isres or direct-l with requirements");
+  }
+  if (optimizer && optimizer_needs_gradient(*optimizer) && !uses_surrogate(strategy)) {
+    throw std::invalid_argument("optimizer '" + std::string(optimizer_name(*optimizer)) +
+                                "' needs a gradient, which the oracle lacks (strategy " +
+                                std::string(strategy_name(strategy)) + ")");
   }
   require_budget("surrogate_budget", surrogate_budget, 1, kMaxSurrogateBudget,
                  "about a second of network evaluations");
@@ -94,6 +190,11 @@ void TuneRequest::validate() const {
     throw std::invalid_argument("kvc_log_offset = " + util::number_text(kvc_log_offset) +
                                 ": must be finite and >= 0 (0: linear search)");
   }
+  if (!(std::isfinite(disagreement_tolerance) && disagreement_tolerance > 0)) {
+    throw std::invalid_argument(
+        "disagreement_tolerance = " + util::number_text(disagreement_tolerance) +
+        ": must be finite and > 0");
+  }
   if (!std::isfinite(task.theta_ref_rad)) {
     throw std::invalid_argument("task theta_ref_rad = " + util::number_text(task.theta_ref_rad) +
                                 ": must be finite");
@@ -108,6 +209,14 @@ void TuneRequest::validate() const {
         "task theta_ref_rad = 0: must be non-zero (a zero step has criterion 0 for every gain "
         "and no settling band)");
   }
+  if (!(std::isfinite(t_final_s) && t_final_s > 0)) {
+    throw std::invalid_argument("t_final_s = " + util::number_text(t_final_s) +
+                                ": must be finite and > 0");
+  }
+  if (!(u_max_V > 0)) {
+    throw std::invalid_argument("u_max_V = " + util::number_text(u_max_V) +
+                                ": must be > 0 (infinity: no actuator limit)");
+  }
   arm.validate();
 }
 
@@ -121,32 +230,73 @@ double first_kvc(const std::vector<std::string>& names, const std::vector<double
   return fixed.kvc_V_s_per_m2;
 }
 
+// Whether a is a better answer than b: accepted beats not; then lower J, or less violation.
+bool better(const MinimizeResult& a, const MinimizeResult& b) {
+  if (a.feasible != b.feasible) return a.feasible;
+  if (a.feasible) return a.objective < b.objective;
+  return a.violation < b.violation;
+}
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
 }  // namespace
 
-TuneResult tune(const TuneRequest& request) {
+TuneSummary tune(const TuneRequest& request) {
   request.validate();
-  if ((request.strategy == "surrogate" || request.strategy == "surrogate-then-oracle") &&
-      request.model == nullptr) {
-    throw std::invalid_argument("strategy '" + request.strategy + "' needs a surrogate model");
+  if (uses_surrogate(request.strategy) && request.model == nullptr) {
+    throw std::invalid_argument("strategy '" + std::string(strategy_name(request.strategy)) +
+                                "' needs a surrogate model");
   }
   const auto start = std::chrono::steady_clock::now();
-  TuneResult result;
+  TuneSummary result;
   result.strategy = request.strategy;
   result.gain_names = request.gains;
-  result.criterion_surrogate = std::numeric_limits<double>::quiet_NaN();
+  result.objective_surrogate = std::numeric_limits<double>::quiet_NaN();
 
-  const OracleObjective oracle(request.arm, request.task, request.gains);
+  std::vector<std::string> requirement_names;
+  std::vector<double> bounds;
+  std::vector<sim::Metric> requirement_metrics;
+  for (const auto& r : request.requirements) {
+    requirement_names.push_back(r.metric);
+    bounds.push_back(r.upper_bound);
+    if (request.custom_oracle == nullptr)
+      requirement_metrics.push_back(sim::parse_metric(r.metric));
+  }
+  const bool constrained = !request.requirements.empty();
+
+  // The oracle: the user's own objective, or the simulator of the request's plant.
+  std::unique_ptr<OracleObjective> builtin;
+  if (request.custom_oracle == nullptr) {
+    sim::SimulationOptions so;
+    so.t_final_s = request.t_final_s;
+    so.max_abs_command_V = request.u_max_V;
+    builtin =
+        std::make_unique<OracleObjective>(request.arm, request.task, request.gains, request.law, so,
+                                          request.objective, requirement_metrics);
+  }
+  const Objective& oracle = builtin ? *builtin : *request.custom_oracle;
+  const long oracle_evaluations_before = oracle.evaluations();  // a custom one may be reused
+
   // The network only for the strategies that use it (an oracle run has no domain limit).
   std::unique_ptr<SurrogateObjective> surrogate;
-  if (request.strategy == "surrogate" || request.strategy == "surrogate-then-oracle") {
-    // The oracle above runs law mpid with the default horizon and integrator: the model
-    // must have been made for those and this plant.
-    surrogate::ModelUse use;
-    use.arm = request.arm;
-    const std::string mismatch =
-        surrogate::check_model_use(*request.model, use, request.allow_model_mismatch);
-    if (!mismatch.empty()) result.notes.push_back(mismatch);
-    surrogate = std::make_unique<SurrogateObjective>(*request.model, request.task, request.gains);
+  if (uses_surrogate(request.strategy)) {
+    if (builtin) {
+      surrogate::ModelUse use;
+      use.arm = request.arm;
+      use.law = request.law;
+      use.t_final_s = request.t_final_s;
+      const std::string mismatch =
+          surrogate::check_model_use(*request.model, use, request.allow_model_mismatch);
+      if (!mismatch.empty()) result.notes.push_back(mismatch);
+    }
+    surrogate = std::make_unique<SurrogateObjective>(
+        *request.model, request.task, request.gains,
+        builtin ? request.objective : std::vector<ObjectiveTerm>{{sim::Metric::criterion, 1.0}},
+        requirement_names);
     surrogate->require_bounds_in_domain(request.lower, request.upper);
   }
 
@@ -154,91 +304,101 @@ TuneResult tune(const TuneRequest& request) {
   base.lower = request.lower;
   base.upper = request.upper;
   base.x_tolerance = request.x_tolerance;
+  base.requirement_bounds = bounds;
   base.log_offset.assign(request.gains.size(), 0.0);
   for (std::size_t i = 0; i < request.gains.size(); ++i) {
     if (request.gains[i] == "kvc") base.log_offset[i] = request.kvc_log_offset;
   }
+  // The local method of every default: BOBYQA models the objective best, but knows no
+  // constraints; with requirements, COBYLA takes them as constraints.
+  const Optimizer local_method = constrained ? Optimizer::cobyla : Optimizer::bobyqa;
 
   MinimizeOptions sweep_options = base;
-  sweep_options.optimizer = "grid";
+  sweep_options.optimizer = Optimizer::grid;
   sweep_options.log_offset.clear();  // the chapter's linear grid
   sweep_options.max_evaluations = request.sweep_points;
-  auto run_sweep = [&] { return minimize(oracle, sweep_options); };
   // The `oracle` strategy (and the fallback to it). The default: DIRECT-L on the budget
-  // less the polish, then BOBYQA from its best point in a box of ± one DIRECT cell
-  // (a third of the box per division, so ±3 % of the coordinate's range) — DIRECT finds
-  // the basin quickly but converges slowly inside it.
-  auto run_oracle = [&](const std::string& optimizer) {
+  // less the polish, then the local method from its best point in a box of ± one DIRECT
+  // cell (a third of the box per division, so ±3 % of the coordinate's range) — DIRECT
+  // finds the basin quickly but converges slowly inside it.
+  auto run_oracle = [&](std::optional<Optimizer> optimizer) {
     MinimizeOptions o = base;
-    o.optimizer = optimizer.empty() ? "direct-l" : optimizer;
-    const int polish = optimizer.empty() ? request.oracle_polish_budget : 0;
+    o.optimizer = optimizer.value_or(Optimizer::direct_l);
+    const int polish = optimizer ? 0 : request.oracle_polish_budget;
     o.max_evaluations = request.oracle_budget - polish;
     MinimizeResult global = minimize(oracle, o);
-    if (polish == 0 || !global.feasible) return global;
+    if (polish == 0 || global.x.empty() || !std::isfinite(global.violation)) return global;
     MinimizeOptions p = base;
-    p.optimizer = "bobyqa";
+    p.optimizer = local_method;
     p.max_evaluations = polish;
     p.start = global.x;
     MinimizeResult local = minimize(oracle, p);
-    local.evaluations += global.evaluations;
-    local.termination = global.termination + "; then " + local.termination;
-    if (!(local.feasible && local.criterion < global.criterion)) {
-      global.evaluations = local.evaluations;
-      global.termination = local.termination;
-      return global;
-    }
-    return local;
+    const long evaluations = local.evaluations + global.evaluations;
+    const std::string termination = global.termination + "; then " + local.termination;
+    MinimizeResult& kept = better(local, global) ? local : global;
+    kept.evaluations = evaluations;
+    kept.termination = termination;
+    return kept;
   };
   const std::string oracle_name =
-      request.optimizer.empty()
-          ? (request.oracle_polish_budget > 0 ? "direct-l+bobyqa" : "direct-l")
-          : request.optimizer;
+      request.optimizer                  ? std::string(optimizer_name(*request.optimizer))
+      : request.oracle_polish_budget > 0 ? "direct-l+" + std::string(optimizer_name(local_method))
+                                         : "direct-l";
 
   MinimizeResult best;
-  if (request.strategy == "sweep") {
+  if (request.strategy == Strategy::sweep) {
     result.optimizer = "grid";
-    best = run_sweep();
-  } else if (request.strategy == "oracle") {
+    best = minimize(oracle, sweep_options);
+  } else if (request.strategy == Strategy::oracle) {
     result.optimizer = oracle_name;
     best = run_oracle(request.optimizer);
   } else {
-    // Global search on the surrogate, then a gradient polish from its best point.
+    // Global search on the surrogate, then a local polish from its best point: L-BFGS on
+    // the network's gradient, or COBYLA with the requirements as constraints.
     MinimizeOptions o = base;
-    o.optimizer = request.optimizer.empty() ? "direct-l" : request.optimizer;
+    o.optimizer = request.optimizer.value_or(Optimizer::direct_l);
     // A grid has sweep_points per gain in every strategy, as the option says.
-    o.max_evaluations = o.optimizer == "grid" ? request.sweep_points : request.surrogate_budget;
+    o.max_evaluations =
+        o.optimizer == Optimizer::grid ? request.sweep_points : request.surrogate_budget;
     MinimizeResult proposal = minimize(*surrogate, o);
-    result.optimizer = o.optimizer;
-    if (request.optimizer.empty() && proposal.feasible) {
+    result.optimizer = std::string(optimizer_name(o.optimizer));
+    if (!request.optimizer && std::isfinite(proposal.violation)) {
       MinimizeOptions polish = base;
-      polish.optimizer = "lbfgs";
+      polish.optimizer = constrained ? Optimizer::cobyla : Optimizer::lbfgs;
       polish.start = proposal.x;
-      polish.max_evaluations = 50;
+      polish.max_evaluations = constrained ? 400 : 50;
+      polish.initial_step = 0.02;
       polish.x_tolerance = std::min(base.x_tolerance, 1e-6);
       const MinimizeResult polished = minimize(*surrogate, polish);
-      if (polished.feasible && polished.criterion <= proposal.criterion) proposal = polished;
-      result.optimizer = "direct-l+lbfgs";
+      if (better(polished, proposal) ||
+          (polished.feasible == proposal.feasible && polished.objective == proposal.objective)) {
+        proposal = polished;
+      }
+      result.optimizer += "+" + std::string(optimizer_name(polish.optimizer));
     }
     result.termination = proposal.termination;
     best = proposal;
-    if (request.strategy == "surrogate-then-oracle") {
+    if (request.strategy == Strategy::surrogate_then_oracle) {
       const Evaluation check = oracle.evaluate(proposal.x.data());
-      const double disagreement = std::fabs(check.criterion - proposal.criterion) / check.criterion;
-      if (!proposal.feasible || !check.feasible ||
+      const double disagreement = std::fabs(check.objective - proposal.objective) / check.objective;
+      if (!std::isfinite(proposal.violation) || !check.feasible ||
           !(disagreement <= request.disagreement_tolerance)) {
         result.notes.push_back(
-            !proposal.feasible ? "the surrogate found no stable gain; fell back to the oracle"
+            !std::isfinite(proposal.violation)
+                ? "the surrogate found no stable gain; fell back to the oracle"
             : !check.feasible
-                ? "the surrogate's proposal is unstable on the oracle (" + check.reason +
-                      "); fell back to the oracle"
+                ? std::string(check.stable() ? "the surrogate's proposal does not settle on the "
+                                             : "the surrogate's proposal is unstable on the ") +
+                      "oracle (" + check.reason + "); fell back to the oracle"
                 : "the surrogate disagrees with the oracle by " +
                       std::to_string(100 * disagreement) + " %; fell back to the oracle");
-        best = run_oracle("");
+        best = run_oracle(std::nullopt);
         result.optimizer += " -> oracle " + oracle_name;
       } else {
-        // Local refinement on the oracle in a box of ±10 % of the range.
+        // Local refinement on the oracle in a box of ±10 % of the range, under the same
+        // requirements as constraints.
         MinimizeOptions refine = base;
-        refine.optimizer = "bobyqa";
+        refine.optimizer = local_method;
         refine.max_evaluations = request.refine_budget;
         refine.start = proposal.x;
         for (std::size_t i = 0; i < request.gains.size(); ++i) {
@@ -247,39 +407,94 @@ TuneResult tune(const TuneRequest& request) {
           refine.upper[i] = std::min(request.upper[i], proposal.x[i] + half);
           if (!(refine.lower[i] < refine.upper[i])) refine.upper[i] = refine.lower[i] + 1e-9 * half;
         }
+        MinimizeResult checked;
+        checked.x = proposal.x;
+        checked.objective = check.objective;
+        checked.requirement_values = check.requirement_values;
+        checked.violation = 0;
+        for (std::size_t j = 0; j < bounds.size(); ++j) {
+          const double b = bounds[j], scale = b != 0 ? std::fabs(b) : 1.0;
+          const double v = check.requirement_values[j];
+          checked.violation += std::isnan(v) ? 1.0 : std::max(0.0, (v - b) / scale);
+        }
+        checked.feasible = checked.violation == 0;
         MinimizeResult refined = minimize(oracle, refine);
-        best = refined.feasible && refined.criterion <= check.criterion
-                   ? refined
-                   : MinimizeResult{proposal.x, check.criterion, true, refined.termination, 0};
-        result.optimizer += " + oracle bobyqa";
+        refined.termination = "oracle refinement: " + refined.termination;
+        checked.termination = refined.termination;
+        best = better(refined, checked) ? refined : checked;
+        result.optimizer += " + oracle " + std::string(optimizer_name(local_method));
+        if (!best.feasible) {
+          result.notes.push_back(
+              "no design near the surrogate's proposal meets every requirement on the oracle; "
+              "fell back to the oracle");
+          MinimizeResult fallback = run_oracle(std::nullopt);
+          if (better(fallback, best)) best = fallback;
+          result.optimizer += " -> oracle " + oracle_name;
+        }
       }
     }
   }
-  if (result.termination.empty() || request.strategy != "surrogate") {
+  if (result.termination.empty() || request.strategy != Strategy::surrogate) {
     result.termination = best.termination;
   }
 
-  // Verify: every reported criterion_oracle comes from the simulator at the reported gain.
+  // Verify: every reported oracle value comes from the oracle at the reported gains — the
+  // search's own run where the oracle searched (the same run, bit for bit), one more run for
+  // the `surrogate` strategy.
   result.gains = best.x;
   result.kvc = first_kvc(request.gains, best.x, request.task.gains);
-  if (request.strategy == "surrogate") {
-    const Evaluation check = oracle.evaluate(best.x.data());
-    result.criterion_oracle = check.criterion;
-    result.stable = check.stable();
-    result.settled = check.feasible;
-    if (!check.feasible) result.notes.push_back("verification on the oracle: " + check.reason);
+  Evaluation verified;
+  if (request.strategy == Strategy::surrogate) {
+    verified = oracle.evaluate(best.x.data());
+    if (!verified.feasible)
+      result.notes.push_back("verification on the oracle: " + verified.reason);
   } else {
-    // Every point the oracle searches accept is settled (hence stable).
-    result.criterion_oracle = best.criterion;
-    result.stable = result.settled = best.feasible;
+    verified.objective = best.objective;
+    verified.requirement_values = best.requirement_values;
+    verified.feasible = std::isfinite(best.violation);  // a settled point was found
+    verified.unsettled = false;
+    if (!verified.feasible) {
+      // No settled point: tell stable from unstable at the point shown.
+      const Evaluation e = oracle.evaluate(best.x.data());
+      verified = e;
+    }
   }
-  result.found = best.feasible && result.settled;
-  if (!best.feasible) result.notes.push_back("no settled gain in bounds");
-  if (result.found) {
+  result.objective_oracle = verified.objective;
+  result.settled = verified.feasible;
+  result.stable = verified.stable();
+  std::vector<double> predicted;
+  if (surrogate) {
+    const Evaluation p = surrogate->evaluate(best.x.data());
+    result.objective_surrogate = p.objective;
+    predicted = p.requirement_values;
+  }
+  std::vector<std::string> violated;
+  for (std::size_t j = 0; j < request.requirements.size(); ++j) {
+    RequirementCheck c;
+    c.metric = request.requirements[j].metric;
+    c.upper_bound = request.requirements[j].upper_bound;
+    c.oracle = j < verified.requirement_values.size() ? verified.requirement_values[j]
+                                                      : std::numeric_limits<double>::quiet_NaN();
+    c.surrogate = j < predicted.size() ? predicted[j] : std::numeric_limits<double>::quiet_NaN();
+    c.margin = c.upper_bound - c.oracle;
+    c.holds = c.oracle <= c.upper_bound;
+    if (!c.holds) violated.push_back(c.metric);
+    result.requirements.push_back(c);
+  }
+  result.feasible = result.settled && violated.empty();
+  if (!result.settled) {
+    result.notes.push_back("no settled gain in bounds");
+  } else if (!violated.empty()) {
+    result.notes.push_back(
+        "no design found in bounds meets every requirement; this is the "
+        "least-violating one (violated: " +
+        joined(violated) + ")");
+  }
+  if (result.settled) {
     for (std::size_t i = 0; i < request.gains.size(); ++i) {
       // 1 % of the range of the coordinate searched (the log coordinate for Kvc: Kvc 2e5
       // in [0, 1e8] is well inside, not "near 0").
-      const MinimizeOptions& o = request.strategy == "sweep" ? sweep_options : base;
+      const MinimizeOptions& o = request.strategy == Strategy::sweep ? sweep_options : base;
       const double s = search_coordinate(o, i, best.x[i]);
       const bool low = s <= 0.01, high = s >= 0.99;
       if (!low && !high) continue;
@@ -293,34 +508,19 @@ TuneResult tune(const TuneRequest& request) {
       result.notes.push_back(out.str());
     }
   }
-  if (surrogate) result.criterion_surrogate = surrogate->evaluate(best.x.data()).criterion;
-  result.oracle_evaluations = oracle.evaluations();
+  // Every metric at the answer, for the report (one more run of the built-in oracle).
+  if (builtin) {
+    const sim::SimulationResult all = builtin->simulate_all_metrics(best.x.data());
+    for (sim::Metric m : sim::all_metrics()) {
+      result.metrics.emplace_back(std::string(sim::metric_name(m)),
+                                  sim::metric_value(all.criteria, m));
+    }
+  }
+  result.oracle_evaluations = oracle.evaluations() - oracle_evaluations_before;
   result.surrogate_evaluations = surrogate ? surrogate->evaluations() : 0;
   result.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
-}
-
-std::string TuneResult::report() const {
-  std::ostringstream out;
-  out.precision(6);
-  if (!found) {
-    out << "no settled gain in bounds (" << strategy << ", " << optimizer << ")\n";
-  } else {
-    for (std::size_t i = 0; i < gains.size(); ++i)
-      out << gain_names[i] << " = " << gains[i] << "\n";
-    out << "criterion on the oracle " << criterion_oracle;
-    if (std::isfinite(criterion_surrogate)) out << ", on the surrogate " << criterion_surrogate;
-    out << (settled  ? ", stable and settled\n"
-            : stable ? ", stable but NOT SETTLED\n"
-                     : ", UNSTABLE\n");
-  }
-  out << "cost: " << oracle_evaluations << " oracle and " << surrogate_evaluations
-      << " surrogate evaluations, " << wall_time_s << " s (" << strategy << ", " << optimizer
-      << ")\n";
-  out << "termination: " << termination << "\n";
-  for (const auto& n : notes) out << "note: " << n << "\n";
-  return out.str();
 }
 
 }  // namespace flextune::tune

@@ -66,8 +66,8 @@ struct Requirement {
 };
 
 struct TuneRequest {
-  Task task;               ///< θref, Mt and the fixed gains
-  plant::ArmParams arm;    ///< the plant (its payload is the task's)
+  Task task;                 ///< θref, Mt and the fixed gains
+  plant::ArmParams arm;      ///< the plant (its payload is the task's)
   std::string law = "mpid";  ///< control::make_law name
   double t_final_s = 10.0;   ///< horizon ts of every oracle run (s)
   /// Actuator limit |u| ≤ u_max applied in the plant while tuning (V); ∞: none.
