@@ -18,3 +18,7 @@ target_link_libraries(tune_regret PRIVATE flextune::flextune)
 # The reference optimum is the one test_tune_regret measures against.
 target_include_directories(tune_regret PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_options(tune_regret PRIVATE -Wall -Wextra)
+
+add_executable(tune_requirements tune_requirements.cpp)
+target_link_libraries(tune_requirements PRIVATE flextune::flextune)
+target_compile_options(tune_requirements PRIVATE -Wall -Wextra)

@@ -126,6 +126,10 @@ constexpr double kViolationPenalty = 10.0;
 /// One requirement's relative violation counts at most this much (an infinite settling
 /// time must not make the penalty infinite: DIRECT needs finite values).
 constexpr double kMaxViolationTerm = 10.0;
+/// COBYLA and ISRES see each constraint tightened by this relative margin: they converge
+/// onto the constraint from either side, and a point a rounding error beyond a bound is
+/// not accepted; aiming 0.1 % inside keeps their last iterates acceptable.
+constexpr double kConstraintMargin = 1e-3;
 /// J = 0 (a zero overshoot objective, say) is as good as it gets; its log is capped.
 constexpr double kSmallestObjective = 1e-300;
 
@@ -247,7 +251,8 @@ class Search {
     if (last_s_.size() != n_ || !std::equal(last_s_.begin(), last_s_.end(), s)) {
       f(s, nullptr, false);
     }
-    for (std::size_t j = 0; j < requirement_count(); ++j) out[j] = last_excess_[j];
+    for (std::size_t j = 0; j < requirement_count(); ++j)
+      out[j] = last_excess_[j] + kConstraintMargin;
   }
 
   MinimizeResult result(std::string termination) const {

@@ -237,6 +237,38 @@ bool better(const MinimizeResult& a, const MinimizeResult& b) {
   return a.violation < b.violation;
 }
 
+// A custom objective seen through the request's requirements: its requirement values
+// picked by name, in request order (it may compute more metrics than are bounded).
+class RequirementView final : public Objective {
+ public:
+  RequirementView(const Objective& inner, const std::vector<std::string>& requirements)
+      : Objective(inner.gain_names(), requirements), inner_(inner) {
+    const auto& names = inner.requirement_names();
+    for (const auto& r : requirements) {
+      pick_.push_back(
+          static_cast<std::size_t>(std::find(names.begin(), names.end(), r) - names.begin()));
+    }
+  }
+  Evaluation evaluate(const double* gains) const override {
+    count();
+    Evaluation e = inner_.evaluate(gains);
+    if (e.requirement_values.size() != inner_.requirement_names().size()) {
+      throw std::logic_error("the custom objective returned " +
+                             std::to_string(e.requirement_values.size()) +
+                             " requirement values for its " +
+                             std::to_string(inner_.requirement_names().size()) + " names");
+    }
+    std::vector<double> picked;
+    for (std::size_t k : pick_) picked.push_back(e.requirement_values[k]);
+    e.requirement_values = std::move(picked);
+    return e;
+  }
+
+ private:
+  const Objective& inner_;
+  std::vector<std::size_t> pick_;
+};
+
 std::string joined(const std::vector<std::string>& v) {
   std::string s;
   for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
@@ -278,8 +310,10 @@ TuneSummary tune(const TuneRequest& request) {
         std::make_unique<OracleObjective>(request.arm, request.task, request.gains, request.law, so,
                                           request.objective, requirement_metrics);
   }
-  const Objective& oracle = builtin ? *builtin : *request.custom_oracle;
-  const long oracle_evaluations_before = oracle.evaluations();  // a custom one may be reused
+  std::unique_ptr<RequirementView> custom;
+  if (!builtin)
+    custom = std::make_unique<RequirementView>(*request.custom_oracle, requirement_names);
+  const Objective& oracle = builtin ? static_cast<const Objective&>(*builtin) : *custom;
 
   // The network only for the strategies that use it (an oracle run has no domain limit).
   std::unique_ptr<SurrogateObjective> surrogate;
@@ -516,7 +550,7 @@ TuneSummary tune(const TuneRequest& request) {
                                   sim::metric_value(all.criteria, m));
     }
   }
-  result.oracle_evaluations = oracle.evaluations() - oracle_evaluations_before;
+  result.oracle_evaluations = oracle.evaluations();
   result.surrogate_evaluations = surrogate ? surrogate->evaluations() : 0;
   result.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

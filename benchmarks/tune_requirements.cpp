@@ -1,0 +1,265 @@
+// Tuning three gains to time-domain requirements (issue 9's goal), against a dense oracle
+// reference:
+//   ./build/benchmarks/tune_requirements [--problems 12] [--seed 7] [--reference-runs 2000]
+//       [--oracle-budgets 30,60,120,240] [--no-surrogate] [--threads 2]
+// Each problem: θref ~ U[5, 25] deg, Mt ~ U[0.25, 0.5] kg; Kp ∈ [300, 800], Kd ∈ [100, 400],
+// Kvc ∈ [0, 1e6] tuned for the criterion under settling_time_s, overshoot_percent and
+// peak_abs_command_V bounds. The bounds are drawn from the unconstrained optimum's own
+// metrics m*. Even problems minimise the criterion (which favours a slow joint): settling
+// m*·U(0.4, 1.2); overshoot with probability 1/2 tight U(0.02, 0.3) %, else loose U(2, 5) %;
+// peak |u|, which is Kp·θref at t = 0, a cap on Kp at U(0.2, 1) of its range. Odd problems
+// minimise ITAE (a fast joint that overshoots): settling m*·U(0.9, 1.5); overshoot tight
+// m*·U(0.3, 0.9) or loose U(2, 5) %; the Kp cap at U(0.4, 1) of its range. About half are active at
+// the constrained optimum (the benchmark counts them); a problem without a feasible design is drawn
+// again. Reference J*: the better of penalised DIRECT-L and ISRES, each with reference-runs oracle
+// runs, both followed by a 300-run COBYLA polish under the constraints. Reported per strategy:
+// designs that violate a requirement on an independent oracle run at the returned gains (must be
+// 0), regret J/J* − 1 (mean, worst), oracle evaluations.
+#include <flextune/tune/tune.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <mutex>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+using namespace flextune;
+
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+const std::vector<std::string> kGains = {"kp", "kd", "kvc"};
+const std::vector<double> kLower = {300, 100, 0}, kUpper = {800, 400, 1e6};
+const std::vector<sim::Metric> kRequirementMetrics = {
+    sim::Metric::settling_time_s, sim::Metric::overshoot_percent, sim::Metric::peak_abs_command_V};
+constexpr std::size_t kRequirements = 3;
+
+struct Problem {
+  tune::TuneRequest request;  // task, gains, bounds, requirements; strategy set per run
+  double reference = 0;       // J*
+  std::vector<double> reference_gains;
+  std::vector<bool> active;  // per requirement: margin at the reference < 1 % of the bound
+  long reference_runs = 0;
+  std::vector<double> free_metrics;  // at the unconstrained optimum
+};
+
+tune::MinimizeResult reference_search(const tune::OracleObjective& oracle,
+                                      const std::vector<double>& bounds, tune::Optimizer global,
+                                      int runs) {
+  tune::MinimizeOptions o;
+  o.optimizer = global;
+  o.lower = kLower;
+  o.upper = kUpper;
+  o.log_offset = {0, 0, 1e4};
+  o.requirement_bounds = bounds;
+  o.max_evaluations = runs;
+  o.x_tolerance = 1e-6;
+  tune::MinimizeResult r = tune::minimize(oracle, o);
+  if (r.x.empty() || !std::isfinite(r.violation)) return r;
+  tune::MinimizeOptions p = o;
+  p.optimizer = bounds.empty() ? tune::Optimizer::bobyqa : tune::Optimizer::cobyla;
+  p.start = r.x;
+  p.max_evaluations = 300;
+  p.initial_step = 0.01;
+  p.x_tolerance = 1e-7;
+  tune::MinimizeResult q = tune::minimize(oracle, p);
+  q.evaluations += r.evaluations;
+  if (q.feasible && (!r.feasible || q.objective < r.objective)) return q;
+  r.evaluations = q.evaluations;
+  return r;
+}
+
+Problem draw_once(std::mt19937_64& rng, int reference_runs, sim::Metric objective) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Problem p;
+  tune::TuneRequest& r = p.request;
+  r.task.theta_ref_rad = (5 + 20 * u(rng)) * kDeg;
+  r.task.payload_mass_kg = 0.25 + 0.25 * u(rng);
+  r.gains = kGains;
+  r.lower = kLower;
+  r.upper = kUpper;
+  r.objective = {{objective, 1.0}};
+  // The unconstrained optimum's metrics set the scale of the settling bound.
+  const tune::OracleObjective free_oracle(r.arm, r.task, kGains, "mpid", {}, r.objective,
+                                          kRequirementMetrics);
+  const tune::OracleObjective plain(r.arm, r.task, kGains, "mpid", {}, r.objective);
+  const tune::MinimizeResult free_best =
+      reference_search(plain, {}, tune::Optimizer::direct_l, reference_runs / 2);
+  const tune::Evaluation m = free_oracle.evaluate(free_best.x.data());
+  p.reference_runs += free_best.evaluations + 1;
+  const double theta_ref = r.task.theta_ref_rad;
+  // The criterion favours a slow joint (a settling bound below its m* is active); ITAE a
+  // fast one, which overshoots and commands Kp·θref at t = 0 (overshoot and peak |u| bounds
+  // below its m* are active).
+  const bool slow = objective == sim::Metric::criterion;
+  const double settling =
+      m.requirement_values[0] * (slow ? 0.4 + 0.8 * u(rng) : 0.9 + 0.6 * u(rng));
+  const double overshoot =
+      u(rng) < 0.5 ? (slow ? 0.02 + 0.28 * u(rng) : m.requirement_values[1] * (0.3 + 0.6 * u(rng)))
+                   : 2.0 + 3.0 * u(rng);
+  // |u(0)| = Kp·θref: the bound caps Kp somewhere in its range.
+  const double peak = theta_ref * (kLower[0] + (slow ? 0.2 + 0.8 * u(rng) : 0.4 + 0.6 * u(rng)) *
+                                                   (kUpper[0] - kLower[0]));
+  r.requirements = {{"settling_time_s", settling},
+                    {"overshoot_percent", overshoot},
+                    {"peak_abs_command_V", peak}};
+  p.free_metrics = m.requirement_values;
+  std::vector<double> bounds;
+  for (const auto& q : r.requirements) bounds.push_back(q.upper_bound);
+  const tune::OracleObjective oracle(r.arm, r.task, kGains, "mpid", {}, r.objective,
+                                     kRequirementMetrics);
+  tune::MinimizeResult best =
+      reference_search(oracle, bounds, tune::Optimizer::direct_l, reference_runs);
+  const tune::MinimizeResult isres =
+      reference_search(oracle, bounds, tune::Optimizer::isres, reference_runs);
+  p.reference_runs += best.evaluations + isres.evaluations;
+  if (isres.feasible && (!best.feasible || isres.objective < best.objective)) best = isres;
+  p.reference = best.feasible ? best.objective : INFINITY;
+  p.reference_gains = best.x;
+  for (std::size_t j = 0; j < kRequirements && best.feasible; ++j) {
+    p.active.push_back(bounds[j] - best.requirement_values[j] < 0.01 * std::fabs(bounds[j]));
+  }
+  return p;
+}
+
+Problem draw_problem(std::mt19937_64& rng, int reference_runs, sim::Metric objective) {
+  long runs = 0;
+  while (true) {
+    Problem p = draw_once(rng, reference_runs, objective);
+    runs += p.reference_runs;
+    p.reference_runs = runs;
+    if (std::isfinite(p.reference)) return p;
+  }
+}
+
+struct Outcome {
+  bool claimed_feasible = false, violates = false;
+  double regret = INFINITY;
+  long oracle_evaluations = 0;
+};
+
+// An independent check: a fresh oracle at the returned gains.
+Outcome judge(const Problem& p, const tune::TuneSummary& s) {
+  Outcome o;
+  o.claimed_feasible = s.feasible;
+  o.oracle_evaluations = s.oracle_evaluations;
+  const tune::OracleObjective oracle(p.request.arm, p.request.task, kGains, "mpid", {},
+                                     p.request.objective, kRequirementMetrics);
+  const tune::Evaluation e = oracle.evaluate(s.gains.data());
+  bool holds = e.feasible;
+  for (std::size_t j = 0; j < kRequirements; ++j) {
+    holds = holds && e.requirement_values[j] <= p.request.requirements[j].upper_bound;
+  }
+  o.violates = s.feasible && !holds;
+  if (s.feasible) o.regret = e.objective / p.reference - 1;
+  return o;
+}
+
+void print_row(const std::string& name, const std::vector<Outcome>& outcomes) {
+  int violations = 0, infeasible = 0;
+  double sum = 0, worst = 0;
+  long evals = 0, max_evals = 0;
+  for (const auto& o : outcomes) {
+    violations += o.violates;
+    infeasible += !o.claimed_feasible;
+    if (o.claimed_feasible) {
+      sum += o.regret;
+      worst = std::max(worst, o.regret);
+    }
+    evals += o.oracle_evaluations;
+    max_evals = std::max(max_evals, o.oracle_evaluations);
+  }
+  const int feasible = static_cast<int>(outcomes.size()) - infeasible;
+  std::printf("%-34s %10d %10d %9.3f %% %9.3f %% %8.1f %6ld\n", name.c_str(), violations,
+              infeasible, feasible > 0 ? 100 * sum / feasible : NAN, 100 * worst,
+              static_cast<double>(evals) / outcomes.size(), max_evals);
+}
+
+template <class Job>
+void parallel(int count, unsigned threads, const Job& job) {
+  std::atomic<int> next{0};
+  std::vector<std::thread> pool;
+  for (unsigned t = 0; t < threads; ++t) {
+    pool.emplace_back([&] {
+      for (int i = next++; i < count; i = next++) job(i);
+    });
+  }
+  for (auto& t : pool) t.join();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int problems = 12, reference_runs = 2000;
+  unsigned long seed = 7;
+  unsigned threads = 2;
+  std::vector<int> budgets = {30, 60, 120, 240};
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const bool has_value = i + 1 < argc;
+    if (a == "--problems" && has_value) {
+      problems = std::max(1, std::atoi(argv[++i]));
+    } else if (a == "--seed" && has_value) {
+      seed = std::strtoul(argv[++i], nullptr, 10);
+    } else if (a == "--reference-runs" && has_value) {
+      reference_runs = std::max(100, std::atoi(argv[++i]));
+    } else if (a == "--threads" && has_value) {
+      threads = static_cast<unsigned>(std::max(1, std::atoi(argv[++i])));
+    } else if (a == "--oracle-budgets" && has_value) {
+      budgets.clear();
+      std::stringstream list(argv[++i]);
+      for (std::string b; std::getline(list, b, ',');) budgets.push_back(std::atoi(b.c_str()));
+    } else {
+      std::fprintf(stderr, "unknown argument %s (see the comment at the top)\n", a.c_str());
+      return 2;
+    }
+  }
+  std::mt19937_64 rng(seed);
+  std::vector<Problem> set;
+  std::vector<std::mt19937_64> rngs;
+  for (int k = 0; k < problems; ++k) rngs.emplace_back(rng());
+  set.resize(problems);
+  parallel(problems, threads, [&](int k) {
+    set[k] = draw_problem(rngs[k], reference_runs,
+                          k % 2 == 0 ? sim::Metric::criterion : sim::Metric::itae_error);
+  });
+  int active = 0, total = 0;
+  for (int k = 0; k < problems; ++k) {
+    const Problem& p = set[k];
+    std::printf("problem %2d: %s, %5.2f deg %4.2f kg; bounds", k,
+                std::string(sim::metric_name(p.request.objective[0].metric)).c_str(),
+                p.request.task.theta_ref_rad / kDeg, p.request.task.payload_mass_kg);
+    for (std::size_t j = 0; j < kRequirements; ++j) {
+      std::printf(" %s<=%.4g%s", p.request.requirements[j].metric.c_str(),
+                  p.request.requirements[j].upper_bound,
+                  j < p.active.size() && p.active[j] ? "*" : "");
+      if (j < p.active.size()) active += p.active[j], ++total;
+    }
+    std::printf(" (free optimum");
+    for (double v : p.free_metrics) std::printf(" %.4g", v);
+    std::printf("); J* %.5g at kp %.1f kd %.1f kvc %.0f (%ld runs)\n", p.reference,
+                p.reference_gains[0], p.reference_gains[1], p.reference_gains[2], p.reference_runs);
+  }
+  std::printf("(* active at the reference: %d of %d requirements)\n\n", active, total);
+  std::printf("%-34s %10s %10s %11s %11s %8s %6s\n", "strategy", "violating", "infeasible",
+              "mean regret", "worst", "evals", "max");
+  for (int budget : budgets) {
+    std::vector<Outcome> outcomes(problems);
+    parallel(problems, threads, [&](int k) {
+      tune::TuneRequest r = set[k].request;
+      r.strategy = tune::Strategy::oracle;
+      r.oracle_budget = budget;
+      r.oracle_polish_budget = budget / 3;
+      outcomes[k] = judge(set[k], tune::tune(r));
+    });
+    print_row("oracle, budget " + std::to_string(budget), outcomes);
+  }
+  return 0;
+}
