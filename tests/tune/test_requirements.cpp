@@ -143,6 +143,28 @@ int main() {
     bad.objective = {{sim::Metric::itae_error, 1.0}};
     CHECK_THROWS_WITH(tune::tune(bad), "a custom_oracle computes its own");
   }
+  // Automatic budgets: the one-gain defaults measured in benchmarks/tune_regret, scaled
+  // ones for several gains or requirements (benchmarks/tune_requirements).
+  {
+    tune::TuneRequest r;
+    const tune::Budgets one = tune::resolve_budgets(r);
+    CHECK(one.oracle_budget == 16 && one.oracle_polish_budget == 6 && one.refine_budget == 6 &&
+          one.surrogate_budget == 200);
+    r.oracle_budget = 7;  // a small budget keeps most of it for the global search
+    CHECK(tune::resolve_budgets(r).oracle_polish_budget == 2);
+    r = {};
+    r.gains = {"kp", "kd", "kvc"};
+    r.lower = {300, 100, 0};
+    r.upper = {800, 400, 1e6};
+    const tune::Budgets three = tune::resolve_budgets(r);
+    CHECK(three.oracle_budget == 120 && three.oracle_polish_budget == 40 &&
+          three.refine_budget == 24 && three.surrogate_budget == 2000);
+    r = {};
+    r.requirements = {{"overshoot_percent", 2.0}};
+    CHECK(tune::resolve_budgets(r).oracle_budget == 40);
+    r.refine_budget = 9;
+    CHECK(tune::resolve_budgets(r).refine_budget == 9);
+  }
   // Refusals of the built-in problem.
   {
     tune::TuneRequest r;

@@ -162,13 +162,17 @@ int main() {
   CHECK_THROWS_WITH(bad.validate(), "kp = 1e+07: must be finite with |kp| <= 1e+06");
   bad = {};
   bad.oracle_budget = 1000000000;
-  CHECK_THROWS_WITH(bad.validate(), "oracle_budget = 1000000000: must be >= 1 and <= 1000");
+  CHECK_THROWS_WITH(bad.validate(), "oracle_budget = 1000000000: must be >= 0 and <= 1000");
   bad = {};
-  bad.oracle_polish_budget = bad.oracle_budget;
-  CHECK_THROWS_WITH(bad.validate(), "oracle_polish_budget");
+  bad.oracle_budget = 20;
+  bad.oracle_polish_budget = 20;
+  CHECK_THROWS_WITH(bad.validate(), "oracle_polish_budget = 20: must be >= 0 and <= 19");
+  bad = {};  // automatic: 16 for one gain
+  bad.oracle_polish_budget = 16;
+  CHECK_THROWS_WITH(bad.validate(), "oracle_polish_budget = 16: must be >= 0 and <= 15");
   bad = {};
-  bad.refine_budget = 0;
-  CHECK_THROWS_WITH(bad.validate(), "refine_budget = 0");
+  bad.refine_budget = -1;
+  CHECK_THROWS_WITH(bad.validate(), "refine_budget = -1: must be >= 0");
   bad = {};
   bad.gains = {"kp", "kd", "kvc"};
   bad.lower = {300, 100, 0};

@@ -69,6 +69,23 @@ void require_budget(const char* name, long value, long low, long cap, const char
 
 }  // namespace
 
+Budgets resolve_budgets(const TuneRequest& r) {
+  const bool one_gain_plain = r.gains.size() == 1 && r.requirements.empty();
+  Budgets b;
+  b.surrogate_budget = r.surrogate_budget > 0 ? r.surrogate_budget : one_gain_plain ? 200 : 2000;
+  b.oracle_budget = r.oracle_budget > 0 ? r.oracle_budget
+                    : one_gain_plain    ? 16
+                                        : 40 * static_cast<int>(r.gains.size());
+  if (r.oracle_polish_budget >= 0) {
+    b.oracle_polish_budget = r.oracle_polish_budget;
+  } else {
+    b.oracle_polish_budget =
+        one_gain_plain ? std::min(6, b.oracle_budget * 3 / 8) : b.oracle_budget / 3;
+  }
+  b.refine_budget = r.refine_budget > 0 ? r.refine_budget : one_gain_plain ? 6 : 24;
+  return b;
+}
+
 void TuneRequest::validate() const {
   (void)strategy_name(strategy);
   if (gains.empty()) throw std::invalid_argument("no gain to tune");
@@ -172,12 +189,21 @@ void TuneRequest::validate() const {
                                 "' needs a gradient, which the oracle lacks (strategy " +
                                 std::string(strategy_name(strategy)) + ")");
   }
-  require_budget("surrogate_budget", surrogate_budget, 1, kMaxSurrogateBudget,
-                 "about a second of network evaluations");
-  require_budget("oracle_budget", oracle_budget, 1, kMaxOracleBudget, "about 3 s of oracle runs");
-  require_budget("oracle_polish_budget", oracle_polish_budget, 0, oracle_budget - 1,
-                 "the polish is part of oracle_budget and leaves the global search one or more");
-  require_budget("refine_budget", refine_budget, 1, kMaxOracleBudget, "about 3 s of oracle runs");
+  // 0 (−1 for the polish) is automatic; see resolve_budgets.
+  require_budget("surrogate_budget", surrogate_budget, 0, kMaxSurrogateBudget,
+                 "about a second of network evaluations; 0: automatic");
+  require_budget("oracle_budget", oracle_budget, 0, kMaxOracleBudget,
+                 "about 3 s of oracle runs; 0: automatic");
+  if (oracle_polish_budget != -1) {
+    const int budget = resolve_budgets(*this).oracle_budget;
+    require_budget("oracle_polish_budget", oracle_polish_budget, 0, budget - 1,
+                   "the polish is part of oracle_budget and leaves the global search one or "
+                   "more; -1: automatic");
+  }
+  require_budget("refine_budget", refine_budget, 0, kMaxOracleBudget,
+                 "about 3 s of oracle runs; 0: automatic");
+  require_budget("corrections", corrections, 0, kMaxOracleBudget,
+                 "each is one oracle run of the refinement");
   double sweep_evaluations = 1;
   for (std::size_t i = 0; i < gains.size(); ++i) sweep_evaluations *= sweep_points;
   if (sweep_points < 2 || sweep_evaluations > static_cast<double>(kMaxSweepEvaluations)) {
@@ -269,6 +295,97 @@ class RequirementView final : public Objective {
   std::vector<std::size_t> pick_;
 };
 
+// An oracle evaluation as a search result (violation measured as minimize() does).
+MinimizeResult as_result(const std::vector<double>& x, const Evaluation& e,
+                         const std::vector<double>& bounds) {
+  MinimizeResult r;
+  r.x = x;
+  r.objective = e.feasible ? e.objective : std::numeric_limits<double>::infinity();
+  r.requirement_values = e.requirement_values;
+  if (!e.feasible) {
+    r.violation = std::numeric_limits<double>::infinity();
+    return r;
+  }
+  for (std::size_t j = 0; j < bounds.size(); ++j) {
+    const double b = bounds[j], scale = b != 0 ? std::fabs(b) : 1.0;
+    const double v = e.requirement_values[j];
+    r.violation += std::isnan(v) ? 1.0 : std::max(0.0, (v - b) / scale);
+  }
+  r.feasible = r.violation == 0;
+  return r;
+}
+
+// The surrogate made to agree with the oracle at one point (zeroth-order model
+// management): J scaled by J_oracle/J_surrogate there, each requirement value shifted by
+// r_oracle − r_surrogate there.
+class CorrectedSurrogate final : public Objective {
+ public:
+  CorrectedSurrogate(const Objective& surrogate, double scale, std::vector<double> shift)
+      : Objective(surrogate.gain_names(), surrogate.requirement_names()),
+        surrogate_(surrogate),
+        scale_(scale),
+        shift_(std::move(shift)) {}
+  Evaluation evaluate(const double* gains) const override {
+    count();
+    Evaluation e = surrogate_.evaluate(gains);
+    e.objective *= scale_;
+    for (std::size_t j = 0; j < shift_.size(); ++j) e.requirement_values[j] += shift_[j];
+    return e;
+  }
+
+ private:
+  const Objective& surrogate_;
+  double scale_;
+  std::vector<double> shift_;
+};
+
+// Up to `steps` corrected-surrogate steps from the oracle's evaluation `at` of best.x:
+// each re-optimises the corrected surrogate under the requirements in the local box around
+// the last point and evaluates its optimum on the oracle. Stops when a step no longer moves
+// (by 1e-4 of the range), the oracle's run there does not settle, or the steps are spent.
+// `best` becomes the better of itself and every point evaluated; returns the oracle runs.
+template <class LocalBox>
+int corrected_steps(const Objective& surrogate, const Objective& oracle,
+                    const MinimizeOptions& base, const LocalBox& local_box, Evaluation at,
+                    int steps, MinimizeResult& best) {
+  std::vector<double> x = best.x;
+  int used = 0;
+  while (used < steps) {
+    const Evaluation predicted = surrogate.evaluate(x.data());
+    const bool scalable = std::isfinite(at.objective) && at.objective > 0 &&
+                          std::isfinite(predicted.objective) && predicted.objective > 0;
+    std::vector<double> shift(at.requirement_values.size(), 0.0);
+    for (std::size_t j = 0; j < shift.size(); ++j) {
+      const double d = at.requirement_values[j] - predicted.requirement_values[j];
+      if (std::isfinite(d)) shift[j] = d;
+    }
+    const CorrectedSurrogate corrected(surrogate, scalable ? at.objective / predicted.objective : 1,
+                                       shift);
+    MinimizeOptions m = local_box(x);
+    m.optimizer = Optimizer::cobyla;
+    m.max_evaluations = 400;
+    m.initial_step = 0.1;
+    m.x_tolerance = 1e-6;
+    const MinimizeResult step = minimize(corrected, m);
+    if (!std::isfinite(step.violation)) break;
+    double moved = 0;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      moved = std::max(moved, std::fabs(search_coordinate(base, i, step.x[i]) -
+                                        search_coordinate(base, i, x[i])));
+    }
+    if (moved < 1e-4) break;
+    const Evaluation e = oracle.evaluate(step.x.data());
+    ++used;
+    MinimizeResult r = as_result(step.x, e, base.requirement_bounds);
+    r.termination = "corrected-surrogate step " + std::to_string(used);
+    if (better(r, best)) best = r;
+    if (!e.feasible) break;
+    x = step.x;
+    at = e;
+  }
+  return used;
+}
+
 std::string joined(const std::vector<std::string>& v) {
   std::string s;
   for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
@@ -334,6 +451,7 @@ TuneSummary tune(const TuneRequest& request) {
     surrogate->require_bounds_in_domain(request.lower, request.upper);
   }
 
+  const Budgets budgets = resolve_budgets(request);
   MinimizeOptions base;
   base.lower = request.lower;
   base.upper = request.upper;
@@ -358,8 +476,8 @@ TuneSummary tune(const TuneRequest& request) {
   auto run_oracle = [&](std::optional<Optimizer> optimizer) {
     MinimizeOptions o = base;
     o.optimizer = optimizer.value_or(Optimizer::direct_l);
-    const int polish = optimizer ? 0 : request.oracle_polish_budget;
-    o.max_evaluations = request.oracle_budget - polish;
+    const int polish = optimizer ? 0 : budgets.oracle_polish_budget;
+    o.max_evaluations = budgets.oracle_budget - polish;
     MinimizeResult global = minimize(oracle, o);
     if (polish == 0 || global.x.empty() || !std::isfinite(global.violation)) return global;
     MinimizeOptions p = base;
@@ -376,7 +494,7 @@ TuneSummary tune(const TuneRequest& request) {
   };
   const std::string oracle_name =
       request.optimizer                  ? std::string(optimizer_name(*request.optimizer))
-      : request.oracle_polish_budget > 0 ? "direct-l+" + std::string(optimizer_name(local_method))
+      : budgets.oracle_polish_budget > 0 ? "direct-l+" + std::string(optimizer_name(local_method))
                                          : "direct-l";
 
   MinimizeResult best;
@@ -393,7 +511,7 @@ TuneSummary tune(const TuneRequest& request) {
     o.optimizer = request.optimizer.value_or(Optimizer::direct_l);
     // A grid has sweep_points per gain in every strategy, as the option says.
     o.max_evaluations =
-        o.optimizer == Optimizer::grid ? request.sweep_points : request.surrogate_budget;
+        o.optimizer == Optimizer::grid ? request.sweep_points : budgets.surrogate_budget;
     MinimizeResult proposal = minimize(*surrogate, o);
     result.optimizer = std::string(optimizer_name(o.optimizer));
     if (!request.optimizer && std::isfinite(proposal.violation)) {
@@ -430,33 +548,38 @@ TuneSummary tune(const TuneRequest& request) {
         result.optimizer += " -> oracle " + oracle_name;
       } else {
         // Local refinement on the oracle in a box of ±10 % of the range, under the same
-        // requirements as constraints.
-        MinimizeOptions refine = base;
-        refine.optimizer = local_method;
-        refine.max_evaluations = request.refine_budget;
-        refine.start = proposal.x;
-        for (std::size_t i = 0; i < request.gains.size(); ++i) {
-          const double half = 0.1 * (request.upper[i] - request.lower[i]);
-          refine.lower[i] = std::max(request.lower[i], proposal.x[i] - half);
-          refine.upper[i] = std::min(request.upper[i], proposal.x[i] + half);
-          if (!(refine.lower[i] < refine.upper[i])) refine.upper[i] = refine.lower[i] + 1e-9 * half;
+        // requirements as constraints: corrected-surrogate steps first (with requirements),
+        // then the local method on the oracle with what is left of the budget.
+        const auto local_box = [&](const std::vector<double>& centre) {
+          MinimizeOptions box = base;
+          for (std::size_t i = 0; i < request.gains.size(); ++i) {
+            const double half = 0.1 * (request.upper[i] - request.lower[i]);
+            box.lower[i] = std::max(request.lower[i], centre[i] - half);
+            box.upper[i] = std::min(request.upper[i], centre[i] + half);
+            if (!(box.lower[i] < box.upper[i])) box.upper[i] = box.lower[i] + 1e-9 * half;
+          }
+          box.start = centre;
+          return box;
+        };
+        MinimizeResult checked = as_result(proposal.x, check, bounds);
+        checked.termination = "the surrogate's proposal";
+        MinimizeResult refined = checked;
+        int used = 0;
+        if (constrained) {
+          used = corrected_steps(*surrogate, oracle, base, local_box, check,
+                                 std::min(request.corrections, budgets.refine_budget), refined);
+          if (used > 0) result.optimizer += " + " + std::to_string(used) + " corrected steps";
         }
-        MinimizeResult checked;
-        checked.x = proposal.x;
-        checked.objective = check.objective;
-        checked.requirement_values = check.requirement_values;
-        checked.violation = 0;
-        for (std::size_t j = 0; j < bounds.size(); ++j) {
-          const double b = bounds[j], scale = b != 0 ? std::fabs(b) : 1.0;
-          const double v = check.requirement_values[j];
-          checked.violation += std::isnan(v) ? 1.0 : std::max(0.0, (v - b) / scale);
+        if (budgets.refine_budget - used >= 2) {
+          MinimizeOptions refine = local_box(refined.x);
+          refine.optimizer = local_method;
+          refine.max_evaluations = budgets.refine_budget - used;
+          MinimizeResult local = minimize(oracle, refine);
+          local.termination = "oracle refinement: " + local.termination;
+          if (better(local, refined)) refined = local;
+          result.optimizer += " + oracle " + std::string(optimizer_name(local_method));
         }
-        checked.feasible = checked.violation == 0;
-        MinimizeResult refined = minimize(oracle, refine);
-        refined.termination = "oracle refinement: " + refined.termination;
-        checked.termination = refined.termination;
-        best = better(refined, checked) ? refined : checked;
-        result.optimizer += " + oracle " + std::string(optimizer_name(local_method));
+        best = refined;
         if (!best.feasible) {
           result.notes.push_back(
               "no design near the surrogate's proposal meets every requirement on the oracle; "

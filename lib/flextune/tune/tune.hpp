@@ -84,12 +84,26 @@ struct TuneRequest {
   /// direct-l then a bobyqa (cobyla) polish for `oracle` (and the fallback to it). A named
   /// optimizer runs alone on the whole budget.
   std::optional<Optimizer> optimizer;
-  int surrogate_budget = 200;  ///< surrogate evaluations for the global search, ≤ 1e5
+  /// Surrogate evaluations for the global search, ≤ 1e5 (0: automatic — 200 for one gain
+  /// without requirements, 2000 otherwise; a network evaluation costs microseconds).
+  int surrogate_budget = 0;
   /// Oracle evaluations of the `oracle` strategy (global search and polish), ≤ 1000.
-  int oracle_budget = 16;
-  /// Of oracle_budget, the evaluations of the default's local polish (0: none).
-  int oracle_polish_budget = 6;
-  int refine_budget = 6;  ///< oracle evaluations of the surrogate-then-oracle refinement
+  /// 0: automatic — 16 for one gain without requirements (measured: benchmarks/tune_regret),
+  /// else 40 per tuned gain (benchmarks/tune_requirements: 120 for three gains reach 0.02 %
+  /// mean regret where 60 leave some problems without a feasible design).
+  int oracle_budget = 0;
+  /// Of oracle_budget, the evaluations of the default's local polish (0: none; −1:
+  /// automatic — 6 of the one-gain default 16, three eighths of a smaller one, a third
+  /// otherwise).
+  int oracle_polish_budget = -1;
+  /// Oracle evaluations of the surrogate-then-oracle refinement (0: automatic — 6 for one
+  /// gain without requirements, else 24).
+  int refine_budget = 0;
+  /// surrogate-then-oracle with requirements: at most this many corrected-surrogate steps
+  /// open the refinement (each one oracle run, within refine_budget): the surrogate, scaled
+  /// and shifted to agree with the oracle at the last point, is re-optimised under the
+  /// requirements, and the oracle evaluates its optimum; COBYLA on the oracle finishes.
+  int corrections = 8;
   int sweep_points = 40;  ///< per gain: `sweep`, and optimizer "grid" in any strategy;
                           ///< points^gains ≤ 1e5
   /// The oracle's global search and polish see Kvc in the coordinate log(Kvc − lower +
@@ -118,6 +132,12 @@ struct TuneRequest {
   /// model, which tune() requires for the surrogate strategies).
   void validate() const;
 };
+
+/// The budgets a request runs with, its automatic ones (0, or −1 for the polish) resolved.
+struct Budgets {
+  int surrogate_budget = 0, oracle_budget = 0, oracle_polish_budget = 0, refine_budget = 0;
+};
+Budgets resolve_budgets(const TuneRequest& request);
 
 /// One requirement at the answer.
 struct RequirementCheck {
