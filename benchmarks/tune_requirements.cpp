@@ -2,6 +2,10 @@
 // reference:
 //   ./build/benchmarks/tune_requirements [--problems 12] [--seed 7] [--reference-runs 2000]
 //       [--oracle-budgets 30,60,120,240] [--no-surrogate] [--threads 2]
+//       [--problems-file F] [--penalty 10] [--corrections 8] [--refine-budget 24]
+// --problems-file keeps the drawn problems and their reference in F (JSON) and reads them
+// from there when F exists and was made with the same seed, count and reference runs:
+// settings can then be compared without recomputing the reference.
 // Each problem: θref ~ U[5, 25] deg, Mt ~ U[0.25, 0.5] kg; Kp ∈ [300, 800], Kd ∈ [100, 400],
 // Kvc ∈ [0, 1e6] tuned for the criterion under settling_time_s, overshoot_percent and
 // peak_abs_command_V bounds. The bounds are drawn from the unconstrained optimum's own
@@ -15,7 +19,10 @@
 // runs, both followed by a 300-run COBYLA polish under the constraints. Reported per strategy:
 // designs that violate a requirement on an independent oracle run at the returned gains (must be
 // 0), regret J/J* − 1 (mean, worst), oracle evaluations.
+#include <flextune/io/atomic_file.hpp>
 #include <flextune/tune/tune.hpp>
+
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <atomic>
@@ -23,6 +30,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <random>
 #include <sstream>
@@ -139,6 +148,46 @@ Problem draw_problem(std::mt19937_64& rng, int reference_runs, sim::Metric objec
   }
 }
 
+nlohmann::json to_json(const std::vector<Problem>& set) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const Problem& p : set) {
+    nlohmann::json req = nlohmann::json::array();
+    for (const auto& r : p.request.requirements) req.push_back({r.metric, r.upper_bound});
+    a.push_back({{"theta_ref_rad", p.request.task.theta_ref_rad},
+                 {"payload_kg", p.request.task.payload_mass_kg},
+                 {"objective", std::string(sim::metric_name(p.request.objective[0].metric))},
+                 {"requirements", req},
+                 {"reference", p.reference},
+                 {"reference_gains", p.reference_gains},
+                 {"active", p.active},
+                 {"reference_runs", p.reference_runs},
+                 {"free_metrics", p.free_metrics}});
+  }
+  return a;
+}
+
+std::vector<Problem> from_json(const nlohmann::json& a) {
+  std::vector<Problem> set;
+  for (const auto& j : a) {
+    Problem p;
+    tune::TuneRequest& r = p.request;
+    r.task.theta_ref_rad = j.at("theta_ref_rad");
+    r.task.payload_mass_kg = j.at("payload_kg");
+    r.gains = kGains;
+    r.lower = kLower;
+    r.upper = kUpper;
+    r.objective = {{sim::parse_metric(j.at("objective").get<std::string>()), 1.0}};
+    for (const auto& q : j.at("requirements")) r.requirements.push_back({q.at(0), q.at(1)});
+    p.reference = j.at("reference");
+    p.reference_gains = j.at("reference_gains").get<std::vector<double>>();
+    p.active = j.at("active").get<std::vector<bool>>();
+    p.reference_runs = j.at("reference_runs");
+    p.free_metrics = j.at("free_metrics").get<std::vector<double>>();
+    set.push_back(p);
+  }
+  return set;
+}
+
 struct Outcome {
   bool claimed_feasible = false, violates = false;
   double regret = INFINITY;
@@ -201,6 +250,9 @@ int main(int argc, char** argv) {
   unsigned long seed = 7;
   unsigned threads = 2;
   std::vector<int> budgets = {30, 60, 120, 240};
+  std::string problems_file;
+  double penalty = tune::MinimizeOptions{}.violation_penalty;
+  int corrections = tune::TuneRequest{}.corrections, refine_budget = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool has_value = i + 1 < argc;
@@ -212,6 +264,14 @@ int main(int argc, char** argv) {
       reference_runs = std::max(100, std::atoi(argv[++i]));
     } else if (a == "--threads" && has_value) {
       threads = static_cast<unsigned>(std::max(1, std::atoi(argv[++i])));
+    } else if (a == "--problems-file" && has_value) {
+      problems_file = argv[++i];
+    } else if (a == "--penalty" && has_value) {
+      penalty = std::atof(argv[++i]);
+    } else if (a == "--corrections" && has_value) {
+      corrections = std::atoi(argv[++i]);
+    } else if (a == "--refine-budget" && has_value) {
+      refine_budget = std::atoi(argv[++i]);
     } else if (a == "--oracle-budgets" && has_value) {
       budgets.clear();
       std::stringstream list(argv[++i]);
@@ -225,11 +285,23 @@ int main(int argc, char** argv) {
   std::vector<Problem> set;
   std::vector<std::mt19937_64> rngs;
   for (int k = 0; k < problems; ++k) rngs.emplace_back(rng());
-  set.resize(problems);
-  parallel(problems, threads, [&](int k) {
-    set[k] = draw_problem(rngs[k], reference_runs,
-                          k % 2 == 0 ? sim::Metric::criterion : sim::Metric::itae_error);
-  });
+  const nlohmann::json key = {{"seed", seed}, {"problems", problems}, {"reference_runs", reference_runs}};
+  if (!problems_file.empty() && std::filesystem::exists(problems_file)) {
+    std::ifstream in(problems_file);
+    const nlohmann::json saved = nlohmann::json::parse(in);
+    if (saved.at("key") == key) set = from_json(saved.at("problems"));
+  }
+  if (set.empty()) {
+    set.resize(problems);
+    parallel(problems, threads, [&](int k) {
+      set[k] = draw_problem(rngs[k], reference_runs,
+                            k % 2 == 0 ? sim::Metric::criterion : sim::Metric::itae_error);
+    });
+    if (!problems_file.empty()) {
+      io::write_file_atomically(problems_file,
+                                nlohmann::json{{"key", key}, {"problems", to_json(set)}}.dump(1));
+    }
+  }
   int active = 0, total = 0;
   for (int k = 0; k < problems; ++k) {
     const Problem& p = set[k];
@@ -257,6 +329,7 @@ int main(int argc, char** argv) {
       r.strategy = tune::Strategy::oracle;
       r.oracle_budget = budget;
       r.oracle_polish_budget = budget / 3;
+      r.violation_penalty = penalty;
       outcomes[k] = judge(set[k], tune::tune(r));
     });
     print_row("oracle, budget " + std::to_string(budget), outcomes);

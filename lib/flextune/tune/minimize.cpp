@@ -109,6 +109,10 @@ void MinimizeOptions::validate(std::size_t dimension) const {
     throw std::invalid_argument("initial_step = " + util::number_text(initial_step) +
                                 ": must be in (0, 1]");
   }
+  if (!(std::isfinite(violation_penalty) && violation_penalty > 0)) {
+    throw std::invalid_argument("violation_penalty = " + util::number_text(violation_penalty) +
+                                ": must be finite and > 0");
+  }
   for (double b : requirement_bounds) {
     if (!std::isfinite(b)) {
       throw std::invalid_argument("requirement bound " + util::number_text(b) + ": must be finite");
@@ -119,10 +123,6 @@ void MinimizeOptions::validate(std::size_t dimension) const {
 namespace {
 
 constexpr double kInfeasibleMargin = 5.0;
-/// Per unit of relative violation, in log J: a 10 % excess over a bound costs a factor e.
-/// Above the Lagrange multipliers measured on the arm's requirements (of order one in these
-/// units), so the penalised minimum sits on the active constraint rather than beyond it.
-constexpr double kViolationPenalty = 10.0;
 /// One requirement's relative violation counts at most this much (an infinite settling
 /// time must not make the penalty infinite: DIRECT needs finite values).
 constexpr double kMaxViolationTerm = 10.0;
@@ -213,7 +213,7 @@ class Search {
         last_excess_[j] = relative_excess(j, e.requirement_values[j]);
         violation += std::max(0.0, last_excess_[j]);
       }
-      value = log_j + (penalise_requirements ? kViolationPenalty * violation : 0.0);
+      value = log_j + (penalise_requirements ? options_.violation_penalty * violation : 0.0);
       worst_feasible_ = std::max(worst_feasible_, value);
       if (violation == 0) {
         if (log_j < best_value_) {

@@ -9,7 +9,7 @@
 //
 // Requirements (upper bounds on metrics) enter the optimisers that cannot take
 // constraints as an exact penalty: a feasible point that violates them by a relative
-// amount v scores log J + kViolationPenalty·v, so the penalised minimum lies on the
+// amount v scores log J + violation_penalty·v, so the penalised minimum lies on the
 // constraint (for penalties above the Lagrange multiplier, which in these log units is of
 // order one). COBYLA and ISRES get them as NLopt constraints. Either way, only a point
 // that meets every requirement is returned as feasible.
@@ -48,6 +48,12 @@ struct MinimizeOptions {
   /// entry, or empty: none). A point is accepted when it is feasible and every value is
   /// ≤ its bound; violations are measured relative to |bound| (1 for a bound of 0).
   std::vector<double> requirement_bounds;
+  /// Per unit of relative violation, in log J (the exact penalty of the methods that do not
+  /// take constraints; see the top of this file). > 0. Chosen on the 12 problems of
+  /// `benchmarks/tune_requirements --seed 7` (oracle strategy, 120 runs; mean / worst
+  /// regret): 1: 0.69 % / 8.0 %; 2: 0.18 / 1.86; 3: 0.17 / 1.86; 5 and 10: 0.35 / 2.08;
+  /// 30: 0.37 / 2.08 and one problem left without a feasible design.
+  double violation_penalty = 3.0;
   int max_evaluations = 200;  ///< ≥ 1; for "grid": the number of points per gain
   /// Stop when a step changes every gain by less than this fraction of its range (of its
   /// logarithmic coordinate's range for a gain with a log_offset).

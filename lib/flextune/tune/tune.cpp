@@ -457,6 +457,7 @@ TuneSummary tune(const TuneRequest& request) {
   base.upper = request.upper;
   base.x_tolerance = request.x_tolerance;
   base.requirement_bounds = bounds;
+  base.violation_penalty = request.violation_penalty;
   base.log_offset.assign(request.gains.size(), 0.0);
   for (std::size_t i = 0; i < request.gains.size(); ++i) {
     if (request.gains[i] == "kvc") base.log_offset[i] = request.kvc_log_offset;

@@ -111,6 +111,8 @@ struct TuneRequest {
   /// points where the criterion changes. The sweep stays the chapter's linear grid.
   double kvc_log_offset = 1e4;
   double x_tolerance = 1e-4;  ///< fraction of each gain's range
+  /// The penalty per unit of relative requirement violation (MinimizeOptions).
+  double violation_penalty = MinimizeOptions{}.violation_penalty;
   /// surrogate-then-oracle: relative |J_oracle − J_surrogate| / J_oracle above which the
   /// network is not trusted and the oracle takes over.
   double disagreement_tolerance = 0.5;
