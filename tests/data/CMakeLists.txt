@@ -1,7 +1,11 @@
 flextune_add_test(test_design unit test_design.cpp)
 flextune_add_test(test_dataset_io unit test_dataset_io.cpp)
+flextune_add_test(test_dataset_metrics unit test_dataset_metrics.cpp)
 # Runs the oracle on a few dozen patterns (about 0.1 s in Release).
 flextune_add_test(test_dataset_resume integration test_dataset_resume.cpp)
 flextune_add_test(test_dataset_reason integration test_dataset_reason.cpp)
 # A failed save or a failing pattern: a clean error, the last checkpoint kept (0.5 s).
 flextune_add_test(test_generate_failures integration test_generate_failures.cpp)
+# Metric columns and the actuator limit, generated, resumed and refused (about 50 runs with
+# every metric observed).
+flextune_add_test(test_generate_metrics integration test_generate_metrics.cpp)

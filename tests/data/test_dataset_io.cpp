@@ -67,9 +67,9 @@ int main() {
     CHECK(d.missing_rows() == 2);
     CHECK_THROWS_WITH(parse_dataset(kHeader + "30,0.3,400,200,0,1e-4,1\n", meta, "m.csv"),
                       "theta_ref_deg = 30 is outside the domain [5, 25]");
-    meta["format_version"] = 2;
+    meta["format_version"] = 3;
     CHECK_THROWS_WITH(parse_dataset(kHeader + "10,0.3,400,200,0,1e-4,1\n", meta, "m.csv"),
-                      "format_version must be 1");
+                      "format_version must be 1 or 2, got 3");
   }
 
   // Domain overrides from JSON.

@@ -3,9 +3,11 @@
 #include <flextune/io/atomic_file.hpp>
 #include <flextune/io/csv.hpp>
 #include <flextune/io/json_file.hpp>
+#include <flextune/sim/metric.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 #include <stdexcept>
 
@@ -22,11 +24,36 @@ std::size_t Dataset::missing_rows() const {
   return n > static_cast<std::int64_t>(size()) ? static_cast<std::size_t>(n) - size() : 0;
 }
 
+const std::vector<double>* Dataset::metric_column(std::string_view name) const {
+  for (std::size_t m = 0; m < metric_names.size() && m < metric_values.size(); ++m) {
+    if (metric_names[m] == name) return &metric_values[m];
+  }
+  return nullptr;
+}
+
+nlohmann::json upgraded_provenance(const nlohmann::json& sidecar) {
+  if (!sidecar.is_object() || !sidecar.contains("format_version") ||
+      sidecar["format_version"] != 1) {
+    return sidecar;
+  }
+  nlohmann::json p = sidecar;
+  p["format_version"] = 2;
+  if (!p.contains("metrics")) p["metrics"] = nlohmann::json::array();
+  if (!p.contains("u_max_V")) p["u_max_V"] = nullptr;
+  return p;
+}
+
 std::filesystem::path sidecar_path(const std::filesystem::path& csv_path) {
   return csv_path.string() + ".meta.json";
 }
 
 namespace {
+
+// Stable runs have every metric finite, except these two, which are +inf by definition
+// when the run does not settle or never reaches 90 % of the step (sim::Criteria).
+bool may_be_infinite(sim::Metric m) {
+  return m == sim::Metric::settling_time_s || m == sim::Metric::rise_time_s;
+}
 
 // The CSV has no quoting: a reason keeps its words, with ',' and line breaks replaced.
 std::string csv_field(std::string text) {
@@ -46,9 +73,22 @@ std::string format_dataset_csv(const Dataset& data) {
       data.index.size() == data.size() &&
       std::all_of(data.index.begin(), data.index.end(), [](std::int64_t i) { return i >= 0; });
   const bool with_reason = data.reason.size() == data.size();
+  if (data.metric_values.size() != data.metric_names.size()) {
+    throw std::invalid_argument("data set: " + std::to_string(data.metric_names.size()) +
+                                " metric names but " + std::to_string(data.metric_values.size()) +
+                                " metric columns");
+  }
+  for (std::size_t m = 0; m < data.metric_names.size(); ++m) {
+    if (data.metric_values[m].size() != data.size()) {
+      throw std::invalid_argument("data set: metric column '" + data.metric_names[m] + "' has " +
+                                  std::to_string(data.metric_values[m].size()) + " values for " +
+                                  std::to_string(data.size()) + " rows");
+    }
+  }
   io::CsvTable table;
   table.header = data.domain.names();
   table.header.insert(table.header.end(), {"criterion", "stable"});
+  table.header.insert(table.header.end(), data.metric_names.begin(), data.metric_names.end());
   if (with_index) table.header.push_back("index");
   if (with_reason) table.header.push_back("reason");
   table.rows.reserve(data.size());
@@ -58,6 +98,7 @@ std::string format_dataset_csv(const Dataset& data) {
     for (double x : data.inputs[r]) row.push_back(io::format_number(x));
     row.push_back(io::format_number(data.criterion[r]));
     row.push_back(data.stable[r] ? "1" : "0");
+    for (const auto& column : data.metric_values) row.push_back(io::format_number(column[r]));
     if (with_index) row.push_back(std::to_string(data.index[r]));
     if (with_reason) row.push_back(csv_field(data.reason[r]));
     table.rows.push_back(std::move(row));
@@ -82,11 +123,12 @@ Dataset parse_dataset(const std::string& csv_text, const nlohmann::json& sidecar
   if (have_sidecar) {
     const std::string what = source + " sidecar";
     if (!sidecar.contains("format_version") || !sidecar["format_version"].is_number_integer() ||
-        sidecar["format_version"].get<int>() != kDatasetFormatVersion) {
-      throw std::invalid_argument(
-          what + ": format_version must be " + std::to_string(kDatasetFormatVersion) + ", got " +
-          (sidecar.contains("format_version") ? sidecar["format_version"].dump()
-                                              : std::string("none")));
+        upgraded_provenance(sidecar)["format_version"] != kDatasetFormatVersion) {
+      throw std::invalid_argument(what + ": format_version must be 1 or " +
+                                  std::to_string(kDatasetFormatVersion) + ", got " +
+                                  (sidecar.contains("format_version")
+                                       ? sidecar["format_version"].dump()
+                                       : std::string("none")));
     }
     if (!sidecar.contains("input_names") || !sidecar["input_names"].is_array()) {
       throw std::invalid_argument(what + ": missing 'input_names' array");
@@ -98,7 +140,7 @@ Dataset parse_dataset(const std::string& csv_text, const nlohmann::json& sidecar
     }
     if (!sidecar.contains("domain")) throw std::invalid_argument(what + ": missing 'domain'");
     data.domain = Domain::from_json(sidecar["domain"], names, what);
-    data.provenance = sidecar;
+    data.provenance = upgraded_provenance(sidecar);
   }
   std::vector<std::size_t> input_cols;
   for (const auto& name : names) input_cols.push_back(table.column(name));
@@ -121,6 +163,33 @@ Dataset parse_dataset(const std::string& csv_text, const nlohmann::json& sidecar
     throw std::invalid_argument(source + ": 'criterion' and 'stable' must follow the " +
                                 std::to_string(names.size()) + " input columns");
   }
+  // Metric columns, by name, wherever they stand after criterion,stable (flextune writes
+  // them right there).
+  std::vector<std::pair<std::size_t, sim::Metric>> metric_cols;
+  for (std::size_t col = s_col + 1; col < table.header.size(); ++col) {
+    const auto m = sim::find_metric(table.header[col]);
+    if (m && *m != sim::Metric::criterion) {
+      metric_cols.emplace_back(col, *m);
+      data.metric_names.push_back(table.header[col]);
+    }
+  }
+  // The metrics the sidecar says were recorded must all be there.
+  if (have_sidecar && data.provenance.contains("metrics")) {
+    const auto& listed = data.provenance["metrics"];
+    if (!listed.is_array()) {
+      throw std::invalid_argument(source + " sidecar: 'metrics' must be an array of names");
+    }
+    for (const auto& name : listed) {
+      if (!name.is_string()) {
+        throw std::invalid_argument(source + " sidecar: 'metrics' must be an array of names");
+      }
+      if (!table.has_column(name.get<std::string>())) {
+        throw std::invalid_argument(source + ": missing column '" + name.get<std::string>() +
+                                    "' (its sidecar lists it among the recorded metrics)");
+      }
+    }
+  }
+  data.metric_values.assign(metric_cols.size(), {});
   const std::size_t n = table.rows.size();
   if (n == 0) throw std::invalid_argument(source + ": no data rows");
   std::set<std::int64_t> seen;
@@ -154,6 +223,17 @@ Dataset parse_dataset(const std::string& csv_text, const nlohmann::json& sidecar
         throw std::invalid_argument(where + ", column 'index': duplicate index " +
                                     std::to_string(idx));
       }
+    }
+    for (std::size_t m = 0; m < metric_cols.size(); ++m) {
+      const auto [col, metric] = metric_cols[m];
+      const double v = table.any_number(r, col);
+      // What an unstable run left behind is kept as it is (trainers do not read it).
+      if (stable && (!(v >= 0) || (std::isinf(v) && !may_be_infinite(metric)))) {
+        throw std::invalid_argument(
+            where + ", column '" + table.header[col] + "': a stable row needs a number >= 0" +
+            (may_be_infinite(metric) ? " or inf" : "") + ", got '" + table.rows[r][col] + "'");
+      }
+      data.metric_values[m].push_back(v);
     }
     data.inputs.push_back(std::move(x));
     data.criterion.push_back(c);

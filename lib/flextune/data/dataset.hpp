@@ -3,9 +3,16 @@
 // header knows nothing of the arm, so the surrogate can learn from any such table.
 //
 // CSV columns: the domain's names (for the arm theta_ref_deg,payload_kg,kp,kd,kvc),
-// then criterion,stable, then any others (flextune writes index, the design index, and
-// reason, why an unstable run ended: diverged, or the solver failed).
-// Unstable rows are kept: criterion "inf", stable 0.
+// then criterion,stable, then the metric columns if recorded (named by sim::metric_name:
+// integral_delta_sq, ..., peak_tip_deflection_m, every DESIGN §9 metric but the criterion),
+// then any others (flextune writes index, the design index, and reason, why an unstable run
+// ended: diverged, or the solver failed). Unstable rows are kept: criterion "inf", stable 0.
+//
+// Format version 2 (the sidecar's format_version) added the metric columns and the actuator
+// limit: a flextune of version 1 would have resumed such a file with runs that record
+// neither (its resume check does not know the fields), so version 2 files are refused there.
+// Version 1 files still load, as version 2 without metrics and without saturation (version
+// 1 had neither option).
 #pragma once
 
 #include <flextune/data/domain.hpp>
@@ -15,12 +22,13 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace flextune::data {
 
-/// Version written into and required from a data set's sidecar.
-inline constexpr int kDatasetFormatVersion = 1;
+/// Version written into a data set's sidecar; version 1 is read as well.
+inline constexpr int kDatasetFormatVersion = 2;
 /// flextune's version, recorded in provenance (the project's CMake version).
 inline constexpr const char* kFlextuneVersion = "0.1.0";
 
@@ -33,8 +41,16 @@ struct Dataset {
   /// Per row: "" when stable, else why the run ended ("" when unknown: files written
   /// before the column existed, or tables assembled by hand). Empty vector: none known.
   std::vector<std::string> reason;
-  /// The sidecar: format_version, design, seed, n, domain, plant, law, flextune_version.
-  /// Empty object when the CSV had no sidecar.
+  /// Metric columns (sim::metric_name names, in column order; empty when not recorded) and
+  /// their values, metric_values[m][row]. A stable row holds a number >= 0, +inf only for
+  /// settling_time_s (not settled) and rise_time_s (90 % never reached); an unstable row
+  /// holds what its run had up to the divergence (any number, inf or NaN), which trainers
+  /// must not read as a value of the metric.
+  std::vector<std::string> metric_names;
+  std::vector<std::vector<double>> metric_values;
+  /// The sidecar, in the current format (upgraded_provenance): format_version, design, seed,
+  /// n, domain, plant, law, t_final_s, metrics, u_max_V, flextune_version, ... Empty object
+  /// when the CSV had no sidecar.
   nlohmann::json provenance = nlohmann::json::object();
   std::string source;  ///< file name, for messages and provenance
 
@@ -42,7 +58,14 @@ struct Dataset {
   std::size_t stable_count() const;
   /// Rows the sidecar promises (n) minus rows present; 0 without a sidecar.
   std::size_t missing_rows() const;
+  /// The values of the metric column `name` (one per row), or nullptr when there is none.
+  const std::vector<double>* metric_column(std::string_view name) const;
 };
+
+/// A sidecar as the current format has it: a version-1 sidecar gains metrics [] and
+/// u_max_V null (version 1 recorded neither, and had neither) and format_version 2; a
+/// version-2 one (or anything else) is returned as it is.
+nlohmann::json upgraded_provenance(const nlohmann::json& sidecar);
 
 /// Sidecar path of a data set file: "<path>.meta.json".
 std::filesystem::path sidecar_path(const std::filesystem::path& csv_path);
@@ -55,9 +78,11 @@ void save_dataset(const Dataset& data, const std::filesystem::path& csv_path);
 
 /// Reads a data set. Input columns: the sidecar's domain names if there is a sidecar,
 /// else `default_names` (by default the arm's five). The domain: the sidecar's, else the
-/// bounding box of the rows. Every row is checked: finite inputs inside the domain,
-/// criterion a number ≥ 0 or inf, stable 0 or 1, stable rows finite, unstable rows inf.
-/// Errors (std::invalid_argument) name the file, line and column.
+/// bounding box of the rows. Metric columns: every column named by a metric (other than
+/// criterion), and each one the sidecar's `metrics` lists must be there. Every row is
+/// checked: finite inputs inside the domain, criterion a number ≥ 0 or inf, stable 0 or 1,
+/// stable rows finite, unstable rows inf, metrics as Dataset::metric_values says. Errors
+/// (std::invalid_argument) name the file, line and column.
 Dataset load_dataset(const std::filesystem::path& csv_path,
                      const std::vector<std::string>& default_names = Domain::arm_default().names());
 /// The same from CSV text and an optional sidecar (null: none).

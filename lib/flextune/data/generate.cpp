@@ -45,6 +45,17 @@ void GenerateOptions::validate() const {
     throw std::invalid_argument("t_final_s = " + util::number_text(t_final_s) +
                                 ": must be finite and > 0");
   }
+  if (!(max_abs_command_V > 0)) {
+    throw std::invalid_argument("max_abs_command_V = " + util::number_text(max_abs_command_V) +
+                                ": must be > 0 (infinity: no saturation)");
+  }
+  if (record_metrics && domain.variables[0].lower <= 0 && domain.variables[0].upper >= 0) {
+    throw std::invalid_argument("domain theta_ref_deg [" +
+                                util::number_text(domain.variables[0].lower) + ", " +
+                                util::number_text(domain.variables[0].upper) +
+                                "]: must not contain 0 when the metrics are recorded (they are "
+                                "relative to the step)");
+  }
   if (!(checkpoint_interval_s > 0)) {
     throw std::invalid_argument(
         "checkpoint_interval_s = " + util::number_text(checkpoint_interval_s) + ": must be > 0");
@@ -80,6 +91,29 @@ sim::IntegratorSettings generator_integrator() {
   return sim::SimulationOptions{}.integrator;
 }
 
+const std::vector<sim::Metric>& recorded_metrics() {
+  static const std::vector<sim::Metric> metrics = [] {
+    std::vector<sim::Metric> v;
+    for (sim::Metric m : sim::all_metrics()) {
+      if (m != sim::Metric::criterion) v.push_back(m);
+    }
+    return v;
+  }();
+  return metrics;
+}
+
+namespace {
+
+nlohmann::json recorded_metric_names(const GenerateOptions& o) {
+  nlohmann::json names = nlohmann::json::array();
+  if (o.record_metrics) {
+    for (sim::Metric m : recorded_metrics()) names.push_back(std::string(sim::metric_name(m)));
+  }
+  return names;
+}
+
+}  // namespace
+
 // "integrator" records what the rows were computed with, so that a model trained on them
 // can be checked against the integrator it is used with. check_resumable does not
 // compare it: the generator has no integrator option, so within one flextune version it
@@ -97,6 +131,11 @@ nlohmann::json generation_provenance(const GenerateOptions& o) {
           {"plant", plant_provenance(o.plant)},
           {"law", o.law},
           {"t_final_s", o.t_final_s},
+          {"metrics", recorded_metric_names(o)},
+          // null, not a JSON number: infinity has no JSON form (and a sidecar read back
+          // must compare equal).
+          {"u_max_V", std::isfinite(o.max_abs_command_V) ? nlohmann::json(o.max_abs_command_V)
+                                                         : nlohmann::json(nullptr)},
           {"integrator", integrator_provenance(generator_integrator())},
           {"criterion", kCriterionDescription}};
 }
@@ -125,14 +164,15 @@ struct Row {
   double criterion = 0;
   bool stable = false;
   bool done = false;
-  std::string reason;  ///< why an unstable run ended; "" when stable
+  std::string reason;           ///< why an unstable run ended; "" when stable
+  std::vector<double> metrics;  ///< recorded_metrics() order; empty unless recorded
 };
 
 // Compares the recorded provenance with this run's, naming the first differing field.
 void check_resumable(const nlohmann::json& recorded, const nlohmann::json& wanted,
                      const std::string& meta) {
   for (const char* key : {"format_version", "design", "seed", "n", "input_names", "domain", "plant",
-                          "law", "t_final_s", "adaptive"}) {
+                          "law", "t_final_s", "metrics", "u_max_V", "adaptive"}) {
     const nlohmann::json a = recorded.contains(key) ? recorded[key] : nlohmann::json();
     const nlohmann::json b = wanted.contains(key) ? wanted[key] : nlohmann::json();
     if (a != b) {
@@ -149,6 +189,10 @@ Dataset assemble(const GenerateOptions& o, const nlohmann::json& provenance,
   d.domain = o.domain;
   d.provenance = provenance;
   d.source = o.out.string();
+  if (o.record_metrics) {
+    for (sim::Metric m : recorded_metrics()) d.metric_names.emplace_back(sim::metric_name(m));
+    d.metric_values.assign(recorded_metrics().size(), {});
+  }
   for (std::size_t i = 0; i < rows.size(); ++i) {
     if (!rows[i].done) continue;
     d.inputs.push_back(points[i]);
@@ -156,6 +200,9 @@ Dataset assemble(const GenerateOptions& o, const nlohmann::json& provenance,
     d.stable.push_back(rows[i].stable ? 1 : 0);
     d.index.push_back(static_cast<std::int64_t>(i));
     d.reason.push_back(rows[i].reason);
+    for (std::size_t m = 0; m < d.metric_values.size(); ++m) {
+      d.metric_values[m].push_back(rows[i].metrics[m]);
+    }
   }
   return d;
 }
@@ -191,9 +238,16 @@ Dataset evaluate_points(const GenerateOptions& o, const std::vector<std::vector<
                                     ": refusing to overwrite it (delete it or choose another "
                                     "--out)");
       }
-      const nlohmann::json recorded = io::read_json_file(meta);
+      // A version-1 sidecar records neither metrics nor saturation, and had neither.
+      const nlohmann::json recorded = upgraded_provenance(io::read_json_file(meta));
       check_resumable(recorded, provenance, meta.string());
       const Dataset old = load_dataset(o.out);
+      std::vector<const std::vector<double>*> metric_columns;
+      if (o.record_metrics) {
+        for (sim::Metric m : recorded_metrics()) {
+          metric_columns.push_back(old.metric_column(sim::metric_name(m)));
+        }
+      }
       for (std::size_t r = 0; r < old.size(); ++r) {
         const std::int64_t idx = old.index[r];
         if (later_rows_allowed && idx >= static_cast<std::int64_t>(n)) {
@@ -212,8 +266,12 @@ Dataset evaluate_points(const GenerateOptions& o, const std::vector<std::vector<
                                       ": inputs differ from design point " + std::to_string(idx) +
                                       " (the file was edited or made by another version)");
         }
-        rows[static_cast<std::size_t>(idx)] = {old.criterion[r], old.stable[r] == 1, true,
-                                               old.reason[r]};
+        Row& row = rows[static_cast<std::size_t>(idx)];
+        row = {old.criterion[r], old.stable[r] == 1, true, old.reason[r], {}};
+        // The sidecar listed these metrics (check_resumable), so the file has them.
+        for (std::size_t m = 0; m < metric_columns.size(); ++m) {
+          row.metrics.push_back((*metric_columns[m])[r]);
+        }
         ++resumed;
       }
     } else {
@@ -272,11 +330,18 @@ Dataset evaluate_points(const GenerateOptions& o, const std::vector<std::vector<
         sim::SimulationOptions so;
         so.theta_ref_rad = x[0] * kPi / 180.0;
         so.t_final_s = o.t_final_s;
+        so.max_abs_command_V = o.max_abs_command_V;
         so.secondary_criteria = false;
+        if (o.record_metrics) sim::enable_metrics(so, sim::all_metrics());
         const sim::SimulationResult r = sim::simulate(model, *law, so);
         row.stable = r.stable && std::isfinite(r.criteria.criterion);
         row.criterion = row.stable ? r.criteria.criterion : std::numeric_limits<double>::infinity();
         if (!row.stable) row.reason = r.stable ? "non-finite criterion" : r.reason;
+        if (o.record_metrics) {
+          for (sim::Metric m : recorded_metrics()) {
+            row.metrics.push_back(sim::metric_value(r.criteria, m));
+          }
+        }
         row.done = true;
       } catch (...) {
         std::lock_guard<std::mutex> lock(mutex);

@@ -7,13 +7,16 @@
 #include <flextune/data/design.hpp>
 #include <flextune/io/file_lock.hpp>
 #include <flextune/plant/arm.hpp>
+#include <flextune/sim/metric.hpp>
 #include <flextune/sim/simulator.hpp>
 
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace flextune::data {
 
@@ -28,6 +31,12 @@ struct GenerateOptions {
   plant::ArmParams plant;
   std::string law = "mpid";  ///< control::make_law name
   double t_final_s = 10.0;   ///< criterion horizon (DESIGN §3), > 0
+  /// Record the metric columns (recorded_metrics()): each run then observes every DESIGN
+  /// §9 metric (the 1 ms grid and the extra quadratures), which costs more per run. Needs
+  /// a θref range without 0 (the metrics are relative to the step).
+  bool record_metrics = false;
+  /// Actuator saturation |u| ≤ u_max applied in the plant (V), > 0; infinity: none.
+  double max_abs_command_V = std::numeric_limits<double>::infinity();
   /// Worker threads; 0: std::thread::hardware_concurrency() (at least 1).
   unsigned threads = 0;
   /// Empty: generate in memory only. Otherwise the CSV (and its sidecar) is written there
@@ -77,8 +86,14 @@ std::filesystem::path lock_path(const std::filesystem::path& out);
 /// (io::check_writable), so a missing folder is reported as such.
 std::optional<io::FileLock> lock_output(const GenerateOptions& options);
 
-/// The provenance (sidecar) a run with these options writes and a resume must match.
+/// The provenance (sidecar) a run with these options writes and a resume must match: also
+/// "metrics" (the names of the metric columns, [] when not recorded) and "u_max_V" (null
+/// for no saturation).
 nlohmann::json generation_provenance(const GenerateOptions& options);
+
+/// The metrics a data set with record_metrics holds, in column order: every metric of
+/// sim::all_metrics() but the criterion, which has its own column.
+const std::vector<sim::Metric>& recorded_metrics();
 
 /// Generates (or completes) the data set; rows are in design-index order. Misuse throws
 /// std::invalid_argument; an existing `out` whose sidecar does not match the options is

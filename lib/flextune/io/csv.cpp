@@ -42,15 +42,24 @@ bool CsvTable::has_column(const std::string& name) const {
   return std::find(header.begin(), header.end(), name) != header.end();
 }
 
-double CsvTable::number_or_infinity(std::size_t row, std::size_t col) const {
+double CsvTable::any_number(std::size_t row, std::size_t col) const {
   const std::string& text = rows.at(row).at(col);
   double value = 0;
   const char* begin = text.data();
   const char* end = text.data() + text.size();
   const auto [ptr, ec] = std::from_chars(begin, end, value);
-  if (text.empty() || ec != std::errc() || ptr != end || std::isnan(value)) {
+  if (text.empty() || ec != std::errc() || ptr != end) {
     throw std::invalid_argument(source + ": line " + std::to_string(row + 2) + ", column '" +
                                 header.at(col) + "': '" + text + "' is not a number");
+  }
+  return value;
+}
+
+double CsvTable::number_or_infinity(std::size_t row, std::size_t col) const {
+  const double value = any_number(row, col);
+  if (std::isnan(value)) {
+    throw std::invalid_argument(source + ": line " + std::to_string(row + 2) + ", column '" +
+                                header.at(col) + "': '" + rows[row][col] + "' is not a number");
   }
   return value;
 }

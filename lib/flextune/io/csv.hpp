@@ -24,6 +24,8 @@ struct CsvTable {
   double number(std::size_t row, std::size_t column) const;
   /// The same but accepting "inf" (e.g. the criterion of an unstable run).
   double number_or_infinity(std::size_t row, std::size_t column) const;
+  /// The same but accepting "inf" and "nan" too (what a diverged run left in a metric).
+  double any_number(std::size_t row, std::size_t column) const;
 };
 
 /// Parses CSV text; `source` names it in messages. A UTF-8 byte-order mark at the start
