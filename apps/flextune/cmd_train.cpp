@@ -24,6 +24,7 @@ struct TrainCliOptions {
   std::string hidden = "8,8,8";
   std::string classifier_hidden = "4,4";
   std::string log_inputs = "kvc:2e4,theta_ref_deg:0";
+  std::string trainer = "scg";
   surrogate::TrainOptions train;
   bool json = false;
 };
@@ -95,9 +96,8 @@ void run_train(TrainCliOptions& opt) {
   opt.train.hidden = parse_sizes(opt.hidden, "--hidden");
   opt.train.classifier_hidden = parse_sizes(opt.classifier_hidden, "--classifier-hidden");
   opt.train.log_offsets = parse_log_inputs(opt.log_inputs);
-  if (const std::string err = opt.train.validation_error(); !err.empty()) {
-    throw std::invalid_argument("invalid option: " + err);
-  }
+  opt.train.trainer = surrogate::parse_trainer(opt.trainer);
+  opt.train.validate();
   // A data set's sidecar belongs to it: overwriting it breaks a later resume.
   const auto sidecar = [](const std::string& csv) {
     return csv.empty() ? std::string() : data::sidecar_path(csv).string();
@@ -132,7 +132,7 @@ void run_train(TrainCliOptions& opt) {
       std::fflush(stderr);
     };
   }
-  surrogate::TrainReport report = surrogate::train(d, options);
+  surrogate::TrainSummary report = surrogate::train(d, options);
   if (tty) std::fprintf(stderr, "\n");
   nlohmann::json result = report.to_json();
   if (!opt.test_data.empty()) {
@@ -150,7 +150,7 @@ void run_train(TrainCliOptions& opt) {
     print_json(result);
     return;
   }
-  std::cout << "trained " << opt.train.trainer << " network "
+  std::cout << "trained " << opt.trainer << " network "
             << report.model.info()["trainer"]["layers"].dump() << " on " << opt.data_file
             << ", wrote " << opt.out << "\n"
             << report.brief_report();
@@ -178,7 +178,9 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--out", opt->out, "model JSON file to write")->required();
   cmd->add_option("--hidden", opt->hidden, "hidden layer sizes; the chapter's is 5,7")
       ->capture_default_str();
-  cmd->add_option("--trainer", t.trainer, "scg or lm")->capture_default_str();
+  cmd->add_option("--trainer", opt->trainer, "scg or lm")
+      ->check(CLI::IsMember(surrogate::trainer_names()))
+      ->capture_default_str();
   cmd->add_option("--seed", t.seed, "seed (split and initial weights)")
       ->check(unsigned_in(std::numeric_limits<unsigned>::max()))
       ->capture_default_str();
@@ -236,10 +238,10 @@ void add_train_command(CLI::App& app) {
   cmd->add_flag("--json", opt->json, "print the metrics as JSON");
   cmd->callback([opt, patience, lm_patience] {
     // An option without effect for the chosen trainer is refused, not ignored.
-    if (opt->train.trainer == "lm" && patience->count() > 0) {
+    if (opt->trainer == "lm" && patience->count() > 0) {
       throw std::invalid_argument("--patience applies to --trainer scg; use --lm-patience");
     }
-    if (opt->train.trainer != "lm" && lm_patience->count() > 0) {
+    if (opt->trainer != "lm" && lm_patience->count() > 0) {
       throw std::invalid_argument("--lm-patience applies to --trainer lm only");
     }
     run_train(*opt);

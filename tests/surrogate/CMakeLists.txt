@@ -42,7 +42,7 @@ flextune_add_cli_failure_test(cli_train_incomplete unit "incomplete data set \\(
   train --data ${D}/incomplete.csv --out never.json)
 flextune_add_cli_failure_test(cli_train_bad_hidden unit "--hidden: 'x' is not a finite number"
   train --data ${D}/small.csv --out never.json --hidden 5,x)
-flextune_add_cli_failure_test(cli_train_bad_trainer unit "trainer = 'adam': must be scg or lm"
+flextune_add_cli_failure_test(cli_train_bad_trainer unit "--trainer: adam not in \\{scg,lm\\}"
   train --data ${D}/small.csv --out never.json --trainer adam)
 flextune_add_cli_failure_test(cli_predict_other_version unit "format_version 99 is not supported"
   predict --model ${D}/model_v99.json --input ${D}/cases.csv)

@@ -141,7 +141,7 @@ int main() {
     CHECK_THROWS_WITH(bad.validate(), "rounds = 0: must be >= 1");
     bad = a;
     bad.screening.committee = 0;
-    CHECK_THROWS_WITH(bad.validate(), "screening: committee");
+    CHECK_THROWS_WITH(bad.validate(), "screening: invalid training option committee = 0");
   }
 
   fs::remove_all(dir);

@@ -77,7 +77,7 @@ int main() {
 
   ScgOptions bad;
   bad.sigma = -1;
-  CHECK(bad.validation_error().find("sigma = -1") != std::string::npos);
+  CHECK_THROWS_WITH(bad.validate(), "invalid SCG option sigma = -1: must be in (0, 1e-2]");
   Eigen::VectorXd w = Eigen::VectorXd::Zero(2);
   CHECK_THROWS_WITH(scg_minimize(
                         [](const Eigen::VectorXd& x, Eigen::VectorXd& g) {

@@ -14,24 +14,34 @@ using namespace flextune::surrogate;
 int main() {
   const double inf = std::numeric_limits<double>::infinity();
   TrainOptions o;
-  CHECK(o.validation_error().empty());
+  const auto valid = [](const TrainOptions& t) {
+    try {
+      t.validate();
+      return true;
+    } catch (const std::invalid_argument&) {
+      return false;
+    }
+  };
+  CHECK(valid(o));
   o.classifier_weight_decay = inf;  // saved an untrained classifier
-  CHECK(o.validation_error() == "classifier_weight_decay = inf: must be finite and >= 0");
+  CHECK_THROWS_WITH(
+      o.validate(),
+      "invalid training option classifier_weight_decay = inf: must be finite and >= 0");
   o = {};
   o.classifier_weight_decay = std::nan("");
-  CHECK(o.validation_error() == "classifier_weight_decay = nan: must be finite and >= 0");
+  CHECK_THROWS_WITH(o.validate(), "classifier_weight_decay = nan: must be finite and >= 0");
   o = {};
   o.gradient_tolerance = inf;
-  CHECK(o.validation_error() == "gradient_tolerance = inf: must be finite and >= 0");
+  CHECK_THROWS_WITH(o.validate(), "gradient_tolerance = inf: must be finite and >= 0");
   o = {};
   o.max_iterations = 2'000'000;
-  CHECK(o.validation_error() == "max_iterations = 2000000: must be in 1..1000000");
+  CHECK_THROWS_WITH(o.validate(), "max_iterations = 2000000: must be in 1..1000000");
   o = {};
   o.classifier_max_iterations = 0;
-  CHECK(o.validation_error() == "classifier_max_iterations = 0: must be in 1..1000000");
+  CHECK_THROWS_WITH(o.validate(), "classifier_max_iterations = 0: must be in 1..1000000");
   o = {};
   o.max_patterns = 0;
-  CHECK(o.validation_error() == "max_patterns = 0: must be >= 1");
+  CHECK_THROWS_WITH(o.validate(), "max_patterns = 0: must be >= 1");
 
   const data::Dataset d = flextune_test::smooth_dataset(120, data::DesignKind::lhs, 1, true);
   TrainOptions t;
@@ -47,7 +57,7 @@ int main() {
   // --max-iterations 5: the classifier stops at 5 too (it ran its own 1000).
   t.max_patterns = 120;
   t.max_iterations = 5;
-  const TrainReport r = train(d, t);
+  const TrainSummary r = train(d, t);
   const auto& cls = r.model.info()["trainer"]["classifier"];
   CHECK(cls["kind"] == "mlp");
   CHECK(cls["iterations"].get<int>() <= 5);

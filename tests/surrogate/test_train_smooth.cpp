@@ -17,7 +17,7 @@ using namespace flextune::surrogate;
 
 namespace {
 
-TrainOptions options(const std::string& trainer) {
+TrainOptions options(Trainer trainer) {
   TrainOptions o;
   o.hidden = {8};
   o.trainer = trainer;
@@ -46,7 +46,7 @@ int main() {
   std::vector<double> truth;
   for (const auto& x : fresh.inputs) truth.push_back(flextune_test::smooth_log_c(x[0], x[1]));
   std::vector<std::vector<double>> predictions;
-  for (const std::string trainer : {"scg", "lm"}) {
+  for (const Trainer trainer : {Trainer::scg, Trainer::lm}) {
     TrainOptions o = options(trainer);
     int calls = 0, last_done = 0, last_total = 0;
     o.progress = [&](int done, int total) {
@@ -55,11 +55,11 @@ int main() {
       last_done = done;
       last_total = total;
     };
-    const TrainReport r = train(train_set, o);
+    const TrainSummary r = train(train_set, o);
     CHECK(calls == 2 && last_done == 2 && last_total == 2);  // 2 restarts, no classifier
     const FitMetrics m = evaluate_fit(r.model, fresh);
-    std::printf("%s: fresh NMSE(log C) %.3g, r %.6f, %.3f s\n", trainer.c_str(), m.nmse_log,
-                m.r_log, r.wall_time_s);
+    std::printf("%s: fresh NMSE(log C) %.3g, r %.6f, %.3f s\n", trainer_name(trainer).data(),
+                m.nmse_log, m.r_log, r.wall_time_s);
     CHECK(m.nmse_log <= 1e-3);
     CHECK(m.r_log >= 0.999);
     CHECK(r.model.classifier().sizes().empty());  // no unstable pattern: constant
@@ -73,11 +73,11 @@ int main() {
 
   // Deterministic for a seed, whatever the thread count.
   {
-    TrainOptions a = options("scg"), b = options("scg");
+    TrainOptions a = options(Trainer::scg), b = options(Trainer::scg);
     a.threads = 1;
     b.threads = 3;
     a.committee = b.committee = 2;
-    const TrainReport ra = train(train_set, a), rb = train(train_set, b);
+    const TrainSummary ra = train(train_set, a), rb = train(train_set, b);
     // Everything but the measured training time.
     nlohmann::json ja = ra.model.to_json(), jb = rb.model.to_json();
     ja.erase("metrics");
@@ -92,12 +92,12 @@ int main() {
         flextune_test::smooth_dataset(200, data::DesignKind::lhs, 2, true);
     const data::Dataset fresh_cliff =
         flextune_test::smooth_dataset(300, data::DesignKind::random, 98, true);
-    TrainOptions o = options("scg");
+    TrainOptions o = options(Trainer::scg);
     o.classifier_hidden = {6};
     // Enough weight decay to centre the boundary between the classes (measured: 1e-3
     // leaves it anywhere in the gap, 19/27 unstable flagged; 0.1 gives 27/27).
     o.classifier_weight_decay = 0.1;
-    const TrainReport r = train(with_cliff, o);
+    const TrainSummary r = train(with_cliff, o);
     const ClassMetrics c = evaluate_classifier(r.model, fresh_cliff);
     std::printf("classifier: %zu/%zu unstable flagged, %zu/%zu stable flagged\n",
                 c.unstable_flagged, c.unstable, c.stable_flagged, c.stable);
@@ -134,7 +134,7 @@ int main() {
       }
       return sum / unstable;
     };
-    TrainOptions o = options("scg");
+    TrainOptions o = options(Trainer::scg);
     o.classifier_hidden = {6};
     const double censored = mean_shortfall(train(low_cliff, o).model);
     o.censored_unstable = false;
@@ -150,13 +150,12 @@ int main() {
 
   // Misuse names the option.
   {
-    TrainOptions o = options("scg");
-    o.trainer = "adam";
-    CHECK_THROWS_WITH(train(train_set, o), "trainer = 'adam'");
-    o = options("scg");
+    TrainOptions o = options(Trainer::scg);
+    CHECK_THROWS_WITH(parse_trainer("adam"), "unknown trainer 'adam' (expected scg or lm)");
+    CHECK(parse_trainer("lm") == Trainer::lm && parse_trainer("scg") == Trainer::scg);
     o.hidden = {0};
     CHECK_THROWS_WITH(train(train_set, o), "hidden = 0");
-    o = options("scg");
+    o = options(Trainer::scg);
     o.test_fraction = 1.5;
     CHECK_THROWS_WITH(train(train_set, o), "test_fraction = 1.5");
   }

@@ -32,7 +32,11 @@ void AdaptiveDesignOptions::validate() const {
     fail("candidates_per_point = " + std::to_string(candidates_per_point) + ": must be in 1.." +
          std::to_string(kMaxCandidatesPerPoint));
   }
-  if (const std::string e = screening.validation_error(); !e.empty()) fail("screening: " + e);
+  try {
+    screening.validate();
+  } catch (const std::invalid_argument& e) {
+    fail(std::string("screening: ") + e.what());
+  }
 }
 
 nlohmann::json AdaptiveDesignOptions::to_json() const {
@@ -42,7 +46,7 @@ nlohmann::json AdaptiveDesignOptions::to_json() const {
           {"candidates_per_point", candidates_per_point},
           {"screening",
            {{"hidden", screening.hidden},
-            {"trainer", screening.trainer},
+            {"trainer", trainer_name(screening.trainer)},
             {"committee", screening.committee},
             {"restarts", screening.restarts},
             {"max_iterations", screening.max_iterations},
@@ -183,7 +187,7 @@ data::Dataset generate_adaptive(const data::GenerateOptions& options,
     TrainOptions screening = adaptive.screening;
     screening.seed = static_cast<unsigned>(options.seed + r);
     screening.threads = options.threads;
-    TrainReport screen;
+    TrainSummary screen;
     try {
       screen = train(d, screening);
     } catch (const std::invalid_argument& e) {

@@ -6,7 +6,7 @@
 
 namespace flextune::surrogate {
 
-std::string ScgOptions::validation_error() const {
+void ScgOptions::validate() const {
   std::ostringstream out;
   if (max_iterations < 1)
     out << "max_iterations = " << max_iterations << ": must be >= 1";
@@ -20,7 +20,7 @@ std::string ScgOptions::validation_error() const {
     out << "restart_interval = " << restart_interval << ": must be >= 0";
   else if (!(relative_function_tolerance >= 0))
     out << "relative_function_tolerance = " << relative_function_tolerance << ": must be >= 0";
-  return out.str();
+  if (!out.str().empty()) throw std::invalid_argument("invalid SCG option " + out.str());
 }
 
 std::string to_string(ScgTermination t) {
@@ -41,9 +41,7 @@ std::string to_string(ScgTermination t) {
 
 ScgSummary scg_minimize(const ValueAndGradient& f, Eigen::VectorXd& w, const ScgOptions& o,
                         const ScgCallback& callback) {
-  if (const std::string err = o.validation_error(); !err.empty()) {
-    throw std::invalid_argument("invalid SCG option " + err);
-  }
+  o.validate();
   ScgSummary summary;
   const Eigen::Index n = w.size();
   const int restart = o.restart_interval > 0 ? o.restart_interval : static_cast<int>(n);

@@ -28,8 +28,8 @@ struct ScgOptions {
   /// 0 disables).
   double relative_function_tolerance = 0.0;
 
-  /// Empty when valid, else names the field, its value and the rule.
-  std::string validation_error() const;
+  /// Throws std::invalid_argument naming the field, its value and the rule.
+  void validate() const;
 };
 
 enum class ScgTermination {

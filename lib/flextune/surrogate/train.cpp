@@ -89,7 +89,7 @@ RestartResult fit_regressor(const std::vector<int>& sizes, unsigned long long se
   net.initialise(seed);
   RestartResult result;
   const bool early = Uv.cols() > 0;
-  if (o.trainer == "lm") {
+  if (o.trainer == Trainer::lm) {
     LmOptions lo;
     lo.max_iterations = std::min(o.max_iterations, 1000);
     lo.patience = o.lm_patience;
@@ -190,7 +190,21 @@ RestartResult fit_classifier(const std::vector<int>& sizes, unsigned long long s
 
 }  // namespace
 
-std::string TrainOptions::validation_error() const {
+std::string_view trainer_name(Trainer trainer) {
+  return trainer == Trainer::lm ? "lm" : "scg";
+}
+
+std::vector<std::string> trainer_names() {
+  return {"scg", "lm"};
+}
+
+Trainer parse_trainer(std::string_view name) {
+  if (name == "scg") return Trainer::scg;
+  if (name == "lm") return Trainer::lm;
+  throw std::invalid_argument("unknown trainer '" + std::string(name) + "' (expected scg or lm)");
+}
+
+void TrainOptions::validate() const {
   std::ostringstream out;
   out.precision(10);
   if (hidden.empty()) {
@@ -200,8 +214,8 @@ std::string TrainOptions::validation_error() const {
     out << "hidden = " << sizes_text(hidden) << ": each size must be in 1.." << kMaxLayerWidth;
   } else if (hidden.size() > 6) {
     out << "hidden = " << sizes_text(hidden) << ": at most 6 hidden layers";
-  } else if (trainer != "scg" && trainer != "lm") {
-    out << "trainer = '" << trainer << "': must be scg or lm";
+  } else if (trainer != Trainer::scg && trainer != Trainer::lm) {
+    out << "trainer = " << static_cast<int>(trainer) << ": must be scg or lm";
   } else if (committee < 1 || committee > 50) {
     out << "committee = " << committee << ": must be in 1..50";
   } else if (restarts < 1 || restarts > 1000) {
@@ -245,7 +259,7 @@ std::string TrainOptions::validation_error() const {
       }
     }
   }
-  return out.str();
+  if (!out.str().empty()) throw std::invalid_argument("invalid training option " + out.str());
 }
 
 nlohmann::json to_json(const FitMetrics& m) {
@@ -337,11 +351,9 @@ ClassMetrics evaluate_classifier(const Model& model, const data::Dataset& d,
   return m;
 }
 
-TrainReport train(const data::Dataset& d, const TrainOptions& o) {
+TrainSummary train(const data::Dataset& d, const TrainOptions& o) {
   const auto t_start = Clock::now();
-  if (const std::string err = o.validation_error(); !err.empty()) {
-    throw std::invalid_argument("invalid training option " + err);
-  }
+  o.validate();
   d.domain.validate();
   const std::size_t N = d.size();
   if (N > o.max_patterns) {
@@ -587,7 +599,7 @@ TrainReport train(const data::Dataset& d, const TrainOptions& o) {
   }
   nlohmann::json info = {
       {"trainer",
-       {{"name", o.trainer},
+       {{"name", trainer_name(o.trainer)},
         {"layers", sizes},
         {"seed", o.seed},
         {"restarts", o.restarts},
@@ -613,7 +625,7 @@ TrainReport train(const data::Dataset& d, const TrainOptions& o) {
         {"test_patterns", test_rows.size()}}},
       {"flextune_version", data::kFlextuneVersion}};
 
-  TrainReport report;
+  TrainSummary report;
   report.model = Model(scaling, target, std::move(regressors), std::move(classifier), 1.0, info);
   report.train = evaluate_fit(report.model, d, fit_rows);
   report.validation = val_rows.empty() ? FitMetrics{} : evaluate_fit(report.model, d, val_rows);
@@ -648,7 +660,7 @@ TrainReport train(const data::Dataset& d, const TrainOptions& o) {
   return report;
 }
 
-nlohmann::json TrainReport::to_json() const {
+nlohmann::json TrainSummary::to_json() const {
   nlohmann::json j = {
       {"train", surrogate::to_json(train)},
       {"classifier_train", surrogate::to_json(class_train)},
@@ -667,7 +679,7 @@ nlohmann::json TrainReport::to_json() const {
   return j;
 }
 
-std::string TrainReport::brief_report() const {
+std::string TrainSummary::brief_report() const {
   std::ostringstream out;
   out.precision(4);
   const auto line = [&](const char* name, const FitMetrics& m) {
@@ -687,6 +699,18 @@ std::string TrainReport::brief_report() const {
   out << "  best of " << restart_validation_nmse.size() << " restarts: #" << best_restart
       << "; training " << wall_time_s << " s (regressor " << regressor_time_s << " s, classifier "
       << classifier_time_s << " s)\n";
+  return out.str();
+}
+
+std::string TrainSummary::full_report() const {
+  std::ostringstream out;
+  out.precision(4);
+  out << brief_report();
+  out << "  split: " << train_patterns << " fitting, " << validation_patterns << " validation, "
+      << test_patterns << " test patterns\n";
+  out << "  restart selection errors (MSE on the standardised target):";
+  for (double e : restart_validation_nmse) out << " " << e;
+  out << "\n";
   return out.str();
 }
 

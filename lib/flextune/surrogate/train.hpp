@@ -14,6 +14,7 @@
 #include <functional>
 #include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace flextune::surrogate {
@@ -21,14 +22,22 @@ namespace flextune::surrogate {
 /// Upper bound of the iteration caps (a larger one is a typo: 3000 is the default).
 inline constexpr int kMaxIterations = 1'000'000;
 
+/// How the regressors are fitted: scaled conjugate gradient (Møller 1993) or
+/// Levenberg–Marquardt (Ceres).
+enum class Trainer { scg, lm };
+/// "scg", "lm" (the CLI's and the model file's names).
+std::string_view trainer_name(Trainer trainer);
+/// Throws std::invalid_argument naming the value and the accepted names.
+Trainer parse_trainer(std::string_view name);
+std::vector<std::string> trainer_names();
+
 struct TrainOptions {
   /// Hidden layer sizes (each 1..256, at least one layer); the chapter's is {5, 7}. The
   /// default was chosen by measurement (220 LHS patterns, 484 fresh stable test patterns,
   /// five seeds, mean NMSE of log C; committee 5 × 4 restarts): 5-7 0.018, 10-10 0.016,
   /// 20-20 0.015, 10-10-10 0.010, 8-8-8 0.0097, 20-20-20 0.015.
   std::vector<int> hidden = {8, 8, 8};
-  /// "scg" (Møller 1993) or "lm" (Levenberg–Marquardt, Ceres).
-  std::string trainer = "scg";
+  Trainer trainer = Trainer::scg;
   unsigned seed = 1;
   /// Random initialisations; the one with the lowest validation error is kept. ≥ 1.
   /// Default 2 (with a committee of 10; see `committee`).
@@ -90,8 +99,8 @@ struct TrainOptions {
   /// the classifier's restarts), from one thread at a time; may be empty.
   std::function<void(int done, int total)> progress;
 
-  /// Empty when valid; otherwise names the field, its value and the rule.
-  std::string validation_error() const;
+  /// Throws std::invalid_argument naming the field, its value and the rule.
+  void validate() const;
 };
 
 /// Metrics of the regressor on stable patterns, on C and on log C.
@@ -107,7 +116,8 @@ struct ClassMetrics {
   std::size_t unstable = 0, unstable_flagged = 0;  ///< unstable called unstable
 };
 
-struct TrainReport {
+/// What train() made and how well it fits.
+struct TrainSummary {
   Model model;
   FitMetrics train, validation, test;
   ClassMetrics class_train, class_test;
@@ -118,12 +128,15 @@ struct TrainReport {
   std::vector<std::size_t> test_rows;  ///< rows of the data set held out for testing
 
   nlohmann::json to_json() const;
+  /// A few lines for people: the fit on each set, the classifier, the cost.
   std::string brief_report() const;
+  /// Everything: also each restart's selection error and the split.
+  std::string full_report() const;
 };
 
 /// Trains a model on the data set. Throws std::invalid_argument on bad options or a data
 /// set with too few stable patterns.
-TrainReport train(const data::Dataset& data, const TrainOptions& options);
+TrainSummary train(const data::Dataset& data, const TrainOptions& options);
 
 /// Metrics of a model on (some rows of) a data set; rows empty: all rows. Inputs outside
 /// the model's domain are an error naming the row and variable.

@@ -63,7 +63,7 @@ surrogate::TrainOptions train_options(const DefaultSurrogateOptions& options) {
 // Every TrainOptions field that changes the trained model (threads and progress do not).
 nlohmann::json training_recipe(const surrogate::TrainOptions& t) {
   return {{"hidden", t.hidden},
-          {"trainer", t.trainer},
+          {"trainer", surrogate::trainer_name(t.trainer)},
           {"seed", t.seed},
           {"restarts", t.restarts},
           {"test_fraction", t.test_fraction},
@@ -196,7 +196,7 @@ DefaultSurrogate default_surrogate(const DefaultSurrogateOptions& options) {
       std::filesystem::remove(data::sidecar_path(gen.out));
     }
     const data::Dataset dataset = data::generate(gen);
-    surrogate::TrainReport report = surrogate::train(dataset, train);
+    surrogate::TrainSummary report = surrogate::train(dataset, train);
     report.model.info()["recipe"] = recipe;
     report.model.save(model_path);
     io::write_json_file(dir / "recipe.json", recipe);
