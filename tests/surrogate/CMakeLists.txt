@@ -2,6 +2,9 @@ flextune_add_test(test_gradients unit test_gradients.cpp)
 flextune_add_test(test_scg unit test_scg.cpp)
 flextune_add_test(test_metrics unit test_metrics.cpp)
 flextune_add_test(test_model_io unit test_model_io.cpp)
+target_compile_definitions(test_model_io PRIVATE FLEXTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Several outputs: their fits, censoring of +inf values, gradients, files, 12 inputs.
+flextune_add_test(test_model_outputs unit test_model_outputs.cpp)
 flextune_add_test(test_train_smooth unit test_train_smooth.cpp)
 
 # ---- The dataset / train / predict commands, end to end and on bad input. Test files are

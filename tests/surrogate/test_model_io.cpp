@@ -1,6 +1,7 @@
 // Model files: save → load reproduces every prediction bit for bit; loading refuses a
 // file of another format version, with inconsistent layer sizes, or with missing parts,
-// and says which.
+// and says which; a version-1 file (tests/surrogate/data/model.json) still loads and
+// predicts what flextune predicted with it before version 2.
 #include <flextune/io/atomic_file.hpp>
 #include <flextune/surrogate/train.hpp>
 
@@ -56,20 +57,26 @@ int main() {
     io::write_file_atomically(p, j.dump());
     CHECK_THROWS_WITH(Model::load(p), text);
   };
+  CHECK(good["format_version"] == 2);
   {
     auto j = good;
-    j["format_version"] = 2;
-    refuse(j, "format_version 2 is not supported");
+    j["format_version"] = 3;
+    refuse(j, "format_version 3 is not supported (this flextune reads versions 1 and 2)");
   }
   {
     auto j = good;
-    j["regressors"][0]["layers"] = {2, 5, 4, 1};
-    refuse(j, "regressor 0: 'weights' must hold");
+    j["outputs"][0]["regressors"][0]["layers"] = {2, 5, 4, 1};
+    refuse(j, "output 0 ('criterion'): regressor 0: 'weights' must hold");
   }
   {
     auto j = good;
-    j["regressors"][1]["layers"] = {3, 6, 4, 1};
+    j["outputs"][0]["regressors"][1]["layers"] = {3, 6, 4, 1};
     refuse(j, "must start with the 2 inputs");
+  }
+  {
+    auto j = good;
+    j.erase("outputs");
+    refuse(j, "missing 'outputs'");
   }
   {
     auto j = good;
@@ -78,7 +85,7 @@ int main() {
   }
   {
     auto j = good;
-    j["regressors"][0]["weights"][3] = "x";
+    j["outputs"][0]["regressors"][0]["weights"][3] = "x";
     refuse(j, "weight 3 is not a finite number");
   }
   {
@@ -102,6 +109,30 @@ int main() {
     CHECK_THROWS_WITH(Model::load(p), "malformed JSON");
   }
   CHECK_THROWS(Model::load(dir / "missing.json"), std::invalid_argument);
+
+  // Version 1 (the criterion alone, as "target" and "regressors"): loads as one output,
+  // with the predictions `flextune predict` printed for tests/surrogate/data/cases.csv
+  // before version 2 existed.
+  {
+    const Model v1 =
+        Model::load(std::string(FLEXTUNE_SOURCE_DIR) + "/tests/surrogate/data/model.json");
+    CHECK(v1.output_names() == std::vector<std::string>{"criterion"});
+    CHECK(v1.outputs()[0].scaling.text() == "log(y)");
+    const double cases[3][5] = {
+        {24, 0.5, 600, 400, 0}, {24, 0.5, 600, 400, 800000}, {10, 0.3, 500, 200, 300000}};
+    const double criterion[3] = {0.0016653527616595156, 0.0004708651520788849,
+                                 1.4777053828523232e-05};
+    const double probability[3] = {0.9999999903511027, 0.9999999365478458, 0.9999999754712584};
+    for (int i = 0; i < 3; ++i) {
+      CHECK_NEAR(v1.predict(cases[i]), criterion[i], 1e-15, 0.0);
+      CHECK_NEAR(v1.predict_output(0, cases[i]), criterion[i], 1e-15, 0.0);
+      CHECK_NEAR(v1.stable_probability(cases[i]), probability[i], 1e-15, 0.0);
+    }
+    // Written again, it is a version-2 file with the same predictions.
+    const Model again = Model::from_json(v1.to_json(), "again.json");
+    CHECK(again.to_json()["format_version"] == 2);
+    for (int i = 0; i < 3; ++i) CHECK(again.predict(cases[i]) == v1.predict(cases[i]));
+  }
   const double x[2] = {0.0, 1.0};
   CHECK_THROWS_WITH(Model().predict(x), "empty");
   fs::remove_all(dir);

@@ -78,6 +78,24 @@ Mlp network_from_json(const nlohmann::json& j, std::size_t inputs, const std::st
   return net;
 }
 
+// The "regressors" array of `j` (a version-1 file, or one output of a version-2 file).
+std::vector<Mlp> committee_from_json(const nlohmann::json& j, std::size_t inputs,
+                                     const std::string& what) {
+  const auto& jrs = require(j, "regressors", what);
+  if (!jrs.is_array() || jrs.empty()) {
+    throw std::invalid_argument(what + ": 'regressors' must be a non-empty array of networks");
+  }
+  std::vector<Mlp> regressors;
+  for (std::size_t k = 0; k < jrs.size(); ++k) {
+    const std::string member = what + ": regressor " + std::to_string(k);
+    if (require_string(jrs[k], "output", member) != "linear") {
+      throw std::invalid_argument(member + ": output must be 'linear'");
+    }
+    regressors.push_back(network_from_json(jrs[k], inputs, member));
+  }
+  return regressors;
+}
+
 }  // namespace
 
 void InputScaling::validate() const {
@@ -93,11 +111,53 @@ void InputScaling::validate() const {
   }
 }
 
+double OutputScaling::transform(double y) const {
+  return log ? std::log(y + offset) : y;
+}
+
+double OutputScaling::inverse(double z) const {
+  return log ? std::exp(z) - offset : z;
+}
+
+std::string OutputScaling::text() const {
+  if (!log) return "linear";
+  return offset == 0 ? std::string("log(y)") : "log(y + " + util::number_text(offset) + ")";
+}
+
+void OutputScaling::validate() const {
+  if (name.empty()) throw std::invalid_argument("an output has an empty name");
+  if (log && !std::isfinite(offset)) {
+    throw std::invalid_argument("output '" + name + "' log offset " + util::number_text(offset) +
+                                ": must be finite");
+  }
+  if (!(std::isfinite(mean) && std::isfinite(std) && std > 0 && min <= max)) {
+    throw std::invalid_argument("output '" + name + "': invalid scaling (mean " +
+                                util::number_text(mean) + ", std " + util::number_text(std) +
+                                ", bounds [" + util::number_text(min) + ", " +
+                                util::number_text(max) + "])");
+  }
+}
+
+namespace {
+
+std::vector<Output> criterion_only(const TargetScaling& t, std::vector<Mlp> regressors) {
+  std::vector<Output> outputs(1);
+  outputs[0].scaling = {"criterion", true, 0.0, t.mean_log, t.std_log, t.min_log, t.max_log};
+  outputs[0].committee = std::move(regressors);
+  return outputs;
+}
+
+}  // namespace
+
 Model::Model(std::vector<InputScaling> inputs, TargetScaling target, std::vector<Mlp> regressors,
              Mlp classifier, double constant_stable_probability, nlohmann::json info)
+    : Model(std::move(inputs), criterion_only(target, std::move(regressors)), std::move(classifier),
+            constant_stable_probability, std::move(info)) {}
+
+Model::Model(std::vector<InputScaling> inputs, std::vector<Output> outputs, Mlp classifier,
+             double constant_stable_probability, nlohmann::json info)
     : inputs_(std::move(inputs)),
-      target_(target),
-      regressors_(std::move(regressors)),
+      outputs_(std::move(outputs)),
       classifier_(std::move(classifier)),
       constant_probability_(constant_stable_probability),
       info_(std::move(info)) {
@@ -115,29 +175,53 @@ Model::Model(std::vector<InputScaling> inputs, TargetScaling target, std::vector
     a_.push_back(2.0 / (z1 - z0));
     b_.push_back(-1.0 - 2.0 * z0 / (z1 - z0));
   }
-  if (regressors_.empty()) throw std::invalid_argument("a model needs at least one regressor");
-  for (const Mlp& r : regressors_) {
-    if (r.sizes().empty() || r.inputs() != static_cast<int>(inputs_.size())) {
-      throw std::invalid_argument("each regressor must have " + std::to_string(inputs_.size()) +
-                                  " inputs");
+  if (outputs_.empty()) throw std::invalid_argument("a model needs at least one regressor");
+  // predict() and predict_log() are output 0 read as log C.
+  const OutputScaling& c = outputs_.front().scaling;
+  if (c.name != "criterion" || !c.log || c.offset != 0) {
+    throw std::invalid_argument("output 0 must be the criterion as log(y), got '" + c.name +
+                                "' as " + c.text());
+  }
+  for (const Output& out : outputs_) {
+    out.scaling.validate();
+    const std::string& name = out.scaling.name;
+    if (std::find(output_names_.begin(), output_names_.end(), name) != output_names_.end()) {
+      throw std::invalid_argument("output '" + name + "' appears twice");
     }
-    if (r.sizes() != regressors_.front().sizes()) {
-      throw std::invalid_argument("the regressors of a committee must have the same layers");
+    output_names_.push_back(name);
+    if (out.committee.empty()) {
+      throw std::invalid_argument("output '" + name + "' needs at least one regressor");
+    }
+    for (const Mlp& r : out.committee) {
+      if (r.sizes().empty() || r.inputs() != static_cast<int>(inputs_.size())) {
+        throw std::invalid_argument("each regressor must have " + std::to_string(inputs_.size()) +
+                                    " inputs");
+      }
+      if (r.sizes() != out.committee.front().sizes()) {
+        throw std::invalid_argument("the regressors of a committee must have the same layers");
+      }
     }
   }
   if (!classifier_.sizes().empty() && classifier_.inputs() != static_cast<int>(inputs_.size())) {
     throw std::invalid_argument("the classifier must have " + std::to_string(inputs_.size()) +
                                 " inputs");
   }
-  if (!(std::isfinite(target_.mean_log) && std::isfinite(target_.std_log) && target_.std_log > 0 &&
-        target_.min_log <= target_.max_log)) {
-    throw std::invalid_argument("invalid target scaling (mean " +
-                                util::number_text(target_.mean_log) + ", std " +
-                                util::number_text(target_.std_log) + ")");
-  }
   if (!(constant_probability_ >= 0 && constant_probability_ <= 1)) {
     throw std::invalid_argument("constant stable probability " +
                                 util::number_text(constant_probability_) + ": must be in [0, 1]");
+  }
+}
+
+std::optional<std::size_t> Model::find_output(std::string_view name) const {
+  for (std::size_t k = 0; k < output_names_.size(); ++k) {
+    if (output_names_[k] == name) return k;
+  }
+  return std::nullopt;
+}
+
+void Model::require_trained() const {
+  if (outputs_.empty()) {
+    throw std::invalid_argument("surrogate model is empty (neither trained nor loaded)");
   }
 }
 
@@ -147,61 +231,78 @@ void Model::scale_inputs(const double* x, double* u) const {
   }
 }
 
-double Model::predict_log(const double* x, double* dlogC_dx, Extrapolation extrapolation) const {
-  if (regressors_.empty()) {
-    throw std::invalid_argument("surrogate model is empty (neither trained nor loaded)");
+double Model::predict_transformed(std::size_t k, const double* x, double* dz_dx,
+                                  Extrapolation extrapolation) const {
+  require_trained();
+  if (k >= outputs_.size()) {
+    throw std::invalid_argument("output " + std::to_string(k) + " does not exist (the model has " +
+                                std::to_string(outputs_.size()) + ")");
   }
   require_in_domain(x, extrapolation);
+  const Output& out = outputs_[k];
   double u[kMaxLayerWidth];
   scale_inputs(x, u);
   double dt_du[kMaxLayerWidth];
   double t = 0;
-  if (regressors_.size() == 1) {
-    t = regressors_.front().evaluate(u, dlogC_dx ? dt_du : nullptr);
+  const std::size_t n = inputs_.size();
+  if (out.committee.size() == 1) {
+    t = out.committee.front().evaluate(u, dz_dx ? dt_du : nullptr);
   } else {
     // The committee's mean, and the mean of the members' gradients.
     double member_grad[kMaxLayerWidth];
-    const std::size_t n = inputs_.size();
-    if (dlogC_dx) std::fill(dt_du, dt_du + n, 0.0);
-    for (const Mlp& r : regressors_) {
-      t += r.evaluate(u, dlogC_dx ? member_grad : nullptr);
-      if (dlogC_dx) {
+    if (dz_dx) std::fill(dt_du, dt_du + n, 0.0);
+    for (const Mlp& r : out.committee) {
+      t += r.evaluate(u, dz_dx ? member_grad : nullptr);
+      if (dz_dx) {
         for (std::size_t i = 0; i < n; ++i) dt_du[i] += member_grad[i];
       }
     }
-    const double inv = 1.0 / static_cast<double>(regressors_.size());
+    const double inv = 1.0 / static_cast<double>(out.committee.size());
     t *= inv;
-    if (dlogC_dx) {
+    if (dz_dx) {
       for (std::size_t i = 0; i < n; ++i) dt_du[i] *= inv;
     }
   }
-  const double log_c = target_.mean_log + target_.std_log * t;
-  const double bounded = std::clamp(log_c, target_.min_log, target_.max_log);
-  if (dlogC_dx) {
-    const bool active = bounded != log_c;
-    for (std::size_t i = 0; i < inputs_.size(); ++i) {
+  const OutputScaling& s = out.scaling;
+  const double z = s.mean + s.std * t;
+  const double bounded = std::clamp(z, s.min, s.max);
+  if (dz_dx) {
+    const bool active = bounded != z;
+    for (std::size_t i = 0; i < n; ++i) {
       const double du_dx = inputs_[i].log ? a_[i] / (x[i] + inputs_[i].log_offset) : a_[i];
-      dlogC_dx[i] = active ? 0.0 : target_.std_log * dt_du[i] * du_dx;
+      dz_dx[i] = active ? 0.0 : s.std * dt_du[i] * du_dx;
     }
   }
   return bounded;
 }
 
+double Model::predict_output(std::size_t k, const double* x, double* dy_dx,
+                             Extrapolation extrapolation) const {
+  const double z = predict_transformed(k, x, dy_dx, extrapolation);
+  const OutputScaling& s = outputs_[k].scaling;
+  if (!s.log) return z;
+  const double ez = std::exp(z);
+  if (dy_dx) {
+    for (std::size_t i = 0; i < inputs_.size(); ++i) dy_dx[i] *= ez;
+  }
+  return ez - s.offset;
+}
+
+double Model::predict_log(const double* x, double* dlogC_dx, Extrapolation extrapolation) const {
+  return predict_transformed(0, x, dlogC_dx, extrapolation);
+}
+
 double Model::predict(const double* x, Extrapolation extrapolation) const {
-  return std::exp(predict_log(x, nullptr, extrapolation));
+  return std::exp(predict_transformed(0, x, nullptr, extrapolation));
 }
 
 double Model::predict_with_gradient(const double* x, double* dC_dx,
                                     Extrapolation extrapolation) const {
-  const double c = std::exp(predict_log(x, dC_dx, extrapolation));
-  for (std::size_t i = 0; i < inputs_.size(); ++i) dC_dx[i] *= c;
-  return c;
+  return predict_output(0, x, dC_dx, extrapolation);
 }
 
 double Model::stable_probability(const double* x, Extrapolation extrapolation) const {
-  if (regressors_.empty()) {
-    throw std::invalid_argument("surrogate model is empty (neither trained nor loaded)");
-  }
+  require_trained();
   require_in_domain(x, extrapolation);
   if (classifier_.sizes().empty()) return constant_probability_;
   double u[kMaxLayerWidth];
@@ -254,23 +355,28 @@ nlohmann::json Model::to_json() const {
     classifier["kind"] = "mlp";
     classifier["output"] = "logistic";
   }
-  nlohmann::json regressors = nlohmann::json::array();
-  for (const Mlp& r : regressors_) {
-    nlohmann::json jr = network_json(r);
-    jr["output"] = "linear";
-    regressors.push_back(jr);
+  nlohmann::json outputs = nlohmann::json::array();
+  for (const Output& out : outputs_) {
+    nlohmann::json regressors = nlohmann::json::array();
+    for (const Mlp& r : out.committee) {
+      nlohmann::json jr = network_json(r);
+      jr["output"] = "linear";
+      regressors.push_back(jr);
+    }
+    const OutputScaling& sc = out.scaling;
+    outputs.push_back({{"name", sc.name},
+                       {"transform", sc.log ? "log" : "linear"},
+                       {"offset", sc.offset},
+                       {"mean", sc.mean},
+                       {"std", sc.std},
+                       {"min", sc.min},
+                       {"max", sc.max},
+                       {"regressors", regressors}});
   }
   nlohmann::json j = {{"format", "flextune-surrogate"},
                       {"format_version", kModelFormatVersion},
                       {"inputs", inputs},
-                      {"target",
-                       {{"name", "criterion"},
-                        {"transform", "log"},
-                        {"mean_log", target_.mean_log},
-                        {"std_log", target_.std_log},
-                        {"min_log", target_.min_log},
-                        {"max_log", target_.max_log}}},
-                      {"regressors", regressors},
+                      {"outputs", outputs},
                       {"classifier", classifier}};
   for (const auto& [key, value] : info_.items()) j[key] = value;
   return j;
@@ -287,9 +393,10 @@ Model Model::from_json(const nlohmann::json& j, const std::string& source) {
                                 j["format"].get<std::string>() + "')");
   }
   const auto& version = require(j, "format_version", source);
-  if (!version.is_number_integer() || version.get<int>() != kModelFormatVersion) {
+  if (!version.is_number_integer() ||
+      (version.get<int>() != 1 && version.get<int>() != kModelFormatVersion)) {
     throw std::invalid_argument(source + ": model format_version " + version.dump() +
-                                " is not supported (this flextune reads version " +
+                                " is not supported (this flextune reads versions 1 and " +
                                 std::to_string(kModelFormatVersion) + ")");
   }
   const auto& jin = require(j, "inputs", source);
@@ -316,27 +423,45 @@ Model Model::from_json(const nlohmann::json& j, const std::string& source) {
     }
     inputs.push_back(s);
   }
-  const std::string twhat = source + ": target";
-  const auto& jt = require(j, "target", source);
-  if (require_string(jt, "transform", twhat) != "log") {
-    throw std::invalid_argument(twhat + ": transform must be 'log'");
-  }
-  TargetScaling target;
-  target.mean_log = io::require_number(jt, "mean_log", twhat);
-  target.std_log = io::require_number(jt, "std_log", twhat);
-  target.min_log = io::require_number(jt, "min_log", twhat);
-  target.max_log = io::require_number(jt, "max_log", twhat);
-  const auto& jrs = require(j, "regressors", source);
-  if (!jrs.is_array() || jrs.empty()) {
-    throw std::invalid_argument(source + ": 'regressors' must be a non-empty array of networks");
-  }
-  std::vector<Mlp> regressors;
-  for (std::size_t k = 0; k < jrs.size(); ++k) {
-    const std::string what = source + ": regressor " + std::to_string(k);
-    if (require_string(jrs[k], "output", what) != "linear") {
-      throw std::invalid_argument(what + ": output must be 'linear'");
+  std::vector<Output> outputs;
+  if (version.get<int>() == 1) {
+    // Version 1: the criterion alone, as "target" (log C) and "regressors".
+    const std::string twhat = source + ": target";
+    const auto& jt = require(j, "target", source);
+    if (require_string(jt, "transform", twhat) != "log") {
+      throw std::invalid_argument(twhat + ": transform must be 'log'");
     }
-    regressors.push_back(network_from_json(jrs[k], inputs.size(), what));
+    TargetScaling target;
+    target.mean_log = io::require_number(jt, "mean_log", twhat);
+    target.std_log = io::require_number(jt, "std_log", twhat);
+    target.min_log = io::require_number(jt, "min_log", twhat);
+    target.max_log = io::require_number(jt, "max_log", twhat);
+    outputs = criterion_only(target, committee_from_json(j, inputs.size(), source));
+  } else {
+    const auto& jouts = require(j, "outputs", source);
+    if (!jouts.is_array() || jouts.empty()) {
+      throw std::invalid_argument(source + ": 'outputs' must be a non-empty array");
+    }
+    for (std::size_t k = 0; k < jouts.size(); ++k) {
+      const std::string what = source + ": output " + std::to_string(k);
+      Output out;
+      OutputScaling& sc = out.scaling;
+      sc.name = require_string(jouts[k], "name", what);
+      const std::string named = what + " ('" + sc.name + "')";
+      const std::string transform = require_string(jouts[k], "transform", named);
+      if (transform != "log" && transform != "linear") {
+        throw std::invalid_argument(named + ": transform '" + transform +
+                                    "' (expected log or linear)");
+      }
+      sc.log = transform == "log";
+      sc.offset = io::require_number(jouts[k], "offset", named);
+      sc.mean = io::require_number(jouts[k], "mean", named);
+      sc.std = io::require_number(jouts[k], "std", named);
+      sc.min = io::require_number(jouts[k], "min", named);
+      sc.max = io::require_number(jouts[k], "max", named);
+      out.committee = committee_from_json(jouts[k], inputs.size(), named);
+      outputs.push_back(std::move(out));
+    }
   }
   const auto& jc = require(j, "classifier", source);
   const std::string kind = require_string(jc, "kind", source + ": classifier");
@@ -364,7 +489,7 @@ Model Model::from_json(const nlohmann::json& j, const std::string& source) {
   // The default surrogate's recipe: compared with the wanted one when read from the cache.
   if (j.contains("recipe")) info["recipe"] = j["recipe"];
   try {
-    Model model(std::move(inputs), target, std::move(regressors), std::move(classifier), constant,
+    Model model(std::move(inputs), std::move(outputs), std::move(classifier), constant,
                 std::move(info));
     model.source_ = source;
     return model;

@@ -4,6 +4,7 @@
 #include <flextune/surrogate/lm.hpp>
 #include <flextune/surrogate/metrics.hpp>
 #include <flextune/surrogate/scg.hpp>
+#include <flextune/util/number_text.hpp>
 
 #include <algorithm>
 #include <atomic>
@@ -190,6 +191,11 @@ RestartResult fit_classifier(const std::vector<int>& sizes, unsigned long long s
 
 }  // namespace
 
+std::map<std::string, OutputFit> default_output_fits() {
+  // Provisional (to be measured).
+  return {};
+}
+
 std::string_view trainer_name(Trainer trainer) {
   return trainer == Trainer::lm ? "lm" : "scg";
 }
@@ -259,6 +265,22 @@ void TrainOptions::validate() const {
       }
     }
   }
+  for (std::size_t k = 0; k < outputs.size() && out.str().empty(); ++k) {
+    if (outputs[k].empty()) {
+      out << "outputs: an empty name";
+    } else if (outputs[k] == "criterion") {
+      out << "outputs = 'criterion': the criterion is output 0 already";
+    } else if (std::find(outputs.begin(), outputs.begin() + static_cast<std::ptrdiff_t>(k),
+                         outputs[k]) != outputs.begin() + static_cast<std::ptrdiff_t>(k)) {
+      out << "outputs: '" << outputs[k] << "' appears twice";
+    }
+  }
+  for (const auto& [name, fit] : output_fits) {
+    if (!out.str().empty()) break;
+    if (fit.log && !std::isfinite(fit.offset)) {
+      out << "output_fits[" << name << "].offset = " << fit.offset << ": must be finite";
+    }
+  }
   if (!out.str().empty()) throw std::invalid_argument("invalid training option " + out.str());
 }
 
@@ -309,27 +331,65 @@ double metric_or_nan(F f) {
   }
 }
 
+// The values an output is fitted to, one per row of the data set: the criterion column
+// for output 0, else the metric column of its name.
+const std::vector<double>& target_column(const data::Dataset& d, const std::string& name) {
+  if (name == "criterion") return d.criterion;
+  const std::vector<double>* column = d.metric_column(name);
+  if (column == nullptr) {
+    std::string have;
+    for (const auto& m : d.metric_names) have += (have.empty() ? "" : ", ") + m;
+    throw std::invalid_argument(
+        (d.source.empty() ? std::string("data set") : d.source) + ": output '" + name +
+        "' is not a metric column (" +
+        (have.empty() ? std::string("it has no metric columns: flextune dataset --metrics records "
+                                    "them")
+                      : "its metric columns: " + have) +
+        ")");
+  }
+  if (column->size() != d.size()) {
+    throw std::invalid_argument("data set columns have different lengths");
+  }
+  return *column;
+}
+
+// z of a value: the criterion as before (log C, C = 0 read as the smallest double), the
+// others by their transform.
+double transformed(const OutputScaling& s, double y) {
+  if (s.name == "criterion") return std::log(std::max(y, std::numeric_limits<double>::min()));
+  return s.transform(y);
+}
+
 }  // namespace
 
+void check_outputs(const data::Dataset& d, const std::vector<std::string>& outputs) {
+  for (const std::string& name : outputs) (void)target_column(d, name);
+}
+
 FitMetrics evaluate_fit(const Model& model, const data::Dataset& d,
-                        const std::vector<std::size_t>& rows_in) {
+                        const std::vector<std::size_t>& rows_in, std::size_t output) {
   check_names(model, d);
-  std::vector<double> c, c_hat, lc, lc_hat;
+  if (output >= model.outputs().size()) {
+    throw std::invalid_argument("evaluate_fit: the model has no output " + std::to_string(output));
+  }
+  const OutputScaling& s = model.outputs()[output].scaling;
+  const std::vector<double>& column = target_column(d, s.name);
+  std::vector<double> y, y_hat, z, z_hat;
   for (std::size_t row : all_rows(d, rows_in)) {
-    if (!d.stable[row]) continue;
+    if (!d.stable[row] || !std::isfinite(column[row])) continue;
     check_domain(model, d, row);
-    const double l = model.predict_log(d.inputs[row].data());
-    c.push_back(d.criterion[row]);
-    c_hat.push_back(std::exp(l));
-    lc.push_back(std::log(std::max(d.criterion[row], std::numeric_limits<double>::min())));
-    lc_hat.push_back(l);
+    const double zh = model.predict_transformed(output, d.inputs[row].data());
+    y.push_back(column[row]);
+    y_hat.push_back(s.inverse(zh));
+    z.push_back(transformed(s, column[row]));
+    z_hat.push_back(zh);
   }
   FitMetrics m;
-  m.count = c.size();
-  m.nmse = metric_or_nan([&] { return nmse(c, c_hat); });
-  m.r = metric_or_nan([&] { return pearson_r(c, c_hat); });
-  m.nmse_log = metric_or_nan([&] { return nmse(lc, lc_hat); });
-  m.r_log = metric_or_nan([&] { return pearson_r(lc, lc_hat); });
+  m.count = y.size();
+  m.nmse = metric_or_nan([&] { return nmse(y, y_hat); });
+  m.r = metric_or_nan([&] { return pearson_r(y, y_hat); });
+  m.nmse_log = metric_or_nan([&] { return nmse(z, z_hat); });
+  m.r_log = metric_or_nan([&] { return pearson_r(z, z_hat); });
   return m;
 }
 
@@ -367,6 +427,18 @@ TrainSummary train(const data::Dataset& d, const TrainOptions& o) {
   if (d.criterion.size() != N || d.stable.size() != N) {
     throw std::invalid_argument("data set columns have different lengths");
   }
+  // The outputs: the criterion, then each metric column asked for, with its fit.
+  struct Target {
+    std::string name;
+    const std::vector<double>* values;
+    OutputFit fit;
+  };
+  std::vector<Target> targets = {{"criterion", &d.criterion, {true, 0.0, o.censored_unstable}}};
+  for (const std::string& name : o.outputs) {
+    const auto it = o.output_fits.find(name);
+    targets.push_back({name, &target_column(d, name),
+                       it != o.output_fits.end() ? it->second : OutputFit{false, 0.0, true}});
+  }
 
   // Split: one seeded permutation; the test rows first, then validation, then fitting.
   data::Rng rng(mix(o.seed));
@@ -384,14 +456,6 @@ TrainSummary train(const data::Dataset& d, const TrainOptions& o) {
   std::sort(test_rows.begin(), test_rows.end());
   std::sort(val_rows.begin(), val_rows.end());
   std::sort(fit_rows.begin(), fit_rows.end());
-  const auto stable_of = [&](const std::vector<std::size_t>& rows) {
-    std::vector<std::size_t> s;
-    for (auto r : rows) {
-      if (d.stable[r]) s.push_back(r);
-    }
-    return s;
-  };
-  const auto fit_stable = stable_of(fit_rows), val_stable = stable_of(val_rows);
   // Members: (fitting rows, early-stopping rows). One member uses the split above; a
   // committee cuts the non-test rows (in permuted order) into folds.
   std::vector<std::pair<std::vector<std::size_t>, std::vector<std::size_t>>> members;
@@ -410,12 +474,6 @@ TrainSummary train(const data::Dataset& d, const TrainOptions& o) {
       members.emplace_back(std::move(f), std::move(v));
     }
   }
-  const std::size_t min_patterns = 5;
-  if (fit_stable.size() < min_patterns) {
-    throw std::invalid_argument(d.source + ": only " + std::to_string(fit_stable.size()) +
-                                " stable patterns to fit (need at least " +
-                                std::to_string(min_patterns) + ")");
-  }
 
   // Scalers.
   std::vector<InputScaling> scaling;
@@ -428,37 +486,57 @@ TrainSummary train(const data::Dataset& d, const TrainOptions& o) {
     s.validate();
     scaling.push_back(s);
   }
-  const auto log_c = [&](std::size_t r) {
-    return std::log(std::max(d.criterion[r], std::numeric_limits<double>::min()));
-  };
-  TargetScaling target;
-  double max_stable_log = 0;
-  {
+  // Each output's transform, standardised over its exact fitting targets (stable rows
+  // with a finite value), and bounded to their range widened by the margin.
+  const std::size_t min_patterns = 5;
+  std::vector<OutputScaling> output_scaling;
+  for (const Target& t : targets) {
+    OutputScaling sc{t.name, t.fit.log, t.fit.log ? t.fit.offset : 0.0, 0, 1, -1e300, 1e300};
     double sum = 0, sum2 = 0, lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    for (auto r : fit_stable) {
-      const double l = log_c(r);
-      sum += l;
-      sum2 += l * l;
-      lo = std::min(lo, l);
-      hi = std::max(hi, l);
+    std::size_t count = 0;
+    for (auto r : fit_rows) {
+      const double y = (*t.values)[r];
+      if (!d.stable[r] || std::isinf(y)) continue;
+      const double z = transformed(sc, y);
+      if (!std::isfinite(z)) {
+        throw std::invalid_argument(
+            (d.source.empty() ? std::string("data set") : d.source) + ": output '" + t.name +
+            "' at row " + std::to_string(r + 1) + ": " + sc.text() +
+            " is undefined for y = " + util::number_text(y) + " (a log offset above -y is needed)");
+      }
+      sum += z;
+      sum2 += z * z;
+      lo = std::min(lo, z);
+      hi = std::max(hi, z);
+      ++count;
     }
-    const double n = static_cast<double>(fit_stable.size());
-    target.mean_log = sum / n;
-    target.std_log = std::sqrt(std::max(sum2 / n - target.mean_log * target.mean_log, 0.0));
-    if (!(target.std_log > 0)) {
-      throw std::invalid_argument(d.source +
-                                  ": the criterion is constant over the stable patterns");
+    if (count < min_patterns) {
+      throw std::invalid_argument(d.source + ": only " + std::to_string(count) +
+                                  (t.name == "criterion"
+                                       ? std::string(" stable patterns")
+                                       : " stable patterns with a finite " + t.name) +
+                                  " to fit (need at least " + std::to_string(min_patterns) + ")");
     }
-    max_stable_log = hi;
+    const double n = static_cast<double>(count);
+    sc.mean = sum / n;
+    sc.std = std::sqrt(std::max(sum2 / n - sc.mean * sc.mean, 0.0));
+    if (!(sc.std > 0)) {
+      throw std::invalid_argument(
+          d.source + ": the " +
+          (t.name == "criterion" ? std::string("criterion") : "output '" + t.name + "'") +
+          " is constant over the stable patterns");
+    }
     const double margin = o.output_bound_margin * (hi - lo);
-    target.min_log = std::isfinite(margin) ? lo - margin : -1e300;
-    target.max_log = std::isfinite(margin) ? hi + margin : 1e300;
+    sc.min = std::isfinite(margin) ? lo - margin : -1e300;
+    sc.max = std::isfinite(margin) ? hi + margin : 1e300;
+    sc.validate();
+    output_scaling.push_back(sc);
   }
   // A provisional model only for scaling inputs.
   std::vector<int> sizes{static_cast<int>(dims)};
   sizes.insert(sizes.end(), o.hidden.begin(), o.hidden.end());
   sizes.push_back(1);
-  const Model scaler(scaling, target, {Mlp(sizes)}, Mlp(), 1.0, nlohmann::json::object());
+  const Model scaler(scaling, TargetScaling{}, {Mlp(sizes)}, Mlp(), 1.0, nlohmann::json::object());
   const auto scaled = [&](const std::vector<std::size_t>& rows) {
     Eigen::MatrixXd U(dims, rows.size());
     for (std::size_t k = 0; k < rows.size(); ++k) {
@@ -466,44 +544,74 @@ TrainSummary train(const data::Dataset& d, const TrainOptions& o) {
     }
     return U;
   };
-  // Unstable patterns join as censored targets when asked: "log C is at least the largest
-  // stable value", which tells the network that C rises towards the unstable region.
-  const double censor_target = (max_stable_log - target.mean_log) / target.std_log;
-  std::vector<MemberData> member_data;
-  for (const auto& [f, v] : members) {
-    const auto with_unstable = [&](const std::vector<std::size_t>& rows) {
-      std::vector<std::size_t> used;
-      for (auto r : rows) {
-        if (d.stable[r] || o.censored_unstable) used.push_back(r);
+  // Per output and member, the patterns it learns from. One-sided (censored) targets: a
+  // stable row whose value is +inf, and an unstable row when the output censors them,
+  // "z is at least the largest exact z", which tells the network that the output rises
+  // towards those rows (for the criterion: the unstable region) instead of extrapolating
+  // freely beyond them.
+  const int K = static_cast<int>(members.size());
+  const std::size_t n_out = targets.size();
+  std::vector<MemberData> member_data;  // [output × K + member]
+  std::vector<std::size_t> exact_count(n_out, 0), censored_count(n_out, 0);
+  for (std::size_t k = 0; k < n_out; ++k) {
+    const Target& t = targets[k];
+    const OutputScaling& sc = output_scaling[k];
+    double max_exact = -std::numeric_limits<double>::infinity();
+    for (auto r : fit_rows) {
+      if (d.stable[r] && std::isfinite((*t.values)[r])) {
+        max_exact = std::max(max_exact, transformed(sc, (*t.values)[r]));
       }
-      return used;
+    }
+    const double censor_target = (max_exact - sc.mean) / sc.std;
+    const auto exact = [&](std::size_t r) {
+      return d.stable[r] == 1 && std::isfinite((*t.values)[r]);
     };
-    const auto fa = with_unstable(f), va = with_unstable(v);
-    MemberData md;
-    md.U = scaled(fa);
-    md.Uv = scaled(va);
-    const auto censor = [&](const std::vector<std::size_t>& rows, Eigen::VectorXd& tt,
+    const auto used = [&](std::size_t r) {
+      if (d.stable[r]) {
+        // +inf is a lower bound; NaN (only in tables assembled by hand) is no value.
+        return !std::isnan((*t.values)[r]);
+      }
+      return t.fit.censor_unstable;
+    };
+    for (auto r : fit_rows) {
+      if (!used(r)) continue;
+      ++(exact(r) ? exact_count[k] : censored_count[k]);
+    }
+    for (const auto& [f, v] : members) {
+      const auto with_used = [&](const std::vector<std::size_t>& rows) {
+        std::vector<std::size_t> kept;
+        for (auto r : rows) {
+          if (used(r)) kept.push_back(r);
+        }
+        return kept;
+      };
+      const auto fa = with_used(f), va = with_used(v);
+      MemberData md;
+      md.U = scaled(fa);
+      md.Uv = scaled(va);
+      const auto fill = [&](const std::vector<std::size_t>& rows, Eigen::VectorXd& tt,
                             Eigen::ArrayXd& cc) {
-      tt.resize(static_cast<Eigen::Index>(rows.size()));
-      cc.resize(static_cast<Eigen::Index>(rows.size()));
-      for (std::size_t k = 0; k < rows.size(); ++k) {
-        const bool s = d.stable[rows[k]] == 1;
-        tt[static_cast<Eigen::Index>(k)] =
-            s ? (log_c(rows[k]) - target.mean_log) / target.std_log : censor_target;
-        cc[static_cast<Eigen::Index>(k)] = s ? 0.0 : 1.0;
-      }
-    };
-    censor(fa, md.t, md.c);
-    censor(va, md.tv, md.cv);
-    member_data.push_back(std::move(md));
+        tt.resize(static_cast<Eigen::Index>(rows.size()));
+        cc.resize(static_cast<Eigen::Index>(rows.size()));
+        for (std::size_t j = 0; j < rows.size(); ++j) {
+          const bool e = exact(rows[j]);
+          tt[static_cast<Eigen::Index>(j)] =
+              e ? (transformed(sc, (*t.values)[rows[j]]) - sc.mean) / sc.std : censor_target;
+          cc[static_cast<Eigen::Index>(j)] = e ? 0.0 : 1.0;
+        }
+      };
+      fill(fa, md.t, md.c);
+      fill(va, md.tv, md.cv);
+      member_data.push_back(std::move(md));
+    }
   }
 
   const unsigned threads =
       o.threads ? o.threads : std::max(1U, std::thread::hardware_concurrency());
 
-  // Regressor restarts, for all members at once (job = member × restart).
+  // Regressor restarts, for all outputs and members at once (job = output × member ×
+  // restart).
   const auto t_reg = Clock::now();
-  const int K = static_cast<int>(members.size());
   // The classifier learns from every non-test pattern (stable and not), and is fitted
   // only when they include an unstable one.
   std::vector<std::size_t> cls_rows = fit_rows;
@@ -511,7 +619,9 @@ TrainSummary train(const data::Dataset& d, const TrainOptions& o) {
   std::sort(cls_rows.begin(), cls_rows.end());
   std::size_t n_unstable = 0;
   for (auto r : cls_rows) n_unstable += d.stable[r] ? 0 : 1;
-  const int total_fits = K * o.restarts + (n_unstable > 0 ? o.classifier_restarts : 0);
+  const int per_output = K * o.restarts;
+  const int regressor_fits = static_cast<int>(n_out) * per_output;
+  const int total_fits = regressor_fits + (n_unstable > 0 ? o.classifier_restarts : 0);
   int fits_done = 0;
   std::mutex progress_mutex;
   const auto fitted = [&] {
@@ -519,32 +629,37 @@ TrainSummary train(const data::Dataset& d, const TrainOptions& o) {
     std::lock_guard<std::mutex> lock(progress_mutex);
     o.progress(++fits_done, total_fits);
   };
-  std::vector<RestartResult> results(static_cast<std::size_t>(K * o.restarts));
-  parallel_for(K * o.restarts, threads, [&](int job) {
-    const int m = job / o.restarts, r = job % o.restarts;
-    const MemberData& md = member_data[static_cast<std::size_t>(m)];
-    results[static_cast<std::size_t>(job)] =
-        fit_regressor(sizes,
-                      mix(o.seed * 1000003ULL + static_cast<unsigned long long>(m) * 7777ULL +
-                          static_cast<unsigned long long>(r)),
-                      o, md);
+  std::vector<RestartResult> results(static_cast<std::size_t>(regressor_fits));
+  parallel_for(regressor_fits, threads, [&](int job) {
+    const int k = job / per_output, m = (job % per_output) / o.restarts, r = job % o.restarts;
+    const MemberData& md = member_data[static_cast<std::size_t>(k * K + m)];
+    // Output 0 keeps the seeds the criterion always had.
+    results[static_cast<std::size_t>(job)] = fit_regressor(
+        sizes,
+        mix(o.seed * 1000003ULL + static_cast<unsigned long long>(m) * 7777ULL +
+            static_cast<unsigned long long>(r) + 104729ULL * static_cast<unsigned long long>(k)),
+        o, md);
     fitted();
   });
-  std::vector<Mlp> regressors;
-  std::vector<int> best_of_member;
-  for (int m = 0; m < K; ++m) {
-    int best = 0;
-    for (int r = 1; r < o.restarts; ++r) {
-      if (results[m * o.restarts + r].selection_error <
-          results[m * o.restarts + best].selection_error)
-        best = r;
+  std::vector<Output> outputs(n_out);
+  std::vector<std::vector<int>> best_of_member(n_out);
+  for (std::size_t k = 0; k < n_out; ++k) {
+    outputs[k].scaling = output_scaling[k];
+    for (int m = 0; m < K; ++m) {
+      const std::size_t first =
+          k * static_cast<std::size_t>(per_output) + static_cast<std::size_t>(m * o.restarts);
+      int best = 0;
+      for (int r = 1; r < o.restarts; ++r) {
+        if (results[first + static_cast<std::size_t>(r)].selection_error <
+            results[first + static_cast<std::size_t>(best)].selection_error)
+          best = r;
+      }
+      best_of_member[k].push_back(best);
+      Mlp net(sizes);
+      net.weights = results[first + static_cast<std::size_t>(best)].weights;
+      outputs[k].committee.push_back(std::move(net));
     }
-    best_of_member.push_back(best);
-    Mlp net(sizes);
-    net.weights = results[static_cast<std::size_t>(m * o.restarts + best)].weights;
-    regressors.push_back(std::move(net));
   }
-  const int best = best_of_member.front();
   const double regressor_time = seconds_since(t_reg);
 
   // Classifier, on every non-test pattern (stable and not).
@@ -597,6 +712,21 @@ TrainSummary train(const data::Dataset& d, const TrainOptions& o) {
   for (const auto& s : scaling) {
     if (s.log) log_offsets[s.name] = s.log_offset;
   }
+  // Per output, what its fit was (the criterion's also as the top-level keys, as before).
+  nlohmann::json output_info = nlohmann::json::array();
+  for (std::size_t k = 0; k < n_out; ++k) {
+    const RestartResult& first = results[k * static_cast<std::size_t>(per_output) +
+                                         static_cast<std::size_t>(best_of_member[k].front())];
+    output_info.push_back(
+        {{"name", targets[k].name},
+         {"transform", output_scaling[k].text()},
+         {"unstable_rows", targets[k].fit.censor_unstable ? "censored" : "left out"},
+         {"exact_targets", exact_count[k]},
+         {"censored_targets", censored_count[k]},
+         {"best_restart", best_of_member[k]},
+         {"iterations", first.iterations},
+         {"termination", first.termination}});
+  }
   nlohmann::json info = {
       {"trainer",
        {{"name", trainer_name(o.trainer)},
@@ -604,16 +734,21 @@ TrainSummary train(const data::Dataset& d, const TrainOptions& o) {
         {"seed", o.seed},
         {"restarts", o.restarts},
         {"committee", o.committee},
-        {"best_restart", best_of_member},
-        {"iterations", results[static_cast<std::size_t>(best)].iterations},
-        {"termination", results[static_cast<std::size_t>(best)].termination},
+        {"best_restart", best_of_member.front()},
+        {"iterations", output_info[0]["iterations"]},
+        {"termination", output_info[0]["termination"]},
         {"max_iterations", o.max_iterations},
         {"patience", o.patience},
         {"test_fraction", o.test_fraction},
         {"validation_fraction", o.validation_fraction},
         {"log_offsets", log_offsets},
         {"output_bound_margin", o.output_bound_margin},
-        {"unstable_patterns", "excluded from the regressor; the classifier learns them"},
+        {"unstable_patterns",
+         o.censored_unstable
+             ? "censored in the criterion's regressor (log C at least the largest stable log C); "
+               "the classifier learns them"
+             : "excluded from the criterion's regressor; the classifier learns them"},
+        {"outputs", output_info},
         {"classifier", cls_info}}},
       {"metrics", nlohmann::json::object()},
       {"provenance",
@@ -626,62 +761,86 @@ TrainSummary train(const data::Dataset& d, const TrainOptions& o) {
       {"flextune_version", data::kFlextuneVersion}};
 
   TrainSummary report;
-  report.model = Model(scaling, target, std::move(regressors), std::move(classifier), 1.0, info);
-  report.train = evaluate_fit(report.model, d, fit_rows);
-  report.validation = val_rows.empty() ? FitMetrics{} : evaluate_fit(report.model, d, val_rows);
-  report.test = test_rows.empty() ? FitMetrics{} : evaluate_fit(report.model, d, test_rows);
+  report.model = Model(scaling, std::move(outputs), std::move(classifier), 1.0, info);
+  for (std::size_t k = 0; k < n_out; ++k) {
+    OutputSummary os;
+    os.name = targets[k].name;
+    os.transform = output_scaling[k].text();
+    os.train = evaluate_fit(report.model, d, fit_rows, k);
+    os.validation = val_rows.empty() ? FitMetrics{} : evaluate_fit(report.model, d, val_rows, k);
+    os.test = test_rows.empty() ? FitMetrics{} : evaluate_fit(report.model, d, test_rows, k);
+    os.exact = exact_count[k];
+    os.censored = censored_count[k];
+    os.best_restart = best_of_member[k].front();
+    for (int job = 0; job < per_output; ++job) {
+      const MemberData& md =
+          member_data[k * static_cast<std::size_t>(K) + static_cast<std::size_t>(job / o.restarts)];
+      const Eigen::Index n = md.Uv.cols() > 0 ? md.Uv.cols() : md.U.cols();
+      os.restart_selection_mse.push_back(
+          results[k * static_cast<std::size_t>(per_output) + static_cast<std::size_t>(job)]
+              .selection_error *
+          2.0 / static_cast<double>(std::max<Eigen::Index>(1, n)));
+    }
+    report.outputs.push_back(std::move(os));
+  }
   report.class_train = evaluate_classifier(report.model, d, cls_rows);
   report.class_test =
       test_rows.empty() ? ClassMetrics{} : evaluate_classifier(report.model, d, test_rows);
   report.train_patterns = fit_rows.size();
   report.validation_patterns = val_rows.size();
   report.test_patterns = test_rows.size();
-  report.best_restart = best;
-  for (int job = 0; job < K * o.restarts; ++job) {
-    const MemberData& md = member_data[static_cast<std::size_t>(job / o.restarts)];
-    const Eigen::Index n = md.Uv.cols() > 0 ? md.Uv.cols() : md.U.cols();
-    report.restart_validation_nmse.push_back(
-        results[static_cast<std::size_t>(job)].selection_error * 2.0 /
-        static_cast<double>(std::max<Eigen::Index>(1, n)));
-  }
   report.regressor_time_s = regressor_time;
   report.classifier_time_s = classifier_time;
   report.test_rows = test_rows;
   report.wall_time_s = seconds_since(t_start);
-  nlohmann::json metrics = {{"train", to_json(report.train)},
-                            {"classifier_train", to_json(report.class_train)},
-                            {"training_time_s", report.wall_time_s}};
-  if (!val_rows.empty()) metrics["validation"] = to_json(report.validation);
-  if (!test_rows.empty()) {
-    metrics["test"] = to_json(report.test);
-    metrics["classifier_test"] = to_json(report.class_test);
-  }
-  report.model.info()["metrics"] = metrics;
+  report.model.info()["metrics"] = report.to_json();
   return report;
 }
 
+namespace {
+
+nlohmann::json output_json(const OutputSummary& o, bool validation, bool test) {
+  nlohmann::json j = {{"name", o.name},
+                      {"transform", o.transform},
+                      {"exact_targets", o.exact},
+                      {"censored_targets", o.censored},
+                      {"train", to_json(o.train)}};
+  if (validation) j["validation"] = to_json(o.validation);
+  if (test) j["test"] = to_json(o.test);
+  return j;
+}
+
+}  // namespace
+
 nlohmann::json TrainSummary::to_json() const {
+  const OutputSummary& c = criterion();
   nlohmann::json j = {
-      {"train", surrogate::to_json(train)},
+      {"train", surrogate::to_json(c.train)},
       {"classifier_train", surrogate::to_json(class_train)},
       {"patterns",
        {{"train", train_patterns}, {"validation", validation_patterns}, {"test", test_patterns}}},
-      {"best_restart", best_restart},
-      {"restart_selection_mse", restart_validation_nmse},
+      {"best_restart", c.best_restart},
+      {"restart_selection_mse", c.restart_selection_mse},
       {"regressor_time_s", regressor_time_s},
       {"classifier_time_s", classifier_time_s},
       {"wall_time_s", wall_time_s}};
-  if (validation_patterns) j["validation"] = surrogate::to_json(validation);
+  if (validation_patterns) j["validation"] = surrogate::to_json(c.validation);
   if (test_patterns) {
-    j["test"] = surrogate::to_json(test);
+    j["test"] = surrogate::to_json(c.test);
     j["classifier_test"] = surrogate::to_json(class_test);
   }
+  nlohmann::json outs = nlohmann::json::array();
+  for (const OutputSummary& o : outputs) {
+    outs.push_back(output_json(o, validation_patterns > 0, test_patterns > 0));
+  }
+  j["outputs"] = outs;
   return j;
 }
 
 std::string TrainSummary::brief_report() const {
   std::ostringstream out;
   out.precision(4);
+  const OutputSummary& c = criterion();
   const auto line = [&](const char* name, const FitMetrics& m) {
     out << "  " << name << ": " << m.count << " stable patterns, log C: NMSE " << m.nmse_log
         << ", r " << m.r_log << "; C: NMSE " << m.nmse << ", r " << m.r << "\n";
@@ -691,12 +850,18 @@ std::string TrainSummary::brief_report() const {
         << " unstable flagged, " << m.stable_flagged << "/" << m.stable
         << " stable wrongly flagged\n";
   };
-  line("train", train);
-  if (validation_patterns) line("validation", validation);
-  if (test_patterns) line("test", test);
+  line("train", c.train);
+  if (validation_patterns) line("validation", c.validation);
+  if (test_patterns) line("test", c.test);
+  for (std::size_t k = 1; k < outputs.size(); ++k) {
+    const OutputSummary& o = outputs[k];
+    const FitMetrics& m = test_patterns ? o.test : o.train;
+    out << "  " << o.name << " (" << o.transform << "), " << (test_patterns ? "test" : "train")
+        << ": " << m.count << " patterns, NMSE " << m.nmse << ", r " << m.r << "\n";
+  }
   cls("train", class_train);
   if (test_patterns) cls("test", class_test);
-  out << "  best of " << restart_validation_nmse.size() << " restarts: #" << best_restart
+  out << "  best of " << c.restart_selection_mse.size() << " restarts: #" << c.best_restart
       << "; training " << wall_time_s << " s (regressor " << regressor_time_s << " s, classifier "
       << classifier_time_s << " s)\n";
   return out.str();
@@ -705,12 +870,31 @@ std::string TrainSummary::brief_report() const {
 std::string TrainSummary::full_report() const {
   std::ostringstream out;
   out.precision(4);
-  out << brief_report();
-  out << "  split: " << train_patterns << " fitting, " << validation_patterns << " validation, "
+  out << "split: " << train_patterns << " fitting, " << validation_patterns << " validation, "
       << test_patterns << " test patterns\n";
-  out << "  restart selection errors (MSE on the standardised target):";
-  for (double e : restart_validation_nmse) out << " " << e;
-  out << "\n";
+  const auto line = [&](const char* set, const FitMetrics& m) {
+    out << "    " << set << ": " << m.count << " patterns, NMSE " << m.nmse << ", r " << m.r
+        << "; transformed: NMSE " << m.nmse_log << ", r " << m.r_log << "\n";
+  };
+  for (const OutputSummary& o : outputs) {
+    out << "  " << o.name << " (fitted as " << o.transform << "; " << o.exact << " exact and "
+        << o.censored << " one-sided targets)\n";
+    line("train", o.train);
+    if (validation_patterns) line("validation", o.validation);
+    if (test_patterns) line("test", o.test);
+    out << "    restart selection errors (MSE, standardised):";
+    for (double e : o.restart_selection_mse) out << " " << e;
+    out << "\n";
+  }
+  const auto cls = [&](const char* name, const ClassMetrics& m) {
+    out << "  " << name << " classifier: " << m.unstable_flagged << "/" << m.unstable
+        << " unstable flagged, " << m.stable_flagged << "/" << m.stable
+        << " stable wrongly flagged\n";
+  };
+  cls("train", class_train);
+  if (test_patterns) cls("test", class_test);
+  out << "  training " << wall_time_s << " s (regressors " << regressor_time_s << " s, classifier "
+      << classifier_time_s << " s)\n";
   return out.str();
 }
 

@@ -1,6 +1,8 @@
 // Training a surrogate from a data set (DESIGN §5): split, scale, fit the regressor on
 // log C of the stable patterns by SCG or Levenberg–Marquardt with restarts and early
 // stopping, fit the feasibility classifier on the stable flag, and report the metrics.
+// With TrainOptions::outputs, each named metric column gets a committee of its own, fitted
+// the same way on its own transform (TrainOptions::output_fits).
 //
 // Unstable patterns: they have no criterion (+∞), so the regressor never sees them; its
 // output is bounded to the range of log C it was trained on, and the classifier, trained
@@ -21,6 +23,21 @@ namespace flextune::surrogate {
 
 /// Upper bound of the iteration caps (a larger one is a typo: 3000 is the default).
 inline constexpr int kMaxIterations = 1'000'000;
+
+/// How a metric output's targets are fitted. Stable rows whose value is +inf (a run that
+/// never settles, a rise that never completes) are always one-sided targets: z at least
+/// the largest finite z fitted, penalised only below it, as unstable criteria are.
+struct OutputFit {
+  bool log = true;    ///< fit z = log(y + offset), else z = y
+  double offset = 0;  ///< log only: finite, and y + offset > 0 for every value fitted
+  /// Unstable rows (whose values are what the run had up to its divergence) as one-sided
+  /// targets like the unstable criteria; false: left out of this output's fit.
+  bool censor_unstable = true;
+};
+
+/// The defaults of TrainOptions::output_fits, by metric name, chosen by measurement (see
+/// train.cpp and docs/surrogate.md for the figures).
+std::map<std::string, OutputFit> default_output_fits();
 
 /// How the regressors are fitted: scaled conjugate gradient (Møller 1993) or
 /// Levenberg–Marquardt (Ceres).
@@ -76,6 +93,13 @@ struct TrainOptions {
   /// stable log C of the training data, a one-sided squared penalty), so that the fit
   /// rises towards the unstable region instead of extrapolating freely beyond the cliff.
   bool censored_unstable = true;
+  /// Metric columns of the data set to model beside the criterion, each with a committee
+  /// of its own (committee × restarts more fits each). Every name must be a metric column
+  /// of the data set (an unknown or missing one is an error naming it); no duplicates.
+  std::vector<std::string> outputs;
+  /// The transform and unstable-row handling of each output, by name; an output without an
+  /// entry is fitted linearly with unstable rows censored.
+  std::map<std::string, OutputFit> output_fits = default_output_fits();
   /// Bound predictions of log C to [min, max] of the training targets widened by this
   /// fraction of their range (≥ 0); infinity disables the bound.
   double output_bound_margin = 0.0;
@@ -103,11 +127,13 @@ struct TrainOptions {
   void validate() const;
 };
 
-/// Metrics of the regressor on stable patterns, on C and on log C.
+/// Metrics of one output on the stable patterns where its value is finite: NMSE and
+/// Pearson's r on the output in its unit (C for the criterion) and on its transformed scale
+/// z (log C for the criterion; for a linear output z = y, so the two pairs agree).
 struct FitMetrics {
-  std::size_t count = 0;           ///< stable patterns evaluated
-  double nmse = 0, r = 0;          ///< on C
-  double nmse_log = 0, r_log = 0;  ///< on log C
+  std::size_t count = 0;           ///< patterns evaluated
+  double nmse = 0, r = 0;          ///< on y
+  double nmse_log = 0, r_log = 0;  ///< on z
 };
 
 /// The classifier on a set of patterns.
@@ -116,32 +142,54 @@ struct ClassMetrics {
   std::size_t unstable = 0, unstable_flagged = 0;  ///< unstable called unstable
 };
 
+/// One output's fit.
+struct OutputSummary {
+  std::string name;
+  std::string transform;  ///< OutputScaling::text(), e.g. "log(y + 0.5)"
+  FitMetrics train, validation, test;
+  std::size_t exact = 0;     ///< fitting targets with a value (stable, finite)
+  std::size_t censored = 0;  ///< one-sided fitting targets (+inf values, unstable rows)
+  int best_restart = 0;      ///< of the first committee member
+  /// Per member × restart: the selection error, mean squared on the standardised target.
+  std::vector<double> restart_selection_mse;
+};
+
 /// What train() made and how well it fits.
 struct TrainSummary {
   Model model;
-  FitMetrics train, validation, test;
+  std::vector<OutputSummary> outputs;  ///< model.output_names() order: [0] the criterion
   ClassMetrics class_train, class_test;
   std::size_t train_patterns = 0, validation_patterns = 0, test_patterns = 0;
-  int best_restart = 0;
-  std::vector<double> restart_validation_nmse;  ///< per restart, on standardised log C
   double regressor_time_s = 0, classifier_time_s = 0, wall_time_s = 0;
   std::vector<std::size_t> test_rows;  ///< rows of the data set held out for testing
 
+  /// The criterion's fit.
+  const OutputSummary& criterion() const { return outputs.front(); }
+  /// train, validation and test (the criterion's), the classifier, patterns, times, and
+  /// "outputs": every output's name, transform and fits.
   nlohmann::json to_json() const;
-  /// A few lines for people: the fit on each set, the classifier, the cost.
+  /// A few lines for people: the criterion on each set, each other output on the test set
+  /// (the training set when none is held out), the classifier, the cost.
   std::string brief_report() const;
-  /// Everything: also each restart's selection error and the split.
+  /// Everything: every output on every set on both scales, its censored targets and
+  /// restart errors, the classifier, the split and the times.
   std::string full_report() const;
 };
 
-/// Trains a model on the data set. Throws std::invalid_argument on bad options or a data
-/// set with too few stable patterns.
+/// Trains a model on the data set. Throws std::invalid_argument on bad options, an output
+/// that is not a metric column of the data set (check_outputs), or a data set with too few
+/// stable patterns.
 TrainSummary train(const data::Dataset& data, const TrainOptions& options);
 
-/// Metrics of a model on (some rows of) a data set; rows empty: all rows. Inputs outside
-/// the model's domain are an error naming the row and variable.
+/// Throws std::invalid_argument naming the first of `outputs` that is not a metric column
+/// of the data set, and the columns it has.
+void check_outputs(const data::Dataset& data, const std::vector<std::string>& outputs);
+
+/// Metrics of output `output` of a model on (some rows of) a data set; rows empty: all
+/// rows. Inputs outside the model's domain, and a data set without the output's column, are
+/// errors naming the row and variable, or the column.
 FitMetrics evaluate_fit(const Model& model, const data::Dataset& data,
-                        const std::vector<std::size_t>& rows = {});
+                        const std::vector<std::size_t>& rows = {}, std::size_t output = 0);
 ClassMetrics evaluate_classifier(const Model& model, const data::Dataset& data,
                                  const std::vector<std::size_t>& rows = {});
 
