@@ -85,6 +85,38 @@ int main() {
     CHECK_THROWS_WITH(check_model_use(bare, use, false),
                       "edited.json has no record of the plant it was trained for");
   }
+  // The actuator limit, compared last. The fixture's data set is of format 1, which had no
+  // limit: it counts as made without one.
+  {
+    ModelUse u;
+    u.max_abs_command_V = 300;
+    CHECK(model_mismatch(model, u) ==
+          "model.json was trained for actuator limit u_max_V = none, this run uses 300 V");
+    const auto limited_to = [&](const nlohmann::json& limit) {
+      return edited([&](nlohmann::json& p) {
+        p["format_version"] = 2;
+        p["metrics"] = nlohmann::json::array();
+        p["u_max_V"] = limit;
+      });
+    };
+    const Model limited = limited_to(300.0);
+    CHECK(model_mismatch(limited, u) == "");
+    CHECK(model_mismatch(limited, use) ==
+          "edited.json was trained for actuator limit u_max_V = 300 V, this run uses none");
+    u.max_abs_command_V = 250;
+    CHECK(model_mismatch(limited, u) ==
+          "edited.json was trained for actuator limit u_max_V = 300 V, this run uses 250 V");
+    CHECK(model_mismatch(limited_to(nullptr), use) == "");
+    // A format-2 record without the field is a missing record.
+    const Model unrecorded = edited([](nlohmann::json& p) { p["format_version"] = 2; });
+    CHECK_THROWS_WITH(check_model_use(unrecorded, use, false),
+                      "edited.json has no record of the actuator limit it was trained for");
+    // Another field differing too: the earlier one in the order is named.
+    u.t_final_s = 20;
+    CHECK(model_mismatch(limited, u) ==
+          "edited.json was trained for horizon t_final_s = 10 s, this run uses 20 s");
+  }
+
   // Refused with the way round it; allowed, the same sentence comes back as a warning.
   {
     ModelUse u;

@@ -2,6 +2,7 @@
 #include <flextune/surrogate/model_use.hpp>
 #include <flextune/util/number_text.hpp>
 
+#include <cmath>
 #include <stdexcept>
 
 namespace flextune::surrogate {
@@ -46,6 +47,7 @@ constexpr Field kFields[] = {
     {"integrator", "relative_tolerance", "integrator settings"},
     {"integrator", "absolute_tolerance", "integrator settings"},
     {"integrator", "max_steps", "integrator settings"},
+    {"", "u_max_V", "actuator limit"},
 };
 
 // The value as "this run uses ..." shows it, and with what it is, as "trained for ..." does.
@@ -53,6 +55,7 @@ std::string value_text(const Field& f, const nlohmann::json& v) {
   const std::string group = f.group, key = f.key;
   if (!group.empty()) return key + " = " + shown(v);
   if (key == "t_final_s") return shown(v) + " s";
+  if (key == "u_max_V") return v.is_null() ? std::string("none") : shown(v) + " V";
   return shown(v);
 }
 
@@ -60,6 +63,7 @@ std::string described(const Field& f, const nlohmann::json& v) {
   const std::string group = f.group, key = f.key;
   if (!group.empty()) return group + " " + value_text(f, v);
   if (key == "t_final_s") return "horizon t_final_s = " + value_text(f, v);
+  if (key == "u_max_V") return "actuator limit u_max_V = " + value_text(f, v);
   return key + " " + value_text(f, v);
 }
 
@@ -67,16 +71,21 @@ std::string described(const Field& f, const nlohmann::json& v) {
 
 std::string model_mismatch(const Model& model, const ModelUse& use) {
   const std::string name = model.source().empty() ? "the model" : model.source();
-  const nlohmann::json wanted = {{"plant", data::plant_provenance(use.arm)},
-                                 {"law", use.law},
-                                 {"t_final_s", use.t_final_s},
-                                 {"criterion", data::kCriterionDescription},
-                                 {"integrator", data::integrator_provenance(use.integrator)}};
+  const nlohmann::json wanted = {
+      {"plant", data::plant_provenance(use.arm)},
+      {"law", use.law},
+      {"t_final_s", use.t_final_s},
+      {"criterion", data::kCriterionDescription},
+      {"integrator", data::integrator_provenance(use.integrator)},
+      {"u_max_V", std::isfinite(use.max_abs_command_V) ? nlohmann::json(use.max_abs_command_V)
+                                                       : nlohmann::json(nullptr)}};
   static const nlohmann::json none;
   const auto member = [](const nlohmann::json& j, const std::string& key) -> const nlohmann::json& {
     return j.is_object() && j.contains(key) ? j[key] : none;
   };
-  const nlohmann::json& recorded = member(member(model.info(), "provenance"), "data_provenance");
+  // As the current data set format has it: a version-1 record gains "no limit".
+  const nlohmann::json recorded =
+      data::upgraded_provenance(member(member(model.info(), "provenance"), "data_provenance"));
   for (const Field& f : kFields) {
     const std::string group = f.group;
     const nlohmann::json& scope = group.empty() ? recorded : member(recorded, group);

@@ -1,13 +1,15 @@
 // Whether a model was made for what it is used with. A network trained on data from one
-// plant, law, horizon or integrator predicts another setting's criterion wrongly (by 3×
-// to 160× on the arm) without any sign of it, so every use compares the setting recorded
-// in the model's data provenance with its own and refuses on the first difference.
+// plant, law, horizon, integrator or actuator limit predicts another setting's criterion
+// wrongly (by 3× to 160× on the arm) without any sign of it, so every use compares the
+// setting recorded in the model's data provenance with its own and refuses on the first
+// difference.
 #pragma once
 
 #include <flextune/plant/arm.hpp>
 #include <flextune/sim/simulator.hpp>
 #include <flextune/surrogate/model.hpp>
 
+#include <limits>
 #include <string>
 
 namespace flextune::surrogate {
@@ -19,15 +21,19 @@ struct ModelUse {
   std::string law = "mpid";
   double t_final_s = sim::SimulationOptions{}.t_final_s;
   sim::IntegratorSettings integrator = sim::SimulationOptions{}.integrator;
+  /// Actuator saturation |u| ≤ u_max of the oracle (V); infinity: none.
+  double max_abs_command_V = std::numeric_limits<double>::infinity();
 };
 
 /// The first difference between what `model` was trained for (its data provenance:
-/// plant symbols L, EI, rho, Jh, bv, ku, Jt, zeta, N, then law, t_final_s, criterion and
-/// integrator settings, in this order) and `use`, as a sentence naming the field and both
-/// values, e.g. "model.json was trained for law 'pd', this run uses 'mpid'"; empty when
-/// there is none. A missing record (a data set without provenance, an older flextune)
-/// is a difference: "model.json has no record of the integrator settings it was trained
-/// for".
+/// plant symbols L, EI, rho, Jh, bv, ku, Jt, zeta, N, then law, t_final_s, criterion,
+/// integrator settings and the actuator limit u_max_V, in this order) and `use`, as a
+/// sentence naming the field and both values, e.g. "model.json was trained for law 'pd',
+/// this run uses 'mpid'" or "model.json was trained for actuator limit u_max_V = 300 V,
+/// this run uses none"; empty when there is none. A missing record (a data set without
+/// provenance, an older flextune) is a difference: "model.json has no record of the
+/// integrator settings it was trained for". A version-1 data set records no limit because
+/// it had none (data::upgraded_provenance): its models count as made without one.
 std::string model_mismatch(const Model& model, const ModelUse& use);
 
 /// Throws std::invalid_argument with model_mismatch() and how to override it, unless
