@@ -68,6 +68,46 @@ int main() {
   CHECK(key_with([](O& o) { o.domain.variables[0].lower = 6.0; }) != key);
   CHECK(key_with([](O& o) { o.patterns = 401; }) != key);
   CHECK(key_with([](O& o) { o.seed = 2; }) != key);
+  // The oracle the data come from, and what the model predicts.
+  CHECK(recipe["data"]["metrics"] == nlohmann::json::array());
+  CHECK(recipe["data"]["u_max_V"].is_null());
+  CHECK(recipe["training"]["outputs"] == nlohmann::json::array());
+  CHECK(key_with([](O& o) { o.law = "pd"; }) != key);
+  CHECK(key_with([](O& o) { o.t_final_s = 5; }) != key);
+  CHECK(key_with([](O& o) { o.max_abs_command_V = 300; }) != key);
+  CHECK(key_with([](O& o) { o.outputs = {"settling_time_s"}; }) != key);
+  CHECK(key_with([](O& o) { o.outputs = {"overshoot_percent"}; }) !=
+        key_with([](O& o) { o.outputs = {"settling_time_s"}; }));
+  {
+    O o = base;
+    o.outputs = {"settling_time_s", "peak_abs_command_V"};
+    o.max_abs_command_V = 300;
+    o.law = "pd";
+    o.t_final_s = 8;
+    const nlohmann::json r = tune::default_surrogate_recipe(o);
+    CHECK(r["data"]["metrics"].size() == 10);  // every metric column is recorded
+    CHECK(r["data"]["u_max_V"] == 300.0);
+    CHECK(r["data"]["law"] == "pd");
+    CHECK(r["data"]["t_final_s"] == 8.0);
+    CHECK(r["training"]["outputs"] == nlohmann::json({"settling_time_s", "peak_abs_command_V"}));
+    // The fits of the outputs trained (only those) are part of the recipe.
+    CHECK(r["training"]["output_fits"].size() == 2);
+    CHECK(r["training"]["output_fits"].contains("settling_time_s"));
+  }
+  // Bad options are refused before any work, naming the field.
+  CHECK_THROWS_WITH(key_with([](O& o) { o.outputs = {"settle"}; }),
+                    "default surrogate: unknown output 'settle' (expected one of "
+                    "integral_delta_sq, ");
+  CHECK_THROWS_WITH(key_with([](O& o) { o.outputs = {"criterion"}; }),
+                    "unknown output 'criterion'");
+  CHECK_THROWS_WITH(key_with([](O& o) {
+                      o.outputs = {"rise_time_s", "rise_time_s"};
+                    }),
+                    "outputs: 'rise_time_s' appears twice");
+  CHECK_THROWS_WITH(key_with([](O& o) { o.max_abs_command_V = -1; }),
+                    "max_abs_command_V = -1: must be > 0");
+  CHECK_THROWS_WITH(key_with([](O& o) { o.law = "magic"; }), "magic");
+  CHECK_THROWS_WITH(key_with([](O& o) { o.t_final_s = 0; }), "t_final_s = 0");
   // The payload is a model input, not part of the plant the data are made for.
   CHECK(key_with([](O& o) { o.arm.payload_mass_kg = 0.3; }) == key);
 
@@ -154,6 +194,22 @@ int main() {
                          std::string::npos;
     }
     CHECK(said);
+  }
+  // With outputs: the data set records the metric columns, the model predicts them, and the
+  // cached model serves exactly that recipe.
+  {
+    tune::DefaultSurrogateOptions m = o;
+    m.outputs = {"overshoot_percent", "settling_time_s"};
+    const tune::DefaultSurrogate with = tune::default_surrogate(m);
+    CHECK(!with.from_cache);
+    CHECK(with.model_path != first.model_path);
+    CHECK((with.model.output_names() ==
+           std::vector<std::string>{"criterion", "overshoot_percent", "settling_time_s"}));
+    const data::Dataset d = data::load_dataset(with.model_path.parent_path() / "data.csv");
+    CHECK(d.metric_names.size() == 10);
+    CHECK(d.metric_column("overshoot_percent") != nullptr);
+    CHECK(tune::default_surrogate(m).from_cache);
+    CHECK(tune::default_surrogate(o).model.output_names().size() == 1);
   }
   fs::remove_all(cache);
   return flextune_test::report();

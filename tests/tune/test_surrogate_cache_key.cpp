@@ -1,6 +1,7 @@
 // The default surrogate's cache: the same recipe is served from the cache, and a change in
-// anything that changes the data (the plant, the domain, the seed, the number of patterns)
-// builds a new model in another folder instead of reusing one made for another arm.
+// anything that changes the data (the plant, the domain, the seed, the number of patterns,
+// the actuator limit) or the model (its outputs) builds a new model in another folder
+// instead of reusing one made for something else.
 // Small recipes (24 patterns) in a private cache folder, so this stays fast.
 #include <flextune/tune/default_surrogate.hpp>
 
@@ -52,6 +53,12 @@ int main() {
   o = base;
   o.patterns = 25;
   differs(o, "pattern count");
+  o = base;
+  o.max_abs_command_V = 300;
+  differs(o, "actuator limit");
+  o = base;
+  o.outputs = {"peak_abs_command_V"};
+  differs(o, "output list");
   fs::remove_all(dir);
   return flextune_test::report();
 }

@@ -3,6 +3,7 @@
 #include <flextune/surrogate/train.hpp>
 #include <flextune/tune/default_surrogate.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -50,6 +51,10 @@ data::GenerateOptions generate_options(const DefaultSurrogateOptions& options) {
   gen.seed = options.seed;
   gen.domain = options.domain;
   gen.plant = options.arm;
+  gen.law = options.law;
+  gen.t_final_s = options.t_final_s;
+  gen.max_abs_command_V = options.max_abs_command_V;
+  gen.record_metrics = !options.outputs.empty();
   return gen;
 }
 
@@ -57,11 +62,42 @@ surrogate::TrainOptions train_options(const DefaultSurrogateOptions& options) {
   surrogate::TrainOptions train;
   train.seed = static_cast<unsigned>(options.seed);
   train.test_fraction = 0.0;
+  train.outputs = options.outputs;
   return train;
+}
+
+// Refuses an output the data set will not have, before any simulator run.
+void check_outputs(const std::vector<std::string>& outputs) {
+  std::string names;
+  for (sim::Metric m : data::recorded_metrics()) {
+    names += (names.empty() ? "" : ", ") + std::string(sim::metric_name(m));
+  }
+  for (const std::string& name : outputs) {
+    const auto m = sim::find_metric(name);
+    const bool recorded =
+        m && std::find(data::recorded_metrics().begin(), data::recorded_metrics().end(), *m) !=
+                 data::recorded_metrics().end();
+    if (!recorded) {
+      throw std::invalid_argument("default surrogate: unknown output '" + name +
+                                  "' (expected one of " + names + ")");
+    }
+  }
 }
 
 // Every TrainOptions field that changes the trained model (threads and progress do not).
 nlohmann::json training_recipe(const surrogate::TrainOptions& t) {
+  // The fits of the outputs trained (the others do not change the model).
+  nlohmann::json fits = nlohmann::json::object();
+  for (const std::string& name : t.outputs) {
+    const auto it = t.output_fits.find(name);
+    if (it == t.output_fits.end()) {
+      fits[name] = "linear, unstable rows censored";
+    } else {
+      fits[name] = {{"log", it->second.log},
+                    {"offset", it->second.offset},
+                    {"censor_unstable", it->second.censor_unstable}};
+    }
+  }
   return {{"hidden", t.hidden},
           {"trainer", surrogate::trainer_name(t.trainer)},
           {"seed", t.seed},
@@ -79,7 +115,9 @@ nlohmann::json training_recipe(const surrogate::TrainOptions& t) {
           {"classifier_hidden", t.classifier_hidden},
           {"classifier_restarts", t.classifier_restarts},
           {"classifier_weight_decay", t.classifier_weight_decay},
-          {"classifier_max_iterations", t.classifier_max_iterations}};
+          {"classifier_max_iterations", t.classifier_max_iterations},
+          {"outputs", t.outputs},
+          {"output_fits", fits}};
 }
 
 // The first place where `have` differs from `want`, as "path: have there, want wanted".
@@ -145,9 +183,12 @@ bool cached_data_usable(const data::GenerateOptions& gen, const nlohmann::json& 
 nlohmann::json default_surrogate_recipe(const DefaultSurrogateOptions& options) {
   const data::GenerateOptions gen = generate_options(options);
   gen.validate();
+  check_outputs(options.outputs);
+  const surrogate::TrainOptions train = train_options(options);
+  train.validate();  // duplicates
   return {{"data", data::generation_provenance(gen)},
           {"model_format", surrogate::kModelFormatVersion},
-          {"training", training_recipe(train_options(options))}};
+          {"training", training_recipe(train)}};
 }
 
 DefaultSurrogate default_surrogate(const DefaultSurrogateOptions& options) {

@@ -15,8 +15,10 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace flextune::tune {
 
@@ -30,6 +32,15 @@ struct DefaultSurrogateOptions {
   /// LHS patterns with the same network).
   std::size_t patterns = 400;
   std::uint64_t seed = 1;
+  /// Metrics to model beyond the criterion (data::recorded_metrics() names, e.g.
+  /// settling_time_s, overshoot_percent, peak_abs_command_V); when not empty the data set
+  /// records the metric columns. Each is one more committee to train.
+  std::vector<std::string> outputs;
+  /// The oracle the data come from: control law, horizon ts (s) and actuator limit (V,
+  /// infinity: none). A model is used only for what it was made for (surrogate/model_use).
+  std::string law = "mpid";
+  double t_final_s = 10;
+  double max_abs_command_V = std::numeric_limits<double>::infinity();
   /// $XDG_CACHE_HOME/flextune, else $HOME/.cache/flextune, else ./.flextune-cache.
   std::filesystem::path cache_dir;
   /// Progress messages (for a terminal); may be empty.
@@ -46,9 +57,10 @@ struct DefaultSurrogate {
 std::filesystem::path default_cache_dir();
 
 /// Everything that decides the model: the data set's provenance (plant without Mt,
-/// domain, design, seed, n, law, horizon, integrator settings, data format and flextune
-/// versions), the model format and every training option that changes the result.
-/// Throws std::invalid_argument on invalid options.
+/// domain, design, seed, n, law, horizon, actuator limit, recorded metrics, integrator
+/// settings, data format and flextune versions), the model format and every training
+/// option that changes the result (the outputs and their fits among them). Throws
+/// std::invalid_argument on invalid options (an output that is no recorded metric is named).
 nlohmann::json default_surrogate_recipe(const DefaultSurrogateOptions& options);
 
 /// FNV-1a, 64 bit (offset basis 0xcbf29ce484222325, prime 0x100000001b3), over bytes.
