@@ -20,6 +20,7 @@
 // designs that violate a requirement on an independent oracle run at the returned gains (must be
 // 0), regret J/J* − 1 (mean, worst), oracle evaluations.
 #include <flextune/io/atomic_file.hpp>
+#include <flextune/tune/default_surrogate.hpp>
 #include <flextune/tune/tune.hpp>
 
 #include <nlohmann/json.hpp>
@@ -251,6 +252,7 @@ int main(int argc, char** argv) {
   unsigned threads = 2;
   std::vector<int> budgets = {30, 60, 120, 240};
   std::string problems_file;
+  bool surrogates = true;
   double penalty = tune::MinimizeOptions{}.violation_penalty;
   int corrections = tune::TuneRequest{}.corrections, refine_budget = 0;
   for (int i = 1; i < argc; ++i) {
@@ -264,6 +266,8 @@ int main(int argc, char** argv) {
       reference_runs = std::max(100, std::atoi(argv[++i]));
     } else if (a == "--threads" && has_value) {
       threads = static_cast<unsigned>(std::max(1, std::atoi(argv[++i])));
+    } else if (a == "--no-surrogate") {
+      surrogates = false;
     } else if (a == "--problems-file" && has_value) {
       problems_file = argv[++i];
     } else if (a == "--penalty" && has_value) {
@@ -285,7 +289,8 @@ int main(int argc, char** argv) {
   std::vector<Problem> set;
   std::vector<std::mt19937_64> rngs;
   for (int k = 0; k < problems; ++k) rngs.emplace_back(rng());
-  const nlohmann::json key = {{"seed", seed}, {"problems", problems}, {"reference_runs", reference_runs}};
+  const nlohmann::json key = {
+      {"seed", seed}, {"problems", problems}, {"reference_runs", reference_runs}};
   if (!problems_file.empty() && std::filesystem::exists(problems_file)) {
     std::ifstream in(problems_file);
     const nlohmann::json saved = nlohmann::json::parse(in);
@@ -333,6 +338,29 @@ int main(int argc, char** argv) {
       outcomes[k] = judge(set[k], tune::tune(r));
     });
     print_row("oracle, budget " + std::to_string(budget), outcomes);
+  }
+  if (surrogates) {
+    // One default surrogate for every problem: the default domain, with an output for each
+    // objective and requirement metric of the set.
+    tune::DefaultSurrogateOptions so;
+    so.outputs = {"itae_error", "settling_time_s", "overshoot_percent", "peak_abs_command_V"};
+    const tune::DefaultSurrogate built = tune::default_surrogate(so);
+    std::printf("(default surrogate with outputs: %s, %.1f s)\n",
+                built.from_cache ? "from its cache" : "built", built.build_time_s);
+    for (tune::Strategy strategy :
+         {tune::Strategy::surrogate, tune::Strategy::surrogate_then_oracle}) {
+      std::vector<Outcome> outcomes(problems);
+      parallel(problems, threads, [&](int k) {
+        tune::TuneRequest r = set[k].request;
+        r.strategy = strategy;
+        r.model = &built.model;
+        r.violation_penalty = penalty;
+        r.corrections = corrections;
+        r.refine_budget = refine_budget;
+        outcomes[k] = judge(set[k], tune::tune(r));
+      });
+      print_row(std::string(tune::strategy_name(strategy)), outcomes);
+    }
   }
   return 0;
 }

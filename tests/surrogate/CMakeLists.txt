@@ -2,6 +2,9 @@ flextune_add_test(test_gradients unit test_gradients.cpp)
 flextune_add_test(test_scg unit test_scg.cpp)
 flextune_add_test(test_metrics unit test_metrics.cpp)
 flextune_add_test(test_model_io unit test_model_io.cpp)
+target_compile_definitions(test_model_io PRIVATE FLEXTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Several outputs: their fits, censoring of +inf values, gradients, files, 12 inputs.
+flextune_add_test(test_model_outputs unit test_model_outputs.cpp)
 flextune_add_test(test_train_smooth unit test_train_smooth.cpp)
 
 # ---- The dataset / train / predict commands, end to end and on bad input. Test files are
@@ -42,7 +45,7 @@ flextune_add_cli_failure_test(cli_train_incomplete unit "incomplete data set \\(
   train --data ${D}/incomplete.csv --out never.json)
 flextune_add_cli_failure_test(cli_train_bad_hidden unit "--hidden: 'x' is not a finite number"
   train --data ${D}/small.csv --out never.json --hidden 5,x)
-flextune_add_cli_failure_test(cli_train_bad_trainer unit "trainer = 'adam': must be scg or lm"
+flextune_add_cli_failure_test(cli_train_bad_trainer unit "--trainer: adam not in \\{scg,lm\\}"
   train --data ${D}/small.csv --out never.json --trainer adam)
 flextune_add_cli_failure_test(cli_predict_other_version unit "format_version 99 is not supported"
   predict --model ${D}/model_v99.json --input ${D}/cases.csv)

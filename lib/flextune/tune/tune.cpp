@@ -440,6 +440,7 @@ TuneSummary tune(const TuneRequest& request) {
       use.arm = request.arm;
       use.law = request.law;
       use.t_final_s = request.t_final_s;
+      use.max_abs_command_V = request.u_max_V;
       const std::string mismatch =
           surrogate::check_model_use(*request.model, use, request.allow_model_mismatch);
       if (!mismatch.empty()) result.notes.push_back(mismatch);
