@@ -26,6 +26,8 @@ struct DatasetOptions {
   unsigned threads = 0;
   std::string law = "mpid";
   double t_final_s = 10.0;
+  bool metrics = false;
+  double u_max_V = 0.0;  ///< 0: no saturation
   bool json = false;
   PlantOptions plant;
   surrogate::AdaptiveDesignOptions adaptive;
@@ -45,6 +47,8 @@ void run_dataset(const DatasetOptions& opt) {
   g.plant = arm_params(opt.plant, g.domain.variables[1].lower);
   g.law = opt.law;
   g.t_final_s = opt.t_final_s;
+  g.record_metrics = opt.metrics;
+  if (opt.u_max_V > 0) g.max_abs_command_V = opt.u_max_V;  // 0: none (checked >= 0)
   g.threads = opt.threads;
   g.out = opt.out;
 
@@ -75,7 +79,9 @@ void run_dataset(const DatasetOptions& opt) {
                 {"threads", summary.threads},
                 {"wall_time_s", summary.wall_time_s},
                 {"design", opt.design},
-                {"seed", opt.seed}});
+                {"seed", opt.seed},
+                {"metrics", d.metric_names},
+                {"u_max_V", opt.u_max_V > 0 ? nlohmann::json(opt.u_max_V) : nlohmann::json()}});
   } else {
     std::printf(
         "wrote %s: %zu patterns (%zu unstable), %zu computed, %zu resumed, %.2f s on %u threads\n",
@@ -127,6 +133,11 @@ void add_dataset_command(CLI::App& app) {
   cmd->add_option("--t-final-s", opt->t_final_s, "criterion horizon ts (s)")
       ->check(horizon_s(kMaxArmHorizon_s))
       ->capture_default_str();
+  cmd->add_flag("--metrics", opt->metrics,
+                "also record every DESIGN 9 metric per run (settling_time_s, overshoot_percent, "
+                "..., one column each; each run costs about twice as much)");
+  cmd->add_option("--u-max", opt->u_max_V, "actuator saturation |u| <= u_max (V); 0: none")
+      ->check(non_negative_number());
   cmd->add_flag("--json", opt->json, "print a JSON summary");
   add_plant_options(*cmd, opt->plant);
   cmd->callback([opt, fraction, rounds, candidates] {

@@ -25,6 +25,7 @@ struct TrainCliOptions {
   std::string classifier_hidden = "4,4";
   std::string log_inputs = "kvc:2e4,theta_ref_deg:0";
   std::string trainer = "scg";
+  std::string outputs;  ///< "" (the criterion alone), "all", or names
   surrogate::TrainOptions train;
   bool json = false;
 };
@@ -60,6 +61,33 @@ std::map<std::string, double> parse_log_inputs(const std::string& text) {
     out[name] = offset;
   }
   return out;
+}
+
+// --outputs: "all" (every metric column of the data set) or names, comma-separated.
+std::vector<std::string> parse_outputs(const std::string& text, const data::Dataset& d) {
+  if (text.empty()) return {};
+  if (text == "all") {
+    if (d.metric_names.empty()) {
+      throw std::invalid_argument(
+          "--outputs all: " + d.source +
+          " has no metric columns (flextune dataset --metrics records them)");
+    }
+    return d.metric_names;
+  }
+  std::vector<std::string> names;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    if (item.empty()) throw std::invalid_argument("--outputs: empty name in '" + text + "'");
+    names.push_back(item);
+  }
+  if (text.back() == ',') throw std::invalid_argument("--outputs: empty name in '" + text + "'");
+  try {
+    surrogate::check_outputs(d, names);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--outputs: ") + e.what());
+  }
+  return names;
 }
 
 void plot_fit(const surrogate::Model& model, const data::Dataset& d, const std::string& path,
@@ -118,6 +146,8 @@ void run_train(TrainCliOptions& opt) {
     (void)offset;
     d.domain.index(name);  // a misspelt --log-inputs name is an error, not ignored
   }
+  opt.train.outputs = parse_outputs(opt.outputs, d);
+  opt.train.validate();  // duplicate outputs
   data::Dataset extra;
   if (!opt.test_data.empty()) extra = data::load_dataset(opt.test_data);
 
@@ -135,12 +165,19 @@ void run_train(TrainCliOptions& opt) {
   surrogate::TrainSummary report = surrogate::train(d, options);
   if (tty) std::fprintf(stderr, "\n");
   nlohmann::json result = report.to_json();
+  std::vector<surrogate::FitMetrics> extra_fits;  // per output on --test-data
   if (!opt.test_data.empty()) {
-    const auto fit = surrogate::evaluate_fit(report.model, extra);
+    nlohmann::json outputs = nlohmann::json::array();
+    for (std::size_t k = 0; k < report.model.output_names().size(); ++k) {
+      extra_fits.push_back(surrogate::evaluate_fit(report.model, extra, {}, k));
+      outputs.push_back(
+          {{"name", report.model.output_names()[k]}, {"fit", surrogate::to_json(extra_fits[k])}});
+    }
     const auto cls = surrogate::evaluate_classifier(report.model, extra);
     result["test_data"] = {{"file", opt.test_data},
-                           {"fit", surrogate::to_json(fit)},
-                           {"classifier", surrogate::to_json(cls)}};
+                           {"fit", surrogate::to_json(extra_fits.front())},
+                           {"classifier", surrogate::to_json(cls)},
+                           {"outputs", outputs}};
     report.model.info()["metrics"]["test_data"] = result["test_data"];
   }
   report.model.save(opt.out);
@@ -165,6 +202,11 @@ void run_train(TrainCliOptions& opt) {
         t["classifier"]["unstable"].get<int>(),
         t["classifier"]["stable_flagged_unstable"].get<int>(),
         t["classifier"]["stable"].get<int>());
+    for (std::size_t k = 1; k < extra_fits.size(); ++k) {
+      std::printf("  %s: %s: %zu patterns, NMSE %.4g, r %.4g\n", opt.test_data.c_str(),
+                  report.model.output_names()[k].c_str(), extra_fits[k].count, extra_fits[k].nmse,
+                  extra_fits[k].r);
+    }
   }
 }
 
@@ -178,6 +220,10 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--out", opt->out, "model JSON file to write")->required();
   cmd->add_option("--hidden", opt->hidden, "hidden layer sizes; the chapter's is 5,7")
       ->capture_default_str();
+  cmd->add_option("--outputs", opt->outputs,
+                  "metric columns to model beside the criterion, e.g. "
+                  "settling_time_s,overshoot_percent, or all (every metric column of the data "
+                  "set; from flextune dataset --metrics)");
   cmd->add_option("--trainer", opt->trainer, "scg or lm")
       ->check(CLI::IsMember(surrogate::trainer_names()))
       ->capture_default_str();

@@ -1,17 +1,20 @@
 # A model is used only with what it was made for: tune --model, sweep and compare refuse a
 # model whose data set was made with another law, horizon, number of modes or plant, name
-# the first difference, and go on with a warning under --allow-model-mismatch. The models
+# the first difference, and go on with a warning under --allow-model-mismatch. The actuator
+# limit (dataset --u-max) too, against commands run without one. The models
 # are made here by the tool itself (small data sets, one small network: about 0.5 s each).
 set(P ${CMAKE_CURRENT_SOURCE_DIR}/data)
-set(variants law horizon modes plant)
+set(variants law horizon modes plant umax)
 set(law_args --law pd)
 set(horizon_args --t-final-s 5)
 set(modes_args --modes 3)
 set(plant_args --plant ${P}/heavy_hub_plant.json)
+set(umax_args --u-max 300)
 set(law_expected "was trained for law 'pd', this run uses 'mpid'")
 set(horizon_expected "was trained for horizon t_final_s = 5 s, this run uses 10 s")
 set(modes_expected "was trained for plant N = 3, this run uses N = 2")
 set(plant_expected "was trained for plant Jh = 3, this run uses Jh = 2")
+set(umax_expected "was trained for actuator limit u_max_V = 300 V, this run uses none")
 foreach(v IN LISTS variants)
   flextune_add_cli_test(cli_model_use_data_${v} integration "wrote mu_${v}.csv: 24 patterns"
     dataset --n 24 --seed 5 --threads 2 --out mu_${v}.csv ${${v}_args})

@@ -64,6 +64,63 @@ flextune_add_cli_failure_test(cli_dataset_resume_mismatch unit "cannot resume: '
 flextune_add_cli_failure_test(cli_train_bad_output_margin unit "output_bound_margin = -1: must be >= 0"
   train --data ${D}/small.csv --out never.json --output-margin -1)
 
+# ---- Metric columns end to end: dataset --metrics, train --outputs, predict prints each
+# output (a small model: 40 patterns, committees of two 5-networks, about 1 s).
+flextune_add_cli_test(cli_dataset_metrics integration "wrote cli_metrics.csv: 40 patterns"
+  dataset --n 40 --seed 4 --metrics --out cli_metrics.csv --threads 2)
+set_tests_properties(cli_dataset_metrics PROPERTIES FIXTURES_SETUP cli_metrics_data)
+flextune_add_cli_test(cli_dataset_u_max_json integration
+  "\"metrics\":\\[\\],\"n\":12,.*\"u_max_V\":150\\.0"
+  dataset --n 12 --seed 3 --u-max 150 --json --out cli_u_max.csv --threads 2)
+flextune_add_cli_test(cli_train_outputs integration
+  "settling_time_s \\([^\n]+\\), test: [0-9]+ patterns, NMSE [-0-9.e]+, r [-0-9.e]+\n  overshoot_percent \\([^\n]+\\), test: [0-9]+ patterns, NMSE"
+  train --data cli_metrics.csv --out cli_metrics_model.json --outputs settling_time_s,overshoot_percent
+        --hidden 5 --committee 2 --restarts 1 --test-fraction 0.2 --threads 2)
+set_tests_properties(cli_train_outputs PROPERTIES FIXTURES_REQUIRED cli_metrics_data
+  FIXTURES_SETUP cli_metrics_model)
+flextune_add_cli_test(cli_train_outputs_all integration
+  "\"outputs\":\\[\\{.*\"name\":\"criterion\".*\"name\":\"integral_delta_sq\".*\"name\":\"peak_tip_deflection_m\""
+  train --data cli_metrics.csv --out cli_metrics_all.json --outputs all --hidden 4 --committee 1
+        --restarts 1 --max-iterations 50 --threads 2 --json)
+set_tests_properties(cli_train_outputs_all PROPERTIES FIXTURES_REQUIRED cli_metrics_data)
+flextune_add_cli_test(cli_predict_outputs integration
+  "case,theta_ref_deg,payload_kg,kp,kd,kvc,criterion_predicted,stable_predicted,stable_probability,settling_time_s_predicted,overshoot_percent_predicted\nA,24,0.5,600,400,0,[0-9.e-]+,[01],[0-9.e-]+,[0-9.e-]+,[0-9.e-]+\n"
+  predict --model cli_metrics_model.json --input ${D}/cases.csv)
+set_tests_properties(cli_predict_outputs PROPERTIES FIXTURES_REQUIRED cli_metrics_model)
+flextune_add_cli_test(cli_predict_outputs_json integration
+  "\"outputs\":\\[\"criterion\",\"settling_time_s\",\"overshoot_percent\"\\],\"rows\":\\[\\{\"inputs\":\\{[^}]*\"kvc\":0\\.0[^}]*\\},\"line\":2,\"predicted\":\\{\"criterion\":[0-9.e-]+,\"overshoot_percent\":[0-9.e-]+,\"settling_time_s\":[0-9.e-]+\\},\"stable_predicted\":(true|false)"
+  predict --model cli_metrics_model.json --input ${D}/cases.csv --json)
+set_tests_properties(cli_predict_outputs_json PROPERTIES FIXTURES_REQUIRED cli_metrics_model)
+# Bad --outputs and --u-max, each named with its value.
+flextune_add_cli_failure_test(cli_train_unknown_output unit
+  "--outputs: cli_metrics.csv: output 'settle' is not a metric column \\(its metric columns: integral_delta_sq, "
+  train --data cli_metrics.csv --out never.json --outputs settle)
+set_tests_properties(cli_train_unknown_output PROPERTIES FIXTURES_REQUIRED cli_metrics_data)
+flextune_add_cli_failure_test(cli_train_output_not_recorded unit
+  "--outputs: .*small.csv: output 'settling_time_s' is not a metric column \\(it has no metric columns: flextune dataset --metrics records them\\)"
+  train --data ${D}/small.csv --out never.json --outputs settling_time_s)
+flextune_add_cli_failure_test(cli_train_outputs_all_none unit
+  "--outputs all: .*small.csv has no metric columns"
+  train --data ${D}/small.csv --out never.json --outputs all)
+flextune_add_cli_failure_test(cli_train_outputs_empty_name unit
+  "--outputs: empty name in 'settling_time_s,,overshoot_percent'"
+  train --data ${D}/small.csv --out never.json --outputs settling_time_s,,overshoot_percent)
+flextune_add_cli_failure_test(cli_train_outputs_twice unit
+  "outputs: 'overshoot_percent' appears twice"
+  train --data cli_metrics.csv --out never.json --outputs overshoot_percent,overshoot_percent)
+set_tests_properties(cli_train_outputs_twice PROPERTIES FIXTURES_REQUIRED cli_metrics_data)
+flextune_add_cli_failure_test(cli_dataset_bad_u_max unit "--u-max: '-1' must be a finite number >= 0"
+  dataset --n 10 --u-max -1 --out never.csv)
+flextune_add_cli_failure_test(cli_dataset_nan_u_max unit "--u-max: 'nan' must be a finite number >= 0"
+  dataset --n 10 --u-max nan --out never.csv)
+flextune_add_cli_failure_test(cli_dataset_resume_u_max unit
+  "cannot resume: 'u_max_V' is null there but 300\\.0 in this run"
+  dataset --n 40 --seed 4 --metrics --u-max 300 --out cli_metrics.csv)
+set_tests_properties(cli_dataset_resume_u_max PROPERTIES FIXTURES_REQUIRED cli_metrics_data)
+flextune_add_cli_failure_test(cli_dataset_resume_metrics unit
+  "cannot resume: 'metrics' is \\[\\] there but \\[\"integral_delta_sq\","
+  dataset --n 60 --seed 11 --metrics --out ${D}/small.csv)
+
 # The staged design around the stability cliff: a library test (about 80 oracle runs and
 # four screening fits) and the command.
 flextune_add_test(test_adaptive_design integration test_adaptive_design.cpp)
