@@ -97,6 +97,21 @@ int main() {
     CHECK(unsettled >= 10);
     CHECK(shortfall / unsettled <= 0.25);  // measured 0.089; 0.55 with the +inf rows left out
   }
+  // A metric is fitted the same whatever else is trained beside it (seeds by name): alone,
+  // overshoot gets the committee it has in the three-output model.
+  {
+    TrainOptions alone = options();
+    alone.outputs = {"overshoot_percent"};
+    const Model one = train(train_set, alone).model;
+    CHECK(one.output_names().size() == 2);
+    bool same = one.outputs()[1].committee.size() == model.outputs()[2].committee.size();
+    for (std::size_t m = 0; same && m < one.outputs()[1].committee.size(); ++m) {
+      same = one.outputs()[1].committee[m].weights == model.outputs()[2].committee[m].weights;
+    }
+    CHECK(same);
+    CHECK(one.outputs()[0].committee[0].weights == model.outputs()[0].committee[0].weights);
+  }
+
   // Output 0 is the criterion of the single-output API.
   for (const auto& x : fresh.inputs) {
     CHECK(model.predict_output(0, x.data()) == model.predict(x.data()));

@@ -4,6 +4,7 @@
 #include <flextune/surrogate/lm.hpp>
 #include <flextune/surrogate/metrics.hpp>
 #include <flextune/surrogate/scg.hpp>
+#include <flextune/util/fnv1a.hpp>
 #include <flextune/util/number_text.hpp>
 
 #include <algorithm>
@@ -629,16 +630,20 @@ TrainSummary train(const data::Dataset& d, const TrainOptions& o) {
     std::lock_guard<std::mutex> lock(progress_mutex);
     o.progress(++fits_done, total_fits);
   };
+  // Seeds by output name (the criterion keeps the ones it always had), so that a metric is
+  // fitted the same whatever other outputs are trained beside it.
+  std::vector<unsigned long long> output_key(n_out, 0);
+  for (std::size_t k = 1; k < n_out; ++k) output_key[k] = util::fnv1a_64(targets[k].name);
   std::vector<RestartResult> results(static_cast<std::size_t>(regressor_fits));
   parallel_for(regressor_fits, threads, [&](int job) {
     const int k = job / per_output, m = (job % per_output) / o.restarts, r = job % o.restarts;
     const MemberData& md = member_data[static_cast<std::size_t>(k * K + m)];
-    // Output 0 keeps the seeds the criterion always had.
-    results[static_cast<std::size_t>(job)] = fit_regressor(
-        sizes,
-        mix(o.seed * 1000003ULL + static_cast<unsigned long long>(m) * 7777ULL +
-            static_cast<unsigned long long>(r) + 104729ULL * static_cast<unsigned long long>(k)),
-        o, md);
+    results[static_cast<std::size_t>(job)] =
+        fit_regressor(sizes,
+                      mix(o.seed * 1000003ULL + static_cast<unsigned long long>(m) * 7777ULL +
+                          static_cast<unsigned long long>(r) +
+                          104729ULL * output_key[static_cast<std::size_t>(k)]),
+                      o, md);
     fitted();
   });
   std::vector<Output> outputs(n_out);

@@ -21,20 +21,8 @@ std::filesystem::path default_cache_dir() {
   return ".flextune-cache";
 }
 
-// Written here rather than taken from a library: no hash library is among the
-// dependencies (Debian packages), std::hash may differ between builds and standard
-// libraries, and FNV-1a is fixed by its two constants. 64 bits are plenty: the hash only
-// names a folder, and the recipe stored there is compared in full before use, so a
-// collision costs a rebuild, never a wrong model.
-std::uint64_t fnv1a_64(std::string_view bytes) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (const char c : bytes) {
-    h ^= static_cast<unsigned char>(c);
-    h *= 0x100000001b3ULL;
-  }
-  return h;
-}
-
+// 64 bits are plenty: the hash only names a folder, and the recipe stored there is
+// compared in full before use, so a collision costs a rebuild, never a wrong model.
 std::string cache_key(const nlohmann::json& recipe) {
   char text[17];
   std::snprintf(text, sizeof text, "%016llx",

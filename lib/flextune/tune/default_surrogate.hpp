@@ -11,6 +11,7 @@
 #include <flextune/data/domain.hpp>
 #include <flextune/plant/arm.hpp>
 #include <flextune/surrogate/model.hpp>
+#include <flextune/util/fnv1a.hpp>
 
 #include <cstdint>
 #include <filesystem>
@@ -64,7 +65,7 @@ std::filesystem::path default_cache_dir();
 nlohmann::json default_surrogate_recipe(const DefaultSurrogateOptions& options);
 
 /// FNV-1a, 64 bit (offset basis 0xcbf29ce484222325, prime 0x100000001b3), over bytes.
-std::uint64_t fnv1a_64(std::string_view bytes);
+using util::fnv1a_64;
 
 /// The cache folder name of a recipe: fnv1a_64 of recipe.dump() (compact, keys sorted),
 /// as 16 lower-case hex digits.
