@@ -18,3 +18,11 @@ target_link_libraries(tune_regret PRIVATE flextune::flextune)
 # The reference optimum is the one test_tune_regret measures against.
 target_include_directories(tune_regret PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_options(tune_regret PRIVATE -Wall -Wextra)
+
+# The surrogate of the DESIGN §9 metrics: the choice of each metric's transform by
+# cross-validation on the training set, and the default model's accuracy on fresh patterns
+# (docs/measurements.md):
+#   ./build/benchmarks/metric_surrogate --choose;  ./build/benchmarks/metric_surrogate
+add_executable(metric_surrogate metric_surrogate.cpp)
+target_link_libraries(metric_surrogate PRIVATE flextune::flextune)
+target_compile_options(metric_surrogate PRIVATE -Wall -Wextra)

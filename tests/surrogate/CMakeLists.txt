@@ -142,3 +142,5 @@ target_compile_definitions(test_model_use PRIVATE FLEXTUNE_SOURCE_DIR="${PROJECT
 flextune_add_test(test_train_options unit test_train_options.cpp)
 # The plot cli_train_plot writes, opened.
 flextune_add_plot_check(cli_train_plot cli_fit.png 1000 800 "" 0)
+# The arm's metrics learnt from 160 simulator runs, checked on 120 fresh ones (about 10 s).
+flextune_add_test(test_train_metrics integration test_train_metrics.cpp)

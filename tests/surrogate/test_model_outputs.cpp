@@ -218,18 +218,21 @@ int main() {
     c2.initialise(2);
     m1.initialise(3);
     cls.initialise(4);
-    const auto output = [](const std::string& name, bool log, double mean, double std,
-                           std::vector<Mlp> committee) {
+    const auto output = [](const std::string& name, bool log, double offset, double mean,
+                           double std, std::vector<Mlp> committee) {
       Output o;
       o.scaling.name = name;
       o.scaling.log = log;
+      o.scaling.offset = offset;
       o.scaling.mean = mean;
       o.scaling.std = std;
       o.committee = std::move(committee);
       return o;
     };
-    const std::vector<Output> outputs = {output("criterion", true, -6.0, 1.5, {c1, c2}),
-                                         output("peak_abs_command_V", false, 200.0, 40.0, {m1})};
+    const std::vector<Output> outputs = {
+        output("criterion", true, 0.0, -6.0, 1.5, {c1, c2}),
+        output("peak_abs_command_V", false, 0.0, 200.0, 40.0, {m1}),
+        output("overshoot_percent", true, 0.5, 0.3, 0.8, {c2})};
     const Model big(in, outputs, cls, 1.0, nlohmann::json::object());
     std::vector<double> x(n), u(n);
     for (int i = 0; i < n; ++i) x[i] = 0.3 * i - 0.5;
@@ -243,6 +246,9 @@ int main() {
     const double peak = 200.0 + 40.0 * m1.evaluate(u.data(), nullptr);
     CHECK_NEAR(big.predict(x.data()), criterion, 1e-13, 0.0);
     CHECK_NEAR(big.predict_output(1, x.data()), peak, 1e-13, 0.0);
+    const double overshoot = std::exp(0.3 + 0.8 * c2.evaluate(u.data(), nullptr)) - 0.5;
+    CHECK_NEAR(big.predict_output(2, x.data()), overshoot, 1e-13, 0.0);
+    CHECK_NEAR(big.predict_transformed(2, x.data()), std::log(overshoot + 0.5), 1e-13, 0.0);
     CHECK_NEAR(big.stable_probability(x.data()),
                1.0 / (1.0 + std::exp(-cls.evaluate(u.data(), nullptr))), 1e-13, 0.0);
     std::vector<double> g(n);
@@ -256,11 +262,11 @@ int main() {
       CHECK(relative_error(g[i], fd) <= 1e-6);
     }
     // Assembly refuses a model whose first output is not the criterion, or a name twice.
-    std::vector<Output> swapped = {outputs[1], outputs[0]};
+    const std::vector<Output> swapped = {outputs[1], outputs[0]};
     CHECK_THROWS_WITH(
         Model(in, swapped, cls, 1.0, nlohmann::json::object()),
         "output 0 must be the criterion as log(y), got 'peak_abs_command_V' as linear");
-    std::vector<Output> twice = {outputs[0], outputs[1], outputs[1]};
+    const std::vector<Output> twice = {outputs[0], outputs[1], outputs[1]};
     CHECK_THROWS_WITH(Model(in, twice, cls, 1.0, nlohmann::json::object()),
                       "output 'peak_abs_command_V' appears twice");
   }

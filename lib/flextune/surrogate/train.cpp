@@ -192,9 +192,13 @@ RestartResult fit_classifier(const std::vector<int>& sizes, unsigned long long s
 
 }  // namespace
 
+// The choice and its figures: train.hpp, above the declaration.
 std::map<std::string, OutputFit> default_output_fits() {
-  // Provisional (to be measured).
-  return {};
+  return {{"integral_delta_sq", {true, 0.0, false}}, {"integral_t_delta_sq", {true, 0.0, false}},
+          {"ise_error", {true, 0.0, false}},         {"itae_error", {true, 0.0, false}},
+          {"settling_time_s", {true, 0.0, true}},    {"overshoot_percent", {true, 1.0, true}},
+          {"rise_time_s", {true, 0.0, false}},       {"peak_abs_command_V", {true, 0.0, true}},
+          {"final_error_deg", {true, 1e-4, true}},   {"peak_tip_deflection_m", {true, 0.0, false}}};
 }
 
 std::string_view trainer_name(Trainer trainer) {
@@ -385,6 +389,11 @@ FitMetrics evaluate_fit(const Model& model, const data::Dataset& d,
     z.push_back(transformed(s, column[row]));
     z_hat.push_back(zh);
   }
+  return fit_metrics(y, y_hat, z, z_hat);
+}
+
+FitMetrics fit_metrics(const std::vector<double>& y, const std::vector<double>& y_hat,
+                       const std::vector<double>& z, const std::vector<double>& z_hat) {
   FitMetrics m;
   m.count = y.size();
   m.nmse = metric_or_nan([&] { return nmse(y, y_hat); });

@@ -35,8 +35,39 @@ struct OutputFit {
   bool censor_unstable = true;
 };
 
-/// The defaults of TrainOptions::output_fits, by metric name, chosen by measurement (see
-/// train.cpp and docs/surrogate.md for the figures).
+/// The defaults of TrainOptions::output_fits, by metric name, chosen by measurement:
+/// log(y) for every metric but overshoot (log(y + 1) %) and the final error
+/// (log(y + 1e-4) deg); unstable rows censored for settling time, overshoot, peak |u| and
+/// final error, left out for the integrals, rise time and peak tip deflection.
+///
+/// Measured by 5-fold cross-validation on the default surrogate's training set alone (400
+/// LHS patterns, default domain, seed 1, default training options; `benchmarks/
+/// metric_surrogate --choose`), pooled over the held-out folds' stable rows, repeated with
+/// two sets of initial weights (the seeds before and after they were tied to the output's
+/// name). Rule: for settling time, overshoot and peak |u|, which requirements bound, the
+/// fewest wrong holds/violated verdicts at the bounds settling 2.5 and 3 s, overshoot 2 and
+/// 5 %, peak |u| 250 and 300 V (summed over both repetitions, 389 stable rows each); for
+/// the others the lowest NMSE on the metric in its unit (mean of both). Figures (NMSE or
+/// wrong verdicts; "/ out": unstable rows left out instead of censored):
+///   integral_delta_sq     linear 0.71, log 0.483 / out 0.456
+///   integral_t_delta_sq   linear 0.91, log 0.566 / out 0.525
+///   ise_error             linear 1.70, log 1.68 / out 0.984
+///   itae_error            linear 0.81, log 0.510 / out 0.479
+///   settling_time_s       linear 43, log 37 / out 40 wrong
+///   overshoot_percent     linear 92, log(y + 0.01) 21, log(y + 0.1) 15 / out 13,
+///                         log(y + 1) 10 wrong
+///   rise_time_s           linear 0.127 / out 0.00102, log 0.108 / out 0.00099
+///   peak_abs_command_V    linear 38, log 27 / out 32 wrong
+///   final_error_deg       linear 0.99, log(y + 1e-5) 1.03, log(y + 1e-4) 0.85 / out 1.01,
+///                         log(y + 1e-3) 0.95
+///   peak_tip_deflection_m linear 0.297, log 0.290 / out 0.197
+/// The NMSE on the metric is decided by a few very large values of nearly unstable runs
+/// (overshoot up to 880 %, final error up to 55°, ISE up to 6 rad² s): on the transformed
+/// scale the chosen fits reach NMSE 0.001–0.06 and r ≥ 0.97, the final error 0.39 and 0.80.
+/// Differences below about 10 % changed sign between the two repetitions (they are the
+/// initial weights' noise); the choices above are the pooled ones. Overshoot is 0 on 13 %
+/// of the stable runs, the final error's median is 9e-5 deg; a +inf value (an unsettled
+/// run: 5 of 389) is always a one-sided target.
 std::map<std::string, OutputFit> default_output_fits();
 
 /// How the regressors are fitted: scaled conjugate gradient (Møller 1993) or
@@ -184,6 +215,11 @@ TrainSummary train(const data::Dataset& data, const TrainOptions& options);
 /// Throws std::invalid_argument naming the first of `outputs` that is not a metric column
 /// of the data set, and the columns it has.
 void check_outputs(const data::Dataset& data, const std::vector<std::string>& outputs);
+
+/// FitMetrics of values y and predictions ŷ, and of the same on the transformed scale (z,
+/// ẑ); a figure that cannot be formed (fewer than two values, a constant series) is NaN.
+FitMetrics fit_metrics(const std::vector<double>& y, const std::vector<double>& y_hat,
+                       const std::vector<double>& z, const std::vector<double>& z_hat);
 
 /// Metrics of output `output` of a model on (some rows of) a data set; rows empty: all
 /// rows. Inputs outside the model's domain, and a data set without the output's column, are
