@@ -22,3 +22,10 @@ target_compile_options(tune_regret PRIVATE -Wall -Wextra)
 add_executable(tune_requirements tune_requirements.cpp)
 target_link_libraries(tune_requirements PRIVATE flextune::flextune)
 target_compile_options(tune_requirements PRIVATE -Wall -Wextra)
+# The surrogate of the DESIGN §9 metrics: the choice of each metric's transform by
+# cross-validation on the training set, and the default model's accuracy on fresh patterns
+# (docs/measurements.md):
+#   ./build/benchmarks/metric_surrogate --choose;  ./build/benchmarks/metric_surrogate
+add_executable(metric_surrogate metric_surrogate.cpp)
+target_link_libraries(metric_surrogate PRIVATE flextune::flextune)
+target_compile_options(metric_surrogate PRIVATE -Wall -Wextra)

@@ -252,7 +252,7 @@ int main(int argc, char** argv) {
   unsigned threads = 2;
   std::vector<int> budgets = {30, 60, 120, 240};
   std::string problems_file;
-  bool surrogates = true;
+  bool surrogates = true, verbose = false;
   double penalty = tune::MinimizeOptions{}.violation_penalty;
   int corrections = tune::TuneRequest{}.corrections, refine_budget = 0;
   for (int i = 1; i < argc; ++i) {
@@ -266,6 +266,8 @@ int main(int argc, char** argv) {
       reference_runs = std::max(100, std::atoi(argv[++i]));
     } else if (a == "--threads" && has_value) {
       threads = static_cast<unsigned>(std::max(1, std::atoi(argv[++i])));
+    } else if (a == "--verbose") {
+      verbose = true;
     } else if (a == "--no-surrogate") {
       surrogates = false;
     } else if (a == "--problems-file" && has_value) {
@@ -357,7 +359,14 @@ int main(int argc, char** argv) {
         r.violation_penalty = penalty;
         r.corrections = corrections;
         r.refine_budget = refine_budget;
-        outcomes[k] = judge(set[k], tune::tune(r));
+        const tune::TuneSummary summary = tune::tune(r);
+        outcomes[k] = judge(set[k], summary);
+        if (verbose) {
+          static std::mutex m;
+          std::lock_guard<std::mutex> lock(m);
+          std::printf("--- problem %d, %s (J* %.5g)\n%s", k, std::string(tune::strategy_name(strategy)).c_str(),
+                      set[k].reference, summary.full_report().c_str());
+        }
       });
       print_row(std::string(tune::strategy_name(strategy)), outcomes);
     }

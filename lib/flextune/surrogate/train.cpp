@@ -4,6 +4,7 @@
 #include <flextune/surrogate/lm.hpp>
 #include <flextune/surrogate/metrics.hpp>
 #include <flextune/surrogate/scg.hpp>
+#include <flextune/util/fnv1a.hpp>
 #include <flextune/util/number_text.hpp>
 
 #include <algorithm>
@@ -191,9 +192,13 @@ RestartResult fit_classifier(const std::vector<int>& sizes, unsigned long long s
 
 }  // namespace
 
+// The choice and its figures: train.hpp, above the declaration.
 std::map<std::string, OutputFit> default_output_fits() {
-  // Provisional (to be measured).
-  return {};
+  return {{"integral_delta_sq", {true, 0.0, false}}, {"integral_t_delta_sq", {true, 0.0, false}},
+          {"ise_error", {true, 0.0, false}},         {"itae_error", {true, 0.0, false}},
+          {"settling_time_s", {true, 0.0, true}},    {"overshoot_percent", {true, 1.0, true}},
+          {"rise_time_s", {true, 0.0, false}},       {"peak_abs_command_V", {true, 0.0, true}},
+          {"final_error_deg", {true, 1e-4, true}},   {"peak_tip_deflection_m", {true, 0.0, false}}};
 }
 
 std::string_view trainer_name(Trainer trainer) {
@@ -384,6 +389,11 @@ FitMetrics evaluate_fit(const Model& model, const data::Dataset& d,
     z.push_back(transformed(s, column[row]));
     z_hat.push_back(zh);
   }
+  return fit_metrics(y, y_hat, z, z_hat);
+}
+
+FitMetrics fit_metrics(const std::vector<double>& y, const std::vector<double>& y_hat,
+                       const std::vector<double>& z, const std::vector<double>& z_hat) {
   FitMetrics m;
   m.count = y.size();
   m.nmse = metric_or_nan([&] { return nmse(y, y_hat); });
@@ -629,16 +639,20 @@ TrainSummary train(const data::Dataset& d, const TrainOptions& o) {
     std::lock_guard<std::mutex> lock(progress_mutex);
     o.progress(++fits_done, total_fits);
   };
+  // Seeds by output name (the criterion keeps the ones it always had), so that a metric is
+  // fitted the same whatever other outputs are trained beside it.
+  std::vector<unsigned long long> output_key(n_out, 0);
+  for (std::size_t k = 1; k < n_out; ++k) output_key[k] = util::fnv1a_64(targets[k].name);
   std::vector<RestartResult> results(static_cast<std::size_t>(regressor_fits));
   parallel_for(regressor_fits, threads, [&](int job) {
     const int k = job / per_output, m = (job % per_output) / o.restarts, r = job % o.restarts;
     const MemberData& md = member_data[static_cast<std::size_t>(k * K + m)];
-    // Output 0 keeps the seeds the criterion always had.
-    results[static_cast<std::size_t>(job)] = fit_regressor(
-        sizes,
-        mix(o.seed * 1000003ULL + static_cast<unsigned long long>(m) * 7777ULL +
-            static_cast<unsigned long long>(r) + 104729ULL * static_cast<unsigned long long>(k)),
-        o, md);
+    results[static_cast<std::size_t>(job)] =
+        fit_regressor(sizes,
+                      mix(o.seed * 1000003ULL + static_cast<unsigned long long>(m) * 7777ULL +
+                          static_cast<unsigned long long>(r) +
+                          104729ULL * output_key[static_cast<std::size_t>(k)]),
+                      o, md);
     fitted();
   });
   std::vector<Output> outputs(n_out);
