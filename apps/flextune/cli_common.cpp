@@ -1,6 +1,7 @@
 #include "cli_common.hpp"
 
 #include <flextune/io/json_file.hpp>
+#include <flextune/io/plant_file.hpp>
 #include <flextune/util/number_text.hpp>
 
 #include <algorithm>
@@ -187,58 +188,6 @@ void add_plant_options(CLI::App& cmd, PlantOptions& plant) {
       ->check(integer());
 }
 
-namespace {
-
-struct Field {
-  const char* key;
-  double plant::ArmParams::*member;
-};
-constexpr Field kFields[] = {
-    {"L", &plant::ArmParams::link_length_m},
-    {"EI", &plant::ArmParams::flexural_rigidity_N_m2},
-    {"rho", &plant::ArmParams::mass_per_length_kg_m},
-    {"Jh", &plant::ArmParams::hub_inertia_kg_m2},
-    {"bv", &plant::ArmParams::hub_damping_N_m_s},
-    {"ku", &plant::ArmParams::torque_gain_N_m_per_V},
-    {"Mt", &plant::ArmParams::payload_mass_kg},
-    {"Jt", &plant::ArmParams::payload_inertia_kg_m2},
-    {"zeta", &plant::ArmParams::modal_damping_ratio},
-};
-
-}  // namespace
-
-void apply_plant_json(const nlohmann::json& j, const std::string& source,
-                      plant::ArmParams& params) {
-  if (!j.is_object()) throw std::invalid_argument(source + ": plant must be a JSON object");
-  for (const auto& [key, value] : j.items()) {
-    bool known = false;
-    for (const Field& f : kFields) {
-      if (key == f.key) {
-        params.*f.member = io::require_number(j, key, source);
-        known = true;
-      }
-    }
-    if (key == "N") {
-      if (!value.is_number_integer()) {
-        throw std::invalid_argument(source + ": 'N' must be an integer");
-      }
-      params.modes = value.get<int>();
-      known = true;
-    }
-    if (!known) {
-      throw std::invalid_argument(source + ": unknown plant parameter '" + key +
-                                  "' (expected L, EI, rho, Jh, bv, ku, Mt, Jt, zeta, N)");
-    }
-  }
-}
-
-nlohmann::json plant_json(const plant::ArmParams& params) {
-  nlohmann::json j;
-  for (const Field& f : kFields) j[f.key] = params.*f.member;
-  j["N"] = params.modes;
-  return j;
-}
-
 plant::ArmParams arm_params(const PlantOptions& plant, double payload_kg) {
   plant::ArmParams params;
   if (!plant.plant_file.empty()) {
@@ -248,7 +197,7 @@ plant::ArmParams arm_params(const PlantOptions& plant, double payload_kg) {
                                   ": 'Mt' is not a plant parameter here: the payload is the "
                                   "task's (--payload-kg; for dataset, the domain's payload_kg)");
     }
-    apply_plant_json(j, plant.plant_file, params);
+    io::apply_plant_json(j, plant.plant_file, params);
   }
   if (plant.modes) params.modes = *plant.modes;
   params.payload_mass_kg = payload_kg;

@@ -81,16 +81,10 @@ struct PlantOptions {
 };
 void add_plant_options(CLI::App& cmd, PlantOptions& plant);
 
-/// DESIGN defaults, overridden by the plant file, then by --modes and the task's payload.
-/// A plant file holding Mt is refused: the payload is the task's (--payload-kg, or the
-/// data set's payload_kg range), and a silent override would hide which one was used.
+/// DESIGN defaults, overridden by the plant file (io::apply_plant_json), then by --modes and the
+/// task's payload. A plant file holding Mt is refused: the payload is the task's (--payload-kg, or
+/// the data set's payload_kg range), and a silent override would hide which one was used.
 plant::ArmParams arm_params(const PlantOptions& plant, double payload_kg);
-
-/// Applies a JSON object of DESIGN symbols (L, EI, rho, Jh, bv, ku, Mt, Jt, zeta, N) to
-/// `params`; unknown keys and non-numbers are errors naming `source`.
-void apply_plant_json(const nlohmann::json& j, const std::string& source, plant::ArmParams& params);
-/// The parameters as a JSON object of DESIGN symbols (for provenance records).
-nlohmann::json plant_json(const plant::ArmParams& params);
 
 /// Prints a JSON object on stdout (one line, newline-terminated).
 void print_json(const nlohmann::json& j);
