@@ -1,0 +1,323 @@
+// The study file: hand-written JSON text read into the request fields it means, the
+// defaults where a key is absent, and every class of refusal with the key, value and rule
+// named.
+#include <flextune/data/domain.hpp>
+#include <flextune/io/atomic_file.hpp>
+#include <flextune/tune/study.hpp>
+
+#include "check.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <string>
+
+#include <unistd.h>
+
+using namespace flextune;
+using flextune::tune::parse_study;
+using flextune::tune::Study;
+
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+Study parse(const std::string& text) {
+  return parse_study(nlohmann::json::parse(text), "s.json");
+}
+
+// The message of a refusal, or "<accepted>".
+std::string refusal(const nlohmann::json& j) {
+  try {
+    (void)parse_study(j, "s.json");
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "<accepted>";
+}
+
+// Passes when parsing `text` is refused with a message that starts with the source and
+// contains `expected`.
+void check_refused(const std::string& text, const std::string& expected, int line) {
+  const std::string got = refusal(nlohmann::json::parse(text));
+  const bool ok = got.rfind("s.json: ", 0) == 0 && got.find(expected) != std::string::npos;
+  ::flextune_test::record(ok, __FILE__, line,
+                          text + " refused with '" + expected + "', got '" + got + "'");
+}
+#define CHECK_REFUSED(text, expected) check_refused(text, expected, __LINE__)
+
+void test_defaults() {
+  const Study s = parse("{}");
+  const tune::TuneRequest& r = s.request;
+  CHECK_NEAR(r.task.theta_ref_rad, 24 * kDeg, 1e-15, 0);
+  CHECK(r.task.payload_mass_kg == 0.5);
+  CHECK(r.arm.payload_mass_kg == 0.5);
+  CHECK(r.task.gains.kp_V_per_rad == 600 && r.task.gains.kd_V_s_per_rad == 400);
+  CHECK((r.gains == std::vector<std::string>{"kvc"}));
+  CHECK((r.lower == std::vector<double>{0}) && (r.upper == std::vector<double>{1e6}));
+  CHECK(r.objective.size() == 1 && r.objective[0].metric == sim::Metric::criterion &&
+        r.objective[0].weight == 1.0);
+  CHECK(r.requirements.empty());
+  CHECK(std::isinf(r.u_max_V));
+  CHECK(r.law == "mpid" && r.t_final_s == 10.0 && r.arm.modes == 2);
+  CHECK(r.arm.flexural_rigidity_N_m2 == plant::ArmParams{}.flexural_rigidity_N_m2);
+  CHECK(r.strategy == tune::Strategy::surrogate_then_oracle && !r.optimizer);
+  const tune::TuneRequest defaults;
+  CHECK(r.oracle_budget == defaults.oracle_budget && r.refine_budget == defaults.refine_budget &&
+        r.surrogate_budget == defaults.surrogate_budget &&
+        r.sweep_points == defaults.sweep_points &&
+        r.oracle_polish_budget == defaults.oracle_polish_budget);
+  CHECK(r.model == nullptr && r.custom_oracle == nullptr);
+  CHECK(s.untuned_gains.kvc_V_s_per_m2 == 0 && s.untuned_gains.kp_V_per_rad == 600);
+  CHECK(s.source_name == "s.json" && s.source == nlohmann::json::object());
+}
+
+// DESIGN §8's example, less the robust keys (issue 10).
+void test_design_example() {
+  const Study s = parse(R"({
+    "task":  {"theta_ref_deg": 20, "payload_kg": 0.4},
+    "gains": {"kp": {"min": 300, "max": 800}, "kd": {"min": 100, "max": 400},
+              "kvc": {"min": 0, "max": 1e6}},
+    "objective": {"criterion": 1.0},
+    "requirements": {"settling_time_s": 2.5, "overshoot_percent": 2.0,
+                     "peak_abs_command_V": 250},
+    "u_max_V": 300,
+    "plant": {"EI": 6.3}, "law": "mpid", "t_final_s": 10, "modes": 2,
+    "strategy": "surrogate-then-oracle"
+  })");
+  const tune::TuneRequest& r = s.request;
+  CHECK_NEAR(r.task.theta_ref_rad, 20 * kDeg, 1e-15, 0);
+  CHECK(r.task.payload_mass_kg == 0.4 && r.arm.payload_mass_kg == 0.4);
+  CHECK((r.gains == std::vector<std::string>{"kp", "kd", "kvc"}));
+  CHECK((r.lower == std::vector<double>{300, 100, 0}));
+  CHECK((r.upper == std::vector<double>{800, 400, 1e6}));
+  // Requirements in the object's order (nlohmann sorts keys).
+  CHECK(r.requirements.size() == 3);
+  CHECK(r.requirements[0].metric == "overshoot_percent" && r.requirements[0].upper_bound == 2.0);
+  CHECK(r.requirements[1].metric == "peak_abs_command_V" && r.requirements[1].upper_bound == 250);
+  CHECK(r.requirements[2].metric == "settling_time_s" && r.requirements[2].upper_bound == 2.5);
+  CHECK(r.u_max_V == 300);
+  CHECK(r.strategy == tune::Strategy::surrogate_then_oracle);
+  // Tuned gains start at their defaults: all three lie inside their bounds.
+  CHECK(s.untuned_gains.kp_V_per_rad == 600 && s.untuned_gains.kd_V_s_per_rad == 400 &&
+        s.untuned_gains.kvc_V_s_per_m2 == 0);
+}
+
+void test_fixed_and_tuned_gains() {
+  // A number fixes a gain; a gain left out keeps its default; tuned gains in kp, kd, kvc order.
+  Study s = parse(R"({"gains": {"kvc": {"min": 1e3, "max": 1e5}, "kp": {"min": 700, "max": 900},
+                                "kd": 250}})");
+  CHECK((s.request.gains == std::vector<std::string>{"kp", "kvc"}));
+  CHECK((s.request.lower == std::vector<double>{700, 1e3}));
+  CHECK(s.request.task.gains.kd_V_s_per_rad == 250);
+  // The untuned starting point moves into the bounds: Kp 600 → 700, Kvc 0 → 1e3.
+  CHECK(s.untuned_gains.kp_V_per_rad == 700 && s.untuned_gains.kvc_V_s_per_m2 == 1e3);
+  CHECK(s.untuned_gains.kd_V_s_per_rad == 250);
+
+  s = parse(R"({"gains": {"kd": {"min": 50, "max": 300}}})");
+  CHECK((s.request.gains == std::vector<std::string>{"kd"}));
+  CHECK(s.request.task.gains.kp_V_per_rad == 600 && s.request.task.gains.kvc_V_s_per_m2 == 0);
+}
+
+void test_objective_plant_and_budgets() {
+  Study s = parse(R"({"objective": {"criterion": 1, "settling_time_s": 1e-3},
+                      "plant": {"EI": 5.5, "zeta": 0.01}, "modes": 3, "law": "pd",
+                      "t_final_s": 6, "strategy": "oracle", "oracle_budget": 9})");
+  const tune::TuneRequest& r = s.request;
+  CHECK(r.objective.size() == 2);
+  CHECK(r.objective[0].metric == sim::Metric::criterion && r.objective[0].weight == 1);
+  CHECK(r.objective[1].metric == sim::Metric::settling_time_s && r.objective[1].weight == 1e-3);
+  CHECK(r.arm.flexural_rigidity_N_m2 == 5.5 && r.arm.modal_damping_ratio == 0.01);
+  CHECK(r.arm.modes == 3 && r.law == "pd" && r.t_final_s == 6);
+  CHECK(r.strategy == tune::Strategy::oracle && r.oracle_budget == 9);
+  CHECK(r.oracle_polish_budget == 3);  // a third of a small budget, as on the command line
+
+  s = parse(R"({"plant": {"N": 4}, "strategy": "surrogate-then-oracle", "refine_budget": 3,
+                "surrogate_budget": 500, "optimizer": "cobyla"})");
+  CHECK(s.request.arm.modes == 4 && s.request.refine_budget == 3);
+  CHECK(s.request.surrogate_budget == 500 && s.request.optimizer == tune::Optimizer::cobyla);
+
+  s = parse(R"({"strategy": "sweep", "sweep_points": 12})");
+  CHECK(s.request.strategy == tune::Strategy::sweep && s.request.sweep_points == 12);
+}
+
+void test_template_loads() {
+  const Study s = parse_study(nlohmann::json::parse(tune::study_template()), "template");
+  CHECK((s.request.gains == std::vector<std::string>{"kp", "kd", "kvc"}));
+  CHECK(s.request.requirements.size() == 3);
+  // Every top-level key the template shows is a study key, and it shows each one that
+  // needs no particular strategy.
+  const nlohmann::json j = nlohmann::json::parse(tune::study_template());
+  for (const char* key : {"task", "gains", "objective", "requirements", "plant", "modes", "law",
+                          "t_final_s", "strategy"}) {
+    CHECK(j.contains(key));
+  }
+  const std::string reference = tune::study_key_reference();
+  for (const std::string& key : tune::study_keys()) CHECK(reference.find(key) != std::string::npos);
+  CHECK(tune::describe_study(s).find("tuned: kp [300, 800] kd [100, 400] kvc [0, 1000000]") !=
+        std::string::npos);
+}
+
+void test_load_study() {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("flextune_test_study_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  const auto file = dir / "s.json";
+  io::write_file_atomically(file, R"({"task": {"theta_ref_deg": 10}})");
+  const Study s = tune::load_study(file);
+  CHECK_NEAR(s.request.task.theta_ref_rad, 10 * kDeg, 1e-15, 0);
+  CHECK(s.source_name == file.string());
+  io::write_file_atomically(file, R"({"task": {"theta_ref_deg": 0}})");
+  CHECK_THROWS_WITH(tune::load_study(file), file.string() + ": task.theta_ref_deg = 0");
+  io::write_file_atomically(file, R"({"task": )");
+  CHECK_THROWS_WITH(tune::load_study(file), "malformed JSON");
+  // A file that is not there is bad input (exit 2 on the command line).
+  CHECK_THROWS_WITH(tune::load_study(dir / "missing.json"), "missing.json: no such file");
+  std::filesystem::remove_all(dir);
+}
+
+void test_refusals() {
+  // The file's shape.
+  CHECK_REFUSED("[1, 2]", "a study must be a JSON object, not [1,2]");
+  CHECK_REFUSED(R"({"gians": {}})", "unknown key 'gians' (study keys: task, gains, objective");
+  CHECK_REFUSED(R"({"task": {"theta_ref": 20}})",
+                "task: unknown key 'theta_ref' (expected theta_ref_deg, payload_kg)");
+  CHECK_REFUSED(R"({"gains": {"ki": 3}})", "gains: unknown key 'ki' (expected kp, kd, kvc)");
+  CHECK_REFUSED(R"({"gains": {"kp": {"min": 1, "max": 2, "start": 1}}})",
+                "gains.kp: unknown key 'start' (expected min, max)");
+  CHECK_REFUSED(R"({"gains": {"kvc": {"min": 0}}})",
+                "gains.kvc: missing 'max' (a tuned gain needs both min and max)");
+  // Robust tuning is issue 10: named as such, not as an unknown key.
+  CHECK_REFUSED(R"({"uncertain": {"payload_kg": {"min": 0.25, "max": 0.5}}})",
+                "'uncertain': robust tuning");
+  CHECK_REFUSED(R"({"robust": "worst-case"})", "not available in this version");
+  // Unknown metrics, with the list of known ones.
+  CHECK_REFUSED(R"({"requirements": {"settle_time": 2}})",
+                "requirements: unknown metric 'settle_time' (metrics: criterion, "
+                "integral_delta_sq, integral_t_delta_sq, ise_error, itae_error, settling_time_s");
+  CHECK_REFUSED(R"({"objective": {"energy": 1}})", "objective: unknown metric 'energy'");
+  // Bounds.
+  CHECK_REFUSED(R"({"gains": {"kvc": {"min": 1e6, "max": 1e3}}})",
+                "gains.kvc: min 1000000 must be below max 1000");
+  CHECK_REFUSED(R"({"gains": {"kp": {"min": 500, "max": 500}}})",
+                "gains.kp: min 500 must be below max 500");
+  CHECK_REFUSED(R"({"requirements": {"overshoot_percent": -1}})",
+                "requirements.overshoot_percent = -1: an upper bound must be >= 0");
+  // Weights.
+  CHECK_REFUSED(R"({"objective": {"criterion": 0}})",
+                "objective.criterion = 0: a weight must be > 0");
+  CHECK_REFUSED(R"({"objective": {"criterion": -2}})", "objective.criterion = -2");
+  CHECK_REFUSED(R"({"objective": {}})", "objective is empty");
+  // No tuned gain.
+  CHECK_REFUSED(R"({"gains": {"kp": 600, "kvc": 2e5}})", "gains: no tuned gain");
+  CHECK_REFUSED(R"({"gains": {}})", "gains: no tuned gain");
+  // Caps, tuned and fixed.
+  CHECK_REFUSED(R"({"gains": {"kvc": {"min": 0, "max": 1e12}}})",
+                "gains.kvc.max = 1e+12: |value| must be <= 1000000000");
+  CHECK_REFUSED(R"({"gains": {"kd": 1e7}})", "gains.kd = 10000000: |value| must be <= 100000");
+  CHECK_REFUSED(R"({"gains": {"kp": {"min": -2e6, "max": 800}}})", "gains.kp.min = -2000000");
+  // The task.
+  CHECK_REFUSED(R"({"task": {"theta_ref_deg": 0}})", "task.theta_ref_deg = 0: must be non-zero");
+  CHECK_REFUSED(R"({"task": {"payload_kg": -0.1}})", "task.payload_kg = -0.1: must be >= 0");
+  // Wrong JSON types, the value quoted.
+  CHECK_REFUSED(R"({"task": {"payload_kg": "heavy"}})",
+                R"(task.payload_kg must be a number, not "heavy")");
+  CHECK_REFUSED(R"({"task": 24})", "task must be a JSON object, not 24");
+  CHECK_REFUSED(
+      R"({"gains": {"kp": "600"}})",
+      R"(gains.kp must be a number (fixed) or {"min": ..., "max": ...} (tuned), not "600")");
+  CHECK_REFUSED(R"({"gains": {"kp": {"min": true, "max": 800}}})",
+                "gains.kp.min must be a number, not true");
+  CHECK_REFUSED(R"({"strategy": 3})", "strategy must be a string, not 3");
+  CHECK_REFUSED(R"({"modes": 2.5})", "modes must be an integer in 1..5, not 2.5");
+  CHECK_REFUSED(R"({"modes": 9})", "modes must be an integer in 1..5, not 9");
+  CHECK_REFUSED(R"({"requirements": ["settling_time_s"]})",
+                R"(requirements must be a JSON object, not ["settling_time_s"])");
+  CHECK_REFUSED(R"({"requirements": {"settling_time_s": null}})",
+                "requirements.settling_time_s must be a number, not null");
+  CHECK_REFUSED(R"({"plant": {"EI": "stiff"}})", R"('EI' must be a number, not "stiff")");
+  CHECK_REFUSED(R"({"u_max_V": 0})", "u_max_V = 0: must be > 0");
+  // Names.
+  CHECK_REFUSED(R"({"strategy": "magic"})",
+                "strategy 'magic' is not one of surrogate, surrogate-then-oracle, oracle, sweep");
+  CHECK_REFUSED(R"({"optimizer": "newton"})", "optimizer 'newton' is not one of direct-l");
+  CHECK_REFUSED(R"({"law": "pid"})", "law 'pid' is not one of");
+  // The plant: the file reader's rules, the payload is the task's, one number of modes.
+  CHECK_REFUSED(R"({"plant": {"length": 1}})", "unknown plant parameter 'length'");
+  CHECK_REFUSED(R"({"plant": {"Mt": 1}})", "plant: 'Mt' is not a plant key in a study");
+  CHECK_REFUSED(R"({"plant": {"EI": -1}})",
+                "plant: invalid arm parameter EI (flexural rigidity, N m^2) = -1");
+  CHECK_REFUSED(R"({"plant": {"N": 3}, "modes": 2})", "modes and plant.N both");
+  CHECK_REFUSED(R"({"t_final_s": 800})", "t_final_s = 800: must be > 0 and <= 700 s");
+  // Keys the strategy would ignore, and budgets out of range.
+  CHECK_REFUSED(R"({"strategy": "oracle", "refine_budget": 3})",
+                "refine_budget applies to strategy surrogate-then-oracle only (the strategy is "
+                "'oracle')");
+  CHECK_REFUSED(R"({"strategy": "surrogate", "oracle_budget": 3})", "oracle_budget applies to");
+  CHECK_REFUSED(R"({"strategy": "oracle", "surrogate_budget": 30})", "surrogate_budget applies");
+  CHECK_REFUSED(R"({"sweep_points": 30})", "sweep_points applies to strategy sweep");
+  CHECK_REFUSED(R"({"strategy": "sweep", "optimizer": "bobyqa"})",
+                "the sweep strategy evaluates a grid");
+  CHECK_REFUSED(R"({"strategy": "oracle", "oracle_budget": 0})",
+                "oracle_budget must be an integer in 1..1000, not 0");
+  CHECK_REFUSED(R"({"strategy": "oracle", "oracle_budget": 1e20})",
+                "oracle_budget must be an integer in 1..1000, not 1e+20");
+  CHECK_REFUSED(R"({"strategy": "oracle", "oracle_budget": 18446744073709551615})",
+                "oracle_budget must be an integer in 1..1000");
+  CHECK_REFUSED(R"({"strategy": "sweep", "sweep_points": 100,
+                    "gains": {"kp": {"min": 300, "max": 800}, "kd": {"min": 100, "max": 400},
+                              "kvc": {"min": 0, "max": 1e6}}})",
+                "sweep_points = 100 for 3 tuned gains is 1000000 oracle runs: at most 100000");
+
+  // Non-finite numbers cannot be written in JSON text, but a program can build them.
+  nlohmann::json j = nlohmann::json::object();
+  j["u_max_V"] = std::numeric_limits<double>::quiet_NaN();
+  CHECK(refusal(j) == "s.json: u_max_V = nan must be finite");
+  j = {{"gains", {{"kvc", {{"min", 0.0}, {"max", std::numeric_limits<double>::infinity()}}}}}};
+  CHECK(refusal(j) == "s.json: gains.kvc.max = inf must be finite");
+  j = {{"requirements", {{"settling_time_s", -std::numeric_limits<double>::infinity()}}}};
+  CHECK(refusal(j) == "s.json: requirements.settling_time_s = -inf must be finite");
+}
+
+void test_default_surrogate_options() {
+  const data::Domain base = data::Domain::arm_default();
+  // Inside the default domain: the default domain, so the model is shared.
+  tune::DefaultSurrogateOptions o = tune::default_surrogate_options(parse("{}").request);
+  CHECK(o.domain == base);
+  // Widened to hold the task, the tuned bounds and the fixed gains.
+  o = tune::default_surrogate_options(parse(R"({"task": {"theta_ref_deg": 40, "payload_kg": 0.1},
+                "gains": {"kp": 1000, "kvc": {"min": 1e3, "max": 3e6}},
+                "plant": {"EI": 5}})")
+                                          .request);
+  const auto range = [&](const std::string& name) {
+    const data::Variable& v = o.domain.variables[o.domain.index(name)];
+    return std::pair{v.lower, v.upper};
+  };
+  CHECK((range("theta_ref_deg") == std::pair{5.0, 40.0}));
+  CHECK((range("payload_kg") == std::pair{0.1, 0.5}));
+  CHECK((range("kp") == std::pair{300.0, 1000.0}));
+  CHECK((range("kd") == std::pair{100.0, 400.0}));
+  CHECK((range("kvc") == std::pair{0.0, 3e6}));
+  CHECK(o.arm.flexural_rigidity_N_m2 == 5);
+  // Where the network's logarithmic inputs are undefined.
+  CHECK_THROWS_WITH(
+      tune::default_surrogate_options(parse(R"({"task": {"theta_ref_deg": -10}})").request),
+      "theta_ref > 0 only");
+  CHECK_THROWS_WITH(tune::default_surrogate_options(
+                        parse(R"({"gains": {"kvc": {"min": -1e5, "max": 1e5}}})").request),
+                    "kvc = -100000");
+}
+
+}  // namespace
+
+int main() {
+  test_defaults();
+  test_design_example();
+  test_fixed_and_tuned_gains();
+  test_objective_plant_and_budgets();
+  test_template_loads();
+  test_load_study();
+  test_refusals();
+  test_default_surrogate_options();
+  return flextune_test::report();
+}
