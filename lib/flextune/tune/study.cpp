@@ -1,12 +1,14 @@
 #include <flextune/io/json_file.hpp>
 #include <flextune/io/plant_file.hpp>
 #include <flextune/sim/metric.hpp>
+#include <flextune/sim/report.hpp>
 #include <flextune/tune/study.hpp>
 #include <flextune/util/number_text.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <sstream>
 #include <stdexcept>
 
@@ -495,6 +497,54 @@ std::string describe_study(const Study& study) {
   }
   out << "\n";
   return out.str();
+}
+
+namespace {
+
+std::string gains_label(const control::Gains& g) {
+  char text[96];
+  std::snprintf(text, sizeof text, "Kp %.4g, Kd %.4g, Kvc %.4g", g.kp_V_per_rad, g.kd_V_s_per_rad,
+                g.kvc_V_s_per_m2);
+  return text;
+}
+
+}  // namespace
+
+void plot_study_response(const Study& study, const TuneSummary& summary,
+                         const std::filesystem::path& output) {
+  const TuneRequest& r = study.request;
+  plant::ArmParams arm = r.arm;
+  arm.payload_mass_kg = r.task.payload_mass_kg;
+  const plant::ArmModel model = plant::build_arm(arm);
+  sim::SimulationOptions options;
+  options.theta_ref_rad = r.task.theta_ref_rad;
+  options.t_final_s = r.t_final_s;
+  options.max_abs_command_V = r.u_max_V;
+  options.sample_interval_s = 1e-3;
+  control::Gains tuned = r.task.gains;
+  for (std::size_t i = 0; i < summary.gain_names.size() && i < summary.gains.size(); ++i) {
+    set_gain(tuned, summary.gain_names[i], summary.gains[i]);
+  }
+  std::vector<sim::LabelledRun> runs;
+  const auto run = [&](const std::string& label, const control::Gains& gains) {
+    runs.push_back({label + ": " + gains_label(gains), gains.kvc_V_s_per_m2,
+                    sim::simulate(model, *control::make_law(r.law, gains), options)});
+  };
+  run(summary.feasible ? "tuned" : "tuned (not feasible)", tuned);
+  run("untuned", study.untuned_gains);
+
+  sim::ResponseBounds bounds;
+  bounds.u_max_V = r.u_max_V;
+  for (const Requirement& q : r.requirements) {
+    if (q.metric == "settling_time_s") bounds.settling_time_s = q.upper_bound;
+    if (q.metric == "overshoot_percent") bounds.overshoot_percent = q.upper_bound;
+    if (q.metric == "peak_abs_command_V") bounds.peak_abs_command_V = q.upper_bound;
+  }
+  const std::string title = r.law + " tuned to requirements (" +
+                            std::string(strategy_name(r.strategy)) + "): theta_ref " +
+                            number_text(r.task.theta_ref_rad * 180.0 / kPi) + " deg, Mt " +
+                            number_text(r.task.payload_mass_kg) + " kg";
+  sim::plot_responses(runs, r.task.theta_ref_rad, bounds, output, title);
 }
 
 DefaultSurrogateOptions default_surrogate_options(const TuneRequest& request) {

@@ -52,6 +52,13 @@ std::string study_key_reference();
 /// strategy and budgets.
 std::string describe_study(const Study& study);
 
+/// Simulates the request's task at the tuned gains and at the untuned ones and plots both
+/// (sim::plot_responses with bounds: joint angle, tip position, tip deflection, command)
+/// with the settling band, the settling-time, overshoot and peak-|u| requirements and
+/// u_max drawn where the study sets them. PNG or SVG by the output's extension.
+void plot_study_response(const Study& study, const TuneSummary& summary,
+                         const std::filesystem::path& output);
+
 /// The default surrogate for a request: the request's plant, law, horizon and actuator
 /// limit; outputs for every objective and requirement metric; a domain that holds the task
 /// and each gain's bounds (or fixed value), widened from Domain::arm_default() so that a
