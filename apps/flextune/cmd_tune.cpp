@@ -1,4 +1,5 @@
-// flextune tune: the Kvc that minimises the criterion for a task, verified on the oracle.
+// flextune tune: the Kvc that minimises the criterion for a task, verified on the oracle;
+// with --study, the problem of a study file (cmd_study.cpp runs it).
 #include "cli_common.hpp"
 #include "commands.hpp"
 
@@ -26,6 +27,29 @@ struct TuneCliOptions {
   std::string plot_path;
   bool json = false;
   bool allow_model_mismatch = false;
+  std::string study_path;
+};
+
+// The one-gain options and the study key that takes their place: with --study, the file
+// is the whole problem, and an option beside it would be a second answer to one question.
+struct StudyKeyOfOption {
+  const char* option;
+  const char* key;
+};
+constexpr StudyKeyOfOption kStudyKeyOfOption[] = {
+    {"--theta-ref-deg", "task.theta_ref_deg"},
+    {"--payload-kg", "task.payload_kg"},
+    {"--kp", "gains.kp"},
+    {"--kd", "gains.kd"},
+    {"--kvc-min", "gains.kvc"},
+    {"--kvc-max", "gains.kvc"},
+    {"--plant", "plant"},
+    {"--modes", "modes"},
+    {"--strategy", "strategy"},
+    {"--optimizer", "optimizer"},
+    {"--points", "sweep_points"},
+    {"--oracle-budget", "oracle_budget"},
+    {"--refine-budget", "refine_budget"},
 };
 
 nlohmann::json finite_or_null(double v) {
@@ -150,9 +174,27 @@ void add_tune_command(CLI::App& app) {
                       "oracle evaluations of the surrogate-then-oracle refinement")
           ->check(integer_in(1, tune::kMaxOracleBudget))
           ->capture_default_str();
-  cmd->add_option("--plot", o->plot_path, "responses with Kvc = 0, tuned and too large");
+  cmd->add_option("--plot", o->plot_path,
+                  "responses with Kvc = 0, tuned and too large; with --study, tuned and untuned "
+                  "with the requirement bounds");
   cmd->add_flag("--json", o->json, "print one JSON object");
-  cmd->callback([o, points, optimizer, model, oracle_budget, refine_budget] {
+  CLI::Option* study = cmd->add_option(
+      "--study", o->study_path,
+      "a study file (JSON: gains, objective, requirements, ...; flextune study --template)");
+  cmd->callback([o, cmd, study, points, optimizer, model, oracle_budget, refine_budget] {
+    if (study->count() > 0) {
+      for (const StudyKeyOfOption& k : kStudyKeyOfOption) {
+        if (cmd->get_option(k.option)->count() > 0) {
+          throw std::invalid_argument(std::string(k.option) +
+                                      ": not with --study (the study file gives it, as '" + k.key +
+                                      "')");
+        }
+      }
+      const int code = run_tune_study(
+          {o->study_path, o->model_path, o->plot_path, o->json, o->allow_model_mismatch});
+      if (code != 0) throw CLI::RuntimeError(code);
+      return;
+    }
     if (model->count() > 0 && (o->strategy == "oracle" || o->strategy == "sweep")) {
       throw std::invalid_argument("--model: the " + o->strategy +
                                   " strategy uses the simulator only, no model");

@@ -4,6 +4,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include <string>
+
 namespace flextune::cli {
 
 void add_simulate_command(CLI::App& app);
@@ -16,5 +18,17 @@ void add_train_command(CLI::App& app);
 void add_predict_command(CLI::App& app);
 void add_adaptive_command(CLI::App& app);
 void add_check_command(CLI::App& app);
+void add_study_command(CLI::App& app);
+
+/// `tune --study`: the options that go with a study file (the rest is the file's).
+struct TuneStudyOptions {
+  std::string study_path, model_path, plot_path;
+  bool json = false;
+  bool allow_model_mismatch = false;
+};
+/// Tunes the study (cmd_study.cpp): prints TuneSummary::full_report() or, with json,
+/// to_json(); plots after printing. Returns 0 when feasible, 3 when not (the violated
+/// requirements named on stderr); bad input throws std::invalid_argument.
+int run_tune_study(const TuneStudyOptions& options);
 
 }  // namespace flextune::cli
