@@ -1,6 +1,7 @@
 flextune_add_test(test_optimizers unit test_optimizers.cpp)
 # The study file: keys to request fields, defaults, and every refusal with its message.
 flextune_add_test(test_study unit test_study.cpp)
+set_property(TEST test_study APPEND PROPERTY LABELS study)
 flextune_add_test(test_tune_regret integration test_tune_regret.cpp)
 # Tests that use the default surrogate share one cache in the build folder (built once,
 # by whichever runs first; the lock keeps two from building it at the same time).

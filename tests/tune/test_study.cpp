@@ -145,11 +145,12 @@ void test_template_loads() {
   const Study s = parse_study(nlohmann::json::parse(tune::study_template()), "template");
   CHECK((s.request.gains == std::vector<std::string>{"kp", "kd", "kvc"}));
   CHECK(s.request.requirements.size() == 3);
+  CHECK(s.request.u_max_V == 300 && s.request.strategy == tune::Strategy::oracle);
   // Every top-level key the template shows is a study key, and it shows each one that
   // needs no particular strategy.
   const nlohmann::json j = nlohmann::json::parse(tune::study_template());
-  for (const char* key : {"task", "gains", "objective", "requirements", "plant", "modes", "law",
-                          "t_final_s", "strategy"}) {
+  for (const char* key : {"task", "gains", "objective", "requirements", "u_max_V", "plant",
+                          "modes", "law", "t_final_s", "strategy"}) {
     CHECK(j.contains(key));
   }
   const std::string reference = tune::study_key_reference();

@@ -161,7 +161,9 @@ void plot_responses(const std::vector<LabelledRun>& runs, double theta_ref_rad,
   s += "plot " + curves(runs, 4) + "\n";
 
   // Command: the peak-|u| bound and the actuator limit, both signs.
-  s += "set ylabel 'command u (V)'\n";
+  // A margin above and below: a saturated command runs along u_max, which would otherwise
+  // be the panel's border.
+  s += "set ylabel 'command u (V)'\nset offsets 0, 0, graph 0.05, graph 0.05\n";
   std::string command = "plot " + curves(runs, 5);
   if (std::isfinite(bounds.peak_abs_command_V)) {
     const double b = bounds.peak_abs_command_V;

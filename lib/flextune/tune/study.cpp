@@ -381,8 +381,10 @@ Study load_study(const std::filesystem::path& path) {
 
 std::string study_template() {
   // Written by hand rather than dumped: the keys in the order a reader meets them. The
-  // requirements are active at the optimum (the criterion alone settles in about 2.8 s
-  // with 251 V at the peak), and feasible.
+  // default gains (Kp 600, Kd 400, Kvc 0) violate two of the requirements (settling 2.62 s,
+  // peak |u| 251 V), and the criterion alone would pick a slow joint (Kp 300, Kd 400 settles
+  // in 5.9 s): the settling-time requirement decides the answer. The oracle strategy runs
+  // in about a second; the surrogate strategies build a network for the study first.
   return R"({
   "task": {"theta_ref_deg": 24, "payload_kg": 0.5},
   "gains": {
@@ -392,13 +394,14 @@ std::string study_template() {
   },
   "objective": {"criterion": 1.0},
   "requirements": {"settling_time_s": 2.5, "overshoot_percent": 2.0, "peak_abs_command_V": 250},
+  "u_max_V": 300,
   "plant": {"L": 0.7, "EI": 6.3, "rho": 0.324, "Jh": 2.0, "bv": 3.0, "ku": 0.035, "Jt": 0,
             "zeta": 0.005},
   "modes": 2,
   "law": "mpid",
   "t_final_s": 10,
   "strategy": "oracle",
-  "oracle_budget": 60
+  "oracle_budget": 100
 }
 )";
 }
