@@ -57,3 +57,4 @@ flextune_add_plot_check(cli_simulate_plot ${CMAKE_CURRENT_BINARY_DIR}/responses.
   10001)
 include(trust_io.cmake)
 include(trust_probe.cmake)
+include(study.cmake)
