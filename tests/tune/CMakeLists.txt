@@ -111,3 +111,10 @@ flextune_add_plot_check(cli_compare ${CMAKE_CURRENT_BINARY_DIR}/compare.svg 1000
 
 # The default surrogate's cache key covers what changes the data (a private cache folder).
 flextune_add_test(test_surrogate_cache_key integration test_surrogate_cache_key.cpp)
+
+# examples/custom_objective, built here against the library as well as in CI against the
+# installed package: a user's own Objective (a two-mass drive) tuned under its own
+# requirement metrics; exits non-zero unless the answer meets them.
+flextune_add_test(example_custom_objective integration
+  ${PROJECT_SOURCE_DIR}/examples/custom_objective/custom_objective.cpp)
+set_property(TEST example_custom_objective APPEND PROPERTY LABELS study)
