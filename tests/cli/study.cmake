@@ -84,7 +84,7 @@ flextune_add_cli_failure_test(study_no_action unit "study: give --template, --ke
 flextune_add_cli_success_test(study_keys unit "requirements +\\{metric: upper bound >= 0\\}"
   study --keys)
 flextune_add_cli_success_test(study_check unit
-  "tuned: kvc \\[0, 1000000\\]\nfixed: kp 600 kd 400\n.*strategy: oracle, oracle budget 8"
+  "tuned: kvc \\[0, 1000000\\]\nfixed: kp 600 kd 400\n.*strategy: oracle, oracle budget 8 \\(polish 3\\)"
   study --check ${studies}/oracle_small.json)
 flextune_add_cli_failure_test(study_check_refused unit "unknown key 'gian'"
   study --check ${studies}/unknown_key.json)
@@ -113,13 +113,13 @@ set_tests_properties(study_example_chapter_kvc PROPERTIES
 # Three gains under settling-time, overshoot and peak-|u| bounds that the default gains
 # violate (2.62 s, 251 V); the settling time is the active one at the answer.
 flextune_add_study_test(study_example_three_gains integration ${example_studies}/three_gains.json 0
-  "FEASIBLE: every requirement holds.*overshoot_percent +1 +[0-9.e-]+ +- +[0-9.e-]+ +holds\n  peak_abs_command_V +240 .* holds\n  settling_time_s +2 .* holds"
-  SET "strategy=\"oracle\"" "oracle_budget=150"
+  "FEASIBLE: every requirement holds.*overshoot_percent +1 +[0-9.e-]+ +- +[0-9.e-]+ +holds\n  peak_abs_command_V +62 .* holds\n  settling_time_s +2 .* holds"
+  SET "strategy=\"oracle\""
   ARGS --plot ${CMAKE_CURRENT_BINARY_DIR}/three_gains.png)
 # Saturated at 100 V: the plot (SVG, to read its labels) draws u_max and the bounds.
 flextune_add_study_test(study_example_saturated integration ${example_studies}/saturated.json 0
   "FEASIBLE: every requirement holds.*metrics at the answer.*peak_abs_command_V +100\n"
-  SET "strategy=\"oracle\"" "oracle_budget=150"
+  SET "strategy=\"oracle\""
   ARGS --plot ${CMAKE_CURRENT_BINARY_DIR}/saturated.svg)
 flextune_add_plot_check(study_example_three_gains ${CMAKE_CURRENT_BINARY_DIR}/three_gains.png
   1000 1400 "" 0)

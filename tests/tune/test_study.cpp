@@ -130,7 +130,8 @@ void test_objective_plant_and_budgets() {
   CHECK(r.arm.flexural_rigidity_N_m2 == 5.5 && r.arm.modal_damping_ratio == 0.01);
   CHECK(r.arm.modes == 3 && r.law == "pd" && r.t_final_s == 6);
   CHECK(r.strategy == tune::Strategy::oracle && r.oracle_budget == 9);
-  CHECK(r.oracle_polish_budget == 3);  // a third of a small budget, as on the command line
+  // The polish stays automatic: three eighths of a budget below the one-gain default.
+  CHECK(r.oracle_polish_budget == -1 && tune::resolve_budgets(r).oracle_polish_budget == 3);
 
   s = parse(R"({"plant": {"N": 4}, "strategy": "surrogate-then-oracle", "refine_budget": 3,
                 "surrogate_budget": 500, "optimizer": "cobyla"})");
@@ -149,8 +150,8 @@ void test_template_loads() {
   // Every top-level key the template shows is a study key, and it shows each one that
   // needs no particular strategy.
   const nlohmann::json j = nlohmann::json::parse(tune::study_template());
-  for (const char* key : {"task", "gains", "objective", "requirements", "u_max_V", "plant",
-                          "modes", "law", "t_final_s", "strategy"}) {
+  for (const char* key : {"task", "gains", "objective", "requirements", "u_max_V", "plant", "modes",
+                          "law", "t_final_s", "strategy"}) {
     CHECK(j.contains(key));
   }
   const std::string reference = tune::study_key_reference();

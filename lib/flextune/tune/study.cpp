@@ -337,9 +337,8 @@ Study parse_study(const nlohmann::json& j, const std::string& source) {
     in.refuse("sweep_points applies to strategy sweep and optimizer grid only");
   }
   if (j.contains("oracle_budget")) {
+    // The polish stays automatic: its share of the budget is the tuner's rule.
     r.oracle_budget = in.integer(j["oracle_budget"], "oracle_budget", 1, kMaxOracleBudget);
-    // A smaller budget than the default's polish leaves the global search the larger share.
-    r.oracle_polish_budget = std::min(r.oracle_polish_budget, r.oracle_budget / 3);
   }
   if (j.contains("refine_budget")) {
     r.refine_budget = in.integer(j["refine_budget"], "refine_budget", 1, kMaxOracleBudget);
@@ -384,7 +383,8 @@ std::string study_template() {
   // default gains (Kp 600, Kd 400, Kvc 0) violate two of the requirements (settling 2.62 s,
   // peak |u| 251 V), and the criterion alone would pick a slow joint (Kp 300, Kd 400 settles
   // in 5.9 s): the settling-time requirement decides the answer. The oracle strategy runs
-  // in about a second; the surrogate strategies build a network for the study first.
+  // in about a second (the automatic budget: 40 runs per tuned gain); the surrogate strategies
+  // build a network for the study first.
   return R"({
   "task": {"theta_ref_deg": 24, "payload_kg": 0.5},
   "gains": {
@@ -400,8 +400,7 @@ std::string study_template() {
   "modes": 2,
   "law": "mpid",
   "t_final_s": 10,
-  "strategy": "oracle",
-  "oracle_budget": 100
+  "strategy": "oracle"
 }
 )";
 }
@@ -430,11 +429,13 @@ strategy       "surrogate-then-oracle" (default), "surrogate", "oracle" or "swee
 optimizer      "direct-l", "crs2", "mlsl", "isres", "bobyqa", "cobyla", "lbfgs", "ceres" or
                "grid" (default: the strategy's measured choice; not with "sweep").
 oracle_budget  simulator runs of the oracle strategy and of the fallback to it, 1..1000
-               (default 16).
+               (default automatic: 16 for one gain without requirements, else 40 per
+               tuned gain).
 refine_budget  simulator runs refining the network's proposal (surrogate-then-oracle),
-               1..1000 (default 6).
+               1..1000 (default automatic: 6 for one gain without requirements, else 24).
 surrogate_budget  network evaluations of the global search (surrogate strategies),
-               1..100000 (default 200).
+               1..100000 (default automatic: 200 for one gain without requirements,
+               else 2000).
 sweep_points   grid points per tuned gain (strategy sweep or optimizer grid), 2..10000,
                at most 100000 runs in all (default 40).
 "uncertain" and "robust" (robust tuning) are not available in this version.
@@ -483,16 +484,17 @@ std::string describe_study(const Study& study) {
   out << "plant: " << (changed.empty() ? std::string("the default arm") : changed) << "\n";
   out << "strategy: " << strategy_name(r.strategy);
   if (r.optimizer) out << ", optimizer " << optimizer_name(*r.optimizer);
+  const Budgets b = resolve_budgets(r);
   switch (r.strategy) {
     case Strategy::oracle:
-      out << ", oracle budget " << r.oracle_budget;
+      out << ", oracle budget " << b.oracle_budget << " (polish " << b.oracle_polish_budget << ")";
       break;
     case Strategy::surrogate_then_oracle:
-      out << ", surrogate budget " << r.surrogate_budget << ", refine budget " << r.refine_budget
-          << ", oracle budget " << r.oracle_budget << " (fallback)";
+      out << ", surrogate budget " << b.surrogate_budget << ", refine budget " << b.refine_budget
+          << ", oracle budget " << b.oracle_budget << " (fallback)";
       break;
     case Strategy::surrogate:
-      out << ", surrogate budget " << r.surrogate_budget;
+      out << ", surrogate budget " << b.surrogate_budget;
       break;
     case Strategy::sweep:
       out << ", " << r.sweep_points << " points per gain";
