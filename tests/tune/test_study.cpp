@@ -310,6 +310,31 @@ void test_default_surrogate_options() {
                     "kvc = -100000");
 }
 
+// The plot of a study: the tuned gains (from the summary) beside the untuned ones, each
+// bound the study sets drawn and labelled, none it does not set.
+void test_plot() {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("flextune_test_study_plot_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  Study s = parse(R"({"gains": {"kp": {"min": 300, "max": 800}, "kvc": {"min": 0, "max": 1e6}},
+                      "requirements": {"settling_time_s": 2.5, "peak_abs_command_V": 240},
+                      "u_max_V": 300, "strategy": "oracle"})");
+  tune::TuneSummary summary;
+  summary.gain_names = {"kp", "kvc"};
+  summary.gains = {500, 1e5};
+  summary.feasible = true;
+  tune::plot_study_response(s, summary, dir / "p.svg");
+  const std::string svg = io::read_file(dir / "p.svg");
+  for (const char* text : {">tuned: Kp 500, Kd 400, Kvc 1e+05<", ">untuned: Kp 600, Kd 400, Kvc 0<",
+                           ">settling-time bound 2.5 s<", ">peak |u| bound 240 V<", ">u_max 300 V<",
+                           "settling band<", ">command u (V)<"}) {
+    ::flextune_test::record(svg.find(text) != std::string::npos, __FILE__, __LINE__,
+                            std::string("plot has the text ") + text);
+  }
+  CHECK(svg.find("overshoot bound") == std::string::npos);  // no overshoot requirement
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 
 int main() {
@@ -321,5 +346,6 @@ int main() {
   test_load_study();
   test_refusals();
   test_default_surrogate_options();
+  test_plot();
   return flextune_test::report();
 }
