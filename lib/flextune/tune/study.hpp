@@ -59,10 +59,11 @@ std::string describe_study(const Study& study);
 void plot_study_response(const Study& study, const TuneSummary& summary,
                          const std::filesystem::path& output);
 
-/// The default surrogate for a request: the request's plant, law, horizon and actuator
-/// limit; outputs for every objective and requirement metric; a domain that holds the task
-/// and each gain's bounds (or fixed value), widened from Domain::arm_default() so that a
-/// request inside it shares that model. Throws std::invalid_argument when the request lies
+/// The default surrogate for a request: the request's plant, and a domain that holds the
+/// task and each gain's bounds (or fixed value), widened from Domain::arm_default() so that
+/// a request inside it shares that model. (The default surrogate has no other outputs than
+/// the criterion and no law, horizon or actuator limit of its own yet: tune() refuses it
+/// for a request that needs them.) Throws std::invalid_argument when the request lies
 /// where the network's logarithmic inputs are undefined (θref ≤ 0, Kvc ≤ −2e4) or uses a
 /// custom oracle.
 DefaultSurrogateOptions default_surrogate_options(const TuneRequest& request);
