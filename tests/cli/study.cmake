@@ -72,7 +72,14 @@ flextune_add_cli_failure_test(study_model_other_plant unit
 flextune_add_cli_test(study_model_mismatch_allowed unit
   "note: .*model.json was trained for plant EI = 6.3, this run uses EI = 5; used anyway"
   tune --study ${studies}/other_plant_surrogate.json --model ${test_model} --allow-model-mismatch)
-list(APPEND study_tests study_unknown_key study_unknown_metric study_inverted_bounds
+# The default surrogate predicts the criterion for mpid, 10 s, no limit: a study beyond that
+# is refused before a network is built (the lock and cache in case it were not).
+flextune_add_cli_failure_test(study_default_surrogate_not_for_it unit
+  "the default surrogate predicts the criterion alone, for law 'mpid', t_final_s 10 and no actuator limit; this request has u_max_V 150"
+  tune --study ${studies}/saturated_surrogate.json)
+set_tests_properties(study_default_surrogate_not_for_it PROPERTIES
+  ENVIRONMENT "XDG_CACHE_HOME=${CMAKE_BINARY_DIR}/test-cache" RESOURCE_LOCK default_surrogate)
+list(APPEND study_tests study_default_surrogate_not_for_it study_unknown_key study_unknown_metric study_inverted_bounds
   study_zero_weight study_no_tuned_gain study_gain_beyond_cap study_zero_step study_wrong_type
   study_robust study_malformed study_missing_file study_with_kp study_with_strategy
   study_model_with_oracle study_bad_plot study_model_lacks_metric study_model_other_plant

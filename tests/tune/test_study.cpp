@@ -308,6 +308,18 @@ void test_default_surrogate_options() {
   CHECK_THROWS_WITH(tune::default_surrogate_options(
                         parse(R"({"gains": {"kvc": {"min": -1e5, "max": 1e5}}})").request),
                     "kvc = -100000");
+  // What the default surrogate is not made for, refused before it is built.
+  for (const auto& [text, named] : std::vector<std::pair<std::string, std::string>>{
+           {R"({"u_max_V": 100})", "this request has u_max_V 100"},
+           {R"({"law": "pd"})", "this request has law 'pd'"},
+           {R"({"t_final_s": 5})", "this request has t_final_s 5"},
+           {R"({"requirements": {"overshoot_percent": 2}})",
+            "this request has metric overshoot_percent"},
+           {R"({"objective": {"itae_error": 1}})", "this request has metric itae_error"}}) {
+    CHECK_THROWS_WITH(tune::default_surrogate_options(parse(text).request), named);
+  }
+  // A requirement on the criterion is one the network predicts.
+  (void)tune::default_surrogate_options(parse(R"({"requirements": {"criterion": 1e-3}})").request);
 }
 
 // The plot of a study: the tuned gains (from the summary) beside the untuned ones, each

@@ -557,6 +557,30 @@ DefaultSurrogateOptions default_surrogate_options(const TuneRequest& request) {
     throw std::invalid_argument(
         "the default surrogate models the built-in simulator, not a custom oracle");
   }
+  // The default surrogate is trained on the oracle tune() runs by default and predicts the
+  // criterion alone: for another law, horizon or actuator limit it would be a network of
+  // another problem (and for other metrics it has no output), so it is refused before it
+  // is built, not after.
+  const TuneRequest defaults;
+  std::string unmet;
+  if (request.law != defaults.law) unmet = "law '" + request.law + "'";
+  if (request.t_final_s != defaults.t_final_s) {
+    unmet = "t_final_s " + number_text(request.t_final_s);
+  }
+  if (std::isfinite(request.u_max_V)) unmet = "u_max_V " + number_text(request.u_max_V);
+  for (const ObjectiveTerm& t : request.objective) {
+    if (t.metric != sim::Metric::criterion)
+      unmet = "metric " + std::string(sim::metric_name(t.metric));
+  }
+  for (const Requirement& q : request.requirements) {
+    if (q.metric != "criterion") unmet = "metric " + q.metric;
+  }
+  if (!unmet.empty()) {
+    throw std::invalid_argument(
+        "the default surrogate predicts the criterion alone, for law 'mpid', t_final_s 10 "
+        "and no actuator limit; this request has " +
+        unmet + ": give a model made for it, or use the oracle strategy");
+  }
   DefaultSurrogateOptions o;
   o.arm = request.arm;
   o.arm.payload_mass_kg = request.task.payload_mass_kg;
