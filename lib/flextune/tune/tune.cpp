@@ -440,6 +440,7 @@ TuneSummary tune(const TuneRequest& request) {
       use.arm = request.arm;
       use.law = request.law;
       use.t_final_s = request.t_final_s;
+      use.max_abs_command_V = request.u_max_V;
       const std::string mismatch =
           surrogate::check_model_use(*request.model, use, request.allow_model_mismatch);
       if (!mismatch.empty()) result.notes.push_back(mismatch);
@@ -457,6 +458,7 @@ TuneSummary tune(const TuneRequest& request) {
   base.upper = request.upper;
   base.x_tolerance = request.x_tolerance;
   base.requirement_bounds = bounds;
+  base.violation_penalty = request.violation_penalty;
   base.log_offset.assign(request.gains.size(), 0.0);
   for (std::size_t i = 0; i < request.gains.size(); ++i) {
     if (request.gains[i] == "kvc") base.log_offset[i] = request.kvc_log_offset;
