@@ -72,14 +72,7 @@ flextune_add_cli_failure_test(study_model_other_plant unit
 flextune_add_cli_test(study_model_mismatch_allowed unit
   "note: .*model.json was trained for plant EI = 6.3, this run uses EI = 5; used anyway"
   tune --study ${studies}/other_plant_surrogate.json --model ${test_model} --allow-model-mismatch)
-# The default surrogate predicts the criterion for mpid, 10 s, no limit: a study beyond that
-# is refused before a network is built (the lock and cache in case it were not).
-flextune_add_cli_failure_test(study_default_surrogate_not_for_it unit
-  "the default surrogate predicts the criterion alone, for law 'mpid', t_final_s 10 and no actuator limit; this request has u_max_V 150"
-  tune --study ${studies}/saturated_surrogate.json)
-set_tests_properties(study_default_surrogate_not_for_it PROPERTIES
-  ENVIRONMENT "XDG_CACHE_HOME=${CMAKE_BINARY_DIR}/test-cache" RESOURCE_LOCK default_surrogate)
-list(APPEND study_tests study_default_surrogate_not_for_it study_unknown_key study_unknown_metric study_inverted_bounds
+list(APPEND study_tests study_unknown_key study_unknown_metric study_inverted_bounds
   study_zero_weight study_no_tuned_gain study_gain_beyond_cap study_zero_step study_wrong_type
   study_robust study_malformed study_missing_file study_with_kp study_with_strategy
   study_model_with_oracle study_bad_plot study_model_lacks_metric study_model_other_plant
@@ -123,16 +116,20 @@ flextune_add_study_test(study_example_three_gains integration ${example_studies}
   "FEASIBLE: every requirement holds.*overshoot_percent +1 +[0-9.e-]+ +- +[0-9.e-]+ +holds\n  peak_abs_command_V +62 .* holds\n  settling_time_s +2 .* holds"
   SET "strategy=\"oracle\""
   ARGS --plot ${CMAKE_CURRENT_BINARY_DIR}/three_gains.png)
-# Saturated at 100 V: the plot (SVG, to read its labels) draws u_max and the bounds.
+# Saturated at 100 V, as shipped: surrogate-then-oracle on the default surrogate the study
+# asks for (its settling-time and overshoot outputs, trained with the 100 V limit; built
+# once in the tests' cache, about 7 s). The plot (SVG, to read its labels) draws u_max and
+# the bounds.
 flextune_add_study_test(study_example_saturated integration ${example_studies}/saturated.json 0
-  "FEASIBLE: every requirement holds.*metrics at the answer.*peak_abs_command_V +100\n"
-  SET "strategy=\"oracle\""
+  "FEASIBLE: every requirement holds.*settling_time_s +2 +[0-9.]+ +[0-9.]+ .*holds.*metrics at the answer.*peak_abs_command_V +100\n.*\\(surrogate-then-oracle, "
   ARGS --plot ${CMAKE_CURRENT_BINARY_DIR}/saturated.svg)
+set_tests_properties(study_example_saturated PROPERTIES
+  ENVIRONMENT "XDG_CACHE_HOME=${CMAKE_BINARY_DIR}/test-cache" RESOURCE_LOCK default_surrogate)
 flextune_add_plot_check(study_example_three_gains ${CMAKE_CURRENT_BINARY_DIR}/three_gains.png
   1000 1400 "" 0)
 flextune_add_plot_check(study_example_saturated ${CMAKE_CURRENT_BINARY_DIR}/saturated.svg
   1000 1400
-  "tuned: Kp ...|untuned: Kp 600, Kd 400, Kvc 0|theta_ref|±2 % settling band|overshoot bound 2 %|settling-time bound 2 s|u_max 100 V|joint angle theta (deg)|joint angle near theta_ref (deg)|tip deflection delta (mm)|command u (V)|mpid tuned to requirements (oracle): theta_ref 24 deg, Mt 0.5 kg"
+  "tuned: Kp ...|untuned: Kp 600, Kd 400, Kvc 0|theta_ref|±2 % settling band|overshoot bound 2 %|settling-time bound 2 s|u_max 100 V|joint angle theta (deg)|joint angle near theta_ref (deg)|tip deflection delta (mm)|command u (V)|mpid tuned to requirements (surrogate-then-oracle): theta_ref 24 deg, Mt 0.5 kg"
   10001)
 
 foreach(t IN LISTS study_tests)

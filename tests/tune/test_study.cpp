@@ -301,6 +301,18 @@ void test_default_surrogate_options() {
   CHECK((range("kd") == std::pair{100.0, 400.0}));
   CHECK((range("kvc") == std::pair{0.0, 3e6}));
   CHECK(o.arm.flexural_rigidity_N_m2 == 5);
+  CHECK(o.outputs.empty() && o.law == "mpid" && o.t_final_s == 10 &&
+        std::isinf(o.max_abs_command_V));
+  // The oracle's setting, and an output for each metric named beyond the criterion, in the
+  // metrics' own order whatever the study's.
+  o = tune::default_surrogate_options(parse(R"({"objective": {"criterion": 1, "itae_error": 0.1},
+                "requirements": {"peak_abs_command_V": 240, "settling_time_s": 2,
+                                 "criterion": 1e-3},
+                "law": "pd", "t_final_s": 6, "u_max_V": 200})")
+                                          .request);
+  CHECK((o.outputs ==
+         std::vector<std::string>{"itae_error", "settling_time_s", "peak_abs_command_V"}));
+  CHECK(o.law == "pd" && o.t_final_s == 6 && o.max_abs_command_V == 200);
   // Where the network's logarithmic inputs are undefined.
   CHECK_THROWS_WITH(
       tune::default_surrogate_options(parse(R"({"task": {"theta_ref_deg": -10}})").request),
@@ -308,18 +320,6 @@ void test_default_surrogate_options() {
   CHECK_THROWS_WITH(tune::default_surrogate_options(
                         parse(R"({"gains": {"kvc": {"min": -1e5, "max": 1e5}}})").request),
                     "kvc = -100000");
-  // What the default surrogate is not made for, refused before it is built.
-  for (const auto& [text, named] : std::vector<std::pair<std::string, std::string>>{
-           {R"({"u_max_V": 100})", "this request has u_max_V 100"},
-           {R"({"law": "pd"})", "this request has law 'pd'"},
-           {R"({"t_final_s": 5})", "this request has t_final_s 5"},
-           {R"({"requirements": {"overshoot_percent": 2}})",
-            "this request has metric overshoot_percent"},
-           {R"({"objective": {"itae_error": 1}})", "this request has metric itae_error"}}) {
-    CHECK_THROWS_WITH(tune::default_surrogate_options(parse(text).request), named);
-  }
-  // A requirement on the criterion is one the network predicts.
-  (void)tune::default_surrogate_options(parse(R"({"requirements": {"criterion": 1e-3}})").request);
 }
 
 // The plot of a study: the tuned gains (from the summary) beside the untuned ones, each

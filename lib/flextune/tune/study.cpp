@@ -557,33 +557,23 @@ DefaultSurrogateOptions default_surrogate_options(const TuneRequest& request) {
     throw std::invalid_argument(
         "the default surrogate models the built-in simulator, not a custom oracle");
   }
-  // The default surrogate is trained on the oracle tune() runs by default and predicts the
-  // criterion alone: for another law, horizon or actuator limit it would be a network of
-  // another problem (and for other metrics it has no output), so it is refused before it
-  // is built, not after.
-  const TuneRequest defaults;
-  std::string unmet;
-  if (request.law != defaults.law) unmet = "law '" + request.law + "'";
-  if (request.t_final_s != defaults.t_final_s) {
-    unmet = "t_final_s " + number_text(request.t_final_s);
-  }
-  if (std::isfinite(request.u_max_V)) unmet = "u_max_V " + number_text(request.u_max_V);
-  for (const ObjectiveTerm& t : request.objective) {
-    if (t.metric != sim::Metric::criterion)
-      unmet = "metric " + std::string(sim::metric_name(t.metric));
-  }
-  for (const Requirement& q : request.requirements) {
-    if (q.metric != "criterion") unmet = "metric " + q.metric;
-  }
-  if (!unmet.empty()) {
-    throw std::invalid_argument(
-        "the default surrogate predicts the criterion alone, for law 'mpid', t_final_s 10 "
-        "and no actuator limit; this request has " +
-        unmet + ": give a model made for it, or use the oracle strategy");
-  }
   DefaultSurrogateOptions o;
   o.arm = request.arm;
   o.arm.payload_mass_kg = request.task.payload_mass_kg;
+  o.law = request.law;
+  o.t_final_s = request.t_final_s;
+  o.max_abs_command_V = request.u_max_V;
+  // The network predicts the criterion always; beside it, every other metric the objective
+  // or a requirement names, in sim::all_metrics() order, so that studies naming the same
+  // metrics share one model whatever their roles or order.
+  for (const sim::Metric m : sim::all_metrics()) {
+    if (m == sim::Metric::criterion) continue;
+    const std::string name(sim::metric_name(m));
+    bool needed = false;
+    for (const ObjectiveTerm& t : request.objective) needed = needed || t.metric == m;
+    for (const Requirement& q : request.requirements) needed = needed || q.metric == name;
+    if (needed) o.outputs.push_back(name);
+  }
   // Each variable's range: the default's, widened to hold what the request needs there.
   auto widen = [&](const std::string& name, double lo, double hi) {
     data::Variable& v = o.domain.variables[o.domain.index(name)];

@@ -59,13 +59,13 @@ std::string describe_study(const Study& study);
 void plot_study_response(const Study& study, const TuneSummary& summary,
                          const std::filesystem::path& output);
 
-/// The default surrogate for a request: the request's plant, and a domain that holds the
-/// task and each gain's bounds (or fixed value), widened from Domain::arm_default() so that
-/// a request inside it shares that model. The default surrogate predicts the criterion
-/// alone, for law "mpid", 10 s and no actuator limit: a request for another law, horizon,
-/// limit or metric is refused (std::invalid_argument naming it) before anything is built. Throws
-/// std::invalid_argument when the request lies Also refused: a request where the network's
-/// logarithmic inputs are undefined (θref ≤ 0, Kvc ≤ −2e4), or with a custom oracle.
+/// The default surrogate for a request: the request's plant, law, horizon and actuator
+/// limit; an output for every metric beside the criterion that the objective or a
+/// requirement names (in sim::all_metrics() order); a domain that holds the task and each
+/// gain's bounds (or fixed value), widened from Domain::arm_default() so that a request
+/// inside it naming the same metrics shares that model. Throws std::invalid_argument when
+/// the request lies where the network's logarithmic inputs are undefined (θref ≤ 0,
+/// Kvc ≤ −2e4) or uses a custom oracle.
 DefaultSurrogateOptions default_surrogate_options(const TuneRequest& request);
 
 }  // namespace flextune::tune
