@@ -156,8 +156,11 @@ void test_template_loads() {
   }
   const std::string reference = tune::study_key_reference();
   for (const std::string& key : tune::study_keys()) CHECK(reference.find(key) != std::string::npos);
-  CHECK(tune::describe_study(s).find("tuned: kp [300, 800] kd [100, 400] kvc [0, 1000000]") !=
+  const std::string described = tune::describe_study(s);
+  CHECK(described.find("tuned: kp [300, 800] kd [100, 400] kvc [0, 1000000]\nfixed: none\n") !=
         std::string::npos);
+  CHECK(described.find("requirements: overshoot_percent <= 2 %; peak_abs_command_V <= 250 V; "
+                       "settling_time_s <= 2.5 s\n") != std::string::npos);
 }
 
 void test_load_study() {

@@ -453,6 +453,7 @@ std::string describe_study(const Study& study) {
         << "]";
   }
   out << "\nfixed:";
+  if (r.gains.size() == kGainNames.size()) out << " none";
   for (const std::string& name : kGainNames) {
     if (std::find(r.gains.begin(), r.gains.end(), name) != r.gains.end()) continue;
     out << " " << name << " " << number_text(get_gain(r.task.gains, name));
@@ -464,10 +465,10 @@ std::string describe_study(const Study& study) {
   }
   out << "\nrequirements:";
   if (r.requirements.empty()) out << " none";
-  for (const Requirement& q : r.requirements) {
-    const sim::Metric m = *sim::find_metric(q.metric);
-    out << " " << q.metric << " <= " << number_text(q.upper_bound) << " " << sim::metric_unit(m)
-        << ";";
+  for (std::size_t i = 0; i < r.requirements.size(); ++i) {
+    const Requirement& q = r.requirements[i];
+    out << (i ? "; " : " ") << q.metric << " <= " << number_text(q.upper_bound) << " "
+        << sim::metric_unit(*sim::find_metric(q.metric));
   }
   out << "\nu_max: "
       << (std::isfinite(r.u_max_V) ? number_text(r.u_max_V) + " V" : std::string("none"))
