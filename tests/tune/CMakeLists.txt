@@ -1,5 +1,8 @@
 flextune_add_test(test_optimizers unit test_optimizers.cpp)
 flextune_add_test(test_requirements unit test_requirements.cpp)
+# The study file: keys to request fields, defaults, and every refusal with its message.
+flextune_add_test(test_study unit test_study.cpp)
+set_property(TEST test_study APPEND PROPERTY LABELS study)
 flextune_add_test(test_tune_regret integration test_tune_regret.cpp)
 # Tests that use the default surrogate share one cache in the build folder (built once,
 # by whichever runs first; the lock keeps two from building it at the same time).
@@ -109,3 +112,10 @@ flextune_add_plot_check(cli_compare ${CMAKE_CURRENT_BINARY_DIR}/compare.svg 1000
 
 # The default surrogate's cache key covers what changes the data (a private cache folder).
 flextune_add_test(test_surrogate_cache_key integration test_surrogate_cache_key.cpp)
+
+# examples/custom_objective, built here against the library as well as in CI against the
+# installed package: a user's own Objective (a two-mass drive) tuned under its own
+# requirement metrics; exits non-zero unless the answer meets them.
+flextune_add_test(example_custom_objective integration
+  ${PROJECT_SOURCE_DIR}/examples/custom_objective/custom_objective.cpp)
+set_property(TEST example_custom_objective APPEND PROPERTY LABELS study)
