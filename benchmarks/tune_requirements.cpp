@@ -364,8 +364,9 @@ int main(int argc, char** argv) {
         if (verbose) {
           static std::mutex m;
           std::lock_guard<std::mutex> lock(m);
-          std::printf("--- problem %d, %s (J* %.5g)\n%s", k, std::string(tune::strategy_name(strategy)).c_str(),
-                      set[k].reference, summary.full_report().c_str());
+          std::printf("--- problem %d, %s (J* %.5g)\n%s", k,
+                      std::string(tune::strategy_name(strategy)).c_str(), set[k].reference,
+                      summary.full_report().c_str());
         }
       });
       print_row(std::string(tune::strategy_name(strategy)), outcomes);

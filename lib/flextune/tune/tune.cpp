@@ -572,15 +572,32 @@ TuneSummary tune(const TuneRequest& request) {
                                  std::min(request.corrections, budgets.refine_budget), refined);
           if (used > 0) result.optimizer += " + " + std::to_string(used) + " corrected steps";
         }
-        if (budgets.refine_budget - used >= 2) {
-          MinimizeOptions refine = local_box(refined.x);
-          refine.optimizer = local_method;
-          refine.max_evaluations = budgets.refine_budget - used;
+        // The local method in rounds: when a round ends on its box's edge (not the
+        // request's bound), the optimum lies beyond it and the next round is centred there;
+        // otherwise the next round goes on in the same box from the best point.
+        int left = budgets.refine_budget - used;
+        const int dimension = static_cast<int>(request.gains.size());
+        MinimizeOptions refine = local_box(refined.x);
+        refine.optimizer = local_method;
+        while (left >= 2) {
+          refine.start = refined.x;
+          refine.max_evaluations = left >= 4 * (dimension + 1) ? left / 2 : left;
           MinimizeResult local = minimize(oracle, refine);
+          left -= static_cast<int>(local.evaluations);
           local.termination = "oracle refinement: " + local.termination;
           if (better(local, refined)) refined = local;
-          result.optimizer += " + oracle " + std::string(optimizer_name(local_method));
+          bool on_edge = false;
+          for (std::size_t i = 0; i < request.gains.size(); ++i) {
+            const double c = search_coordinate(refine, i, refined.x[i]);
+            on_edge = on_edge || (c <= 1e-3 && refine.lower[i] > request.lower[i]) ||
+                      (c >= 1 - 1e-3 && refine.upper[i] < request.upper[i]);
+          }
+          if (on_edge) {
+            refine = local_box(refined.x);
+            refine.optimizer = local_method;
+          }
         }
+        result.optimizer += " + oracle " + std::string(optimizer_name(local_method));
         best = refined;
         if (!best.feasible) {
           result.notes.push_back(
