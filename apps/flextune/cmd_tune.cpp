@@ -75,8 +75,6 @@ int run_tune(const TuneCliOptions& o) {
   if (!o.optimizer.empty()) request.optimizer = tune::parse_optimizer(o.optimizer);
   request.sweep_points = o.points;
   request.oracle_budget = o.oracle_budget;
-  // A smaller budget than the default's polish leaves the global search the larger share.
-  request.oracle_polish_budget = std::min(request.oracle_polish_budget, o.oracle_budget / 3);
   request.refine_budget = o.refine_budget;
   request.allow_model_mismatch = o.allow_model_mismatch;
   request.validate();  // before the (possibly long) model build
@@ -150,14 +148,14 @@ void add_tune_command(CLI::App& app) {
   CLI::Option* optimizer = cmd->get_option("--optimizer");
   CLI::Option* oracle_budget =
       cmd->add_option("--oracle-budget", o->oracle_budget,
-                      "oracle evaluations of the oracle strategy (and of the fallback to it)")
-          ->check(integer_in(1, tune::kMaxOracleBudget))
-          ->capture_default_str();
+                      "oracle evaluations of the oracle strategy (and of the fallback to it); "
+                      "default: automatic (16 for one gain)")
+          ->check(integer_in(1, tune::kMaxOracleBudget));
   CLI::Option* refine_budget =
       cmd->add_option("--refine-budget", o->refine_budget,
-                      "oracle evaluations of the surrogate-then-oracle refinement")
-          ->check(integer_in(1, tune::kMaxOracleBudget))
-          ->capture_default_str();
+                      "oracle evaluations of the surrogate-then-oracle refinement; default: "
+                      "automatic (6 for one gain)")
+          ->check(integer_in(1, tune::kMaxOracleBudget));
   cmd->add_option("--plot", o->plot_path,
                   "responses with Kvc = 0, tuned and too large; with --study, tuned and untuned "
                   "with the requirement bounds");
