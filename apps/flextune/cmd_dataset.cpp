@@ -135,7 +135,7 @@ void add_dataset_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--metrics", opt->metrics,
                 "also record every DESIGN 9 metric per run (settling_time_s, overshoot_percent, "
-                "..., one column each; each run costs about twice as much)");
+                "..., one column each; each run costs about 1.5 times as much)");
   cmd->add_option("--u-max", opt->u_max_V, "actuator saturation |u| <= u_max (V); 0: none")
       ->check(non_negative_number());
   cmd->add_flag("--json", opt->json, "print a JSON summary");
