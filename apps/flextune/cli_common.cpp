@@ -326,8 +326,9 @@ void check_gain_cap(const std::string& option, const std::string& gain, double v
 }
 
 void add_allow_model_mismatch_flag(CLI::App& cmd, bool& allow) {
-  cmd.add_flag("--allow-model-mismatch", allow,
-               "use a --model made for another plant, law, horizon, integrator or actuator limit (warns)");
+  cmd.add_flag(
+      "--allow-model-mismatch", allow,
+      "use a --model made for another plant, law, horizon, integrator or actuator limit (warns)");
 }
 
 }  // namespace flextune::cli
