@@ -149,7 +149,15 @@ void run_train(TrainCliOptions& opt) {
   opt.train.outputs = parse_outputs(opt.outputs, d);
   opt.train.validate();  // duplicate outputs
   data::Dataset extra;
-  if (!opt.test_data.empty()) extra = data::load_dataset(opt.test_data);
+  if (!opt.test_data.empty()) {
+    extra = data::load_dataset(opt.test_data);
+    // Every output is reported on it too: refused now, not after the training.
+    try {
+      surrogate::check_outputs(extra, opt.train.outputs);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("--test-data: ") + e.what());
+    }
+  }
 
   surrogate::TrainOptions options = opt.train;
   const bool tty = stderr_is_terminal();

@@ -109,6 +109,10 @@ flextune_add_cli_failure_test(cli_train_outputs_twice unit
   "outputs: 'overshoot_percent' appears twice"
   train --data cli_metrics.csv --out never.json --outputs overshoot_percent,overshoot_percent)
 set_tests_properties(cli_train_outputs_twice PROPERTIES FIXTURES_REQUIRED cli_metrics_data)
+flextune_add_cli_failure_test(cli_train_outputs_test_data_without unit
+  "--test-data: .*small.csv: output 'overshoot_percent' is not a metric column"
+  train --data cli_metrics.csv --out never.json --outputs overshoot_percent --test-data ${D}/small.csv)
+set_tests_properties(cli_train_outputs_test_data_without PROPERTIES FIXTURES_REQUIRED cli_metrics_data)
 flextune_add_cli_failure_test(cli_dataset_bad_u_max unit "--u-max: '-1' must be a finite number >= 0"
   dataset --n 10 --u-max -1 --out never.csv)
 flextune_add_cli_failure_test(cli_dataset_nan_u_max unit "--u-max: 'nan' must be a finite number >= 0"
