@@ -18,7 +18,6 @@
 // Data sets and the cache live in --dir (default ./metric_surrogate_work), so a rerun
 // reuses the simulator runs.
 #include <flextune/data/generate.hpp>
-#include <flextune/sim/metric.hpp>
 #include <flextune/surrogate/train.hpp>
 #include <flextune/tune/default_surrogate.hpp>
 #include <flextune/util/number_text.hpp>
@@ -50,12 +49,6 @@ struct Bound {
 constexpr Bound kBounds[] = {{"settling_time_s", 2.5},    {"settling_time_s", 3.0},
                              {"overshoot_percent", 2.0},  {"overshoot_percent", 5.0},
                              {"peak_abs_command_V", 250}, {"peak_abs_command_V", 300}};
-
-std::vector<std::string> metric_names() {
-  std::vector<std::string> names;
-  for (sim::Metric m : data::recorded_metrics()) names.emplace_back(sim::metric_name(m));
-  return names;
-}
 
 data::Dataset dataset(const fs::path& out, std::size_t n, data::DesignKind design,
                       std::uint64_t seed) {
@@ -155,7 +148,7 @@ std::string fit_text(const surrogate::OutputFit& f) {
 std::map<std::string, std::vector<surrogate::OutputFit>> candidates() {
   using F = surrogate::OutputFit;
   std::map<std::string, std::vector<F>> c;
-  for (const std::string& m : metric_names()) {
+  for (const std::string& m : data::recorded_metric_names()) {
     c[m] = {F{false, 0, true}, F{true, 0, true}, F{true, 0, false}};
   }
   c["overshoot_percent"] = {F{false, 0, true}, F{true, 0.01, true}, F{true, 0.1, true},
@@ -266,7 +259,7 @@ int main(int argc, char** argv) {
   std::size_t fresh_n = 600;
   std::uint64_t fresh_seed = 2027;
   fs::path dir = "metric_surrogate_work";
-  std::vector<std::string> outputs = metric_names();
+  std::vector<std::string> outputs = data::recorded_metric_names();
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool value = i + 1 < argc;

@@ -81,7 +81,7 @@ void run_dataset(const DatasetOptions& opt) {
                 {"design", opt.design},
                 {"seed", opt.seed},
                 {"metrics", d.metric_names},
-                {"u_max_V", opt.u_max_V > 0 ? nlohmann::json(opt.u_max_V) : nlohmann::json()}});
+                {"u_max_V", data::actuator_limit_provenance(g.max_abs_command_V)}});
   } else {
     std::printf(
         "wrote %s: %zu patterns (%zu unstable), %zu computed, %zu resumed, %.2f s on %u threads\n",

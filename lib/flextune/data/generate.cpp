@@ -102,17 +102,20 @@ const std::vector<sim::Metric>& recorded_metrics() {
   return metrics;
 }
 
-namespace {
-
-nlohmann::json recorded_metric_names(const GenerateOptions& o) {
-  nlohmann::json names = nlohmann::json::array();
-  if (o.record_metrics) {
-    for (sim::Metric m : recorded_metrics()) names.push_back(std::string(sim::metric_name(m)));
-  }
+const std::vector<std::string>& recorded_metric_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> v;
+    for (sim::Metric m : recorded_metrics()) v.emplace_back(sim::metric_name(m));
+    return v;
+  }();
   return names;
 }
 
-}  // namespace
+nlohmann::json actuator_limit_provenance(double max_abs_command_V) {
+  // null, not a JSON number: a sidecar read back must compare equal.
+  return std::isfinite(max_abs_command_V) ? nlohmann::json(max_abs_command_V)
+                                          : nlohmann::json(nullptr);
+}
 
 // "integrator" records what the rows were computed with, so that a model trained on them
 // can be checked against the integrator it is used with. check_resumable does not
@@ -131,11 +134,9 @@ nlohmann::json generation_provenance(const GenerateOptions& o) {
           {"plant", plant_provenance(o.plant)},
           {"law", o.law},
           {"t_final_s", o.t_final_s},
-          {"metrics", recorded_metric_names(o)},
-          // null, not a JSON number: infinity has no JSON form (and a sidecar read back
-          // must compare equal).
-          {"u_max_V", std::isfinite(o.max_abs_command_V) ? nlohmann::json(o.max_abs_command_V)
-                                                         : nlohmann::json(nullptr)},
+          {"metrics",
+           o.record_metrics ? nlohmann::json(recorded_metric_names()) : nlohmann::json::array()},
+          {"u_max_V", actuator_limit_provenance(o.max_abs_command_V)},
           {"integrator", integrator_provenance(generator_integrator())},
           {"criterion", kCriterionDescription}};
 }
@@ -190,8 +191,8 @@ Dataset assemble(const GenerateOptions& o, const nlohmann::json& provenance,
   d.provenance = provenance;
   d.source = o.out.string();
   if (o.record_metrics) {
-    for (sim::Metric m : recorded_metrics()) d.metric_names.emplace_back(sim::metric_name(m));
-    d.metric_values.assign(recorded_metrics().size(), {});
+    d.metric_names = recorded_metric_names();
+    d.metric_values.assign(d.metric_names.size(), {});
   }
   for (std::size_t i = 0; i < rows.size(); ++i) {
     if (!rows[i].done) continue;
@@ -244,8 +245,8 @@ Dataset evaluate_points(const GenerateOptions& o, const std::vector<std::vector<
       const Dataset old = load_dataset(o.out);
       std::vector<const std::vector<double>*> metric_columns;
       if (o.record_metrics) {
-        for (sim::Metric m : recorded_metrics()) {
-          metric_columns.push_back(old.metric_column(sim::metric_name(m)));
+        for (const std::string& name : recorded_metric_names()) {
+          metric_columns.push_back(old.metric_column(name));
         }
       }
       for (std::size_t r = 0; r < old.size(); ++r) {

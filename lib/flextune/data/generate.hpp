@@ -94,6 +94,8 @@ nlohmann::json generation_provenance(const GenerateOptions& options);
 /// The metrics a data set with record_metrics holds, in column order: every metric of
 /// sim::all_metrics() but the criterion, which has its own column.
 const std::vector<sim::Metric>& recorded_metrics();
+/// Their names (sim::metric_name), the columns' names, in the same order.
+const std::vector<std::string>& recorded_metric_names();
 
 /// Generates (or completes) the data set; rows are in design-index order. Misuse throws
 /// std::invalid_argument; an existing `out` whose sidecar does not match the options is
@@ -118,6 +120,10 @@ std::vector<std::vector<double>> design_points(const GenerateOptions& options);
 /// Plant parameters as a JSON object of DESIGN §1 symbols without Mt (which varies per
 /// pattern), for provenance.
 nlohmann::json plant_provenance(const plant::ArmParams& params);
+
+/// An actuator limit (V) as provenance records it: the number, or null for none (infinity,
+/// which JSON cannot hold).
+nlohmann::json actuator_limit_provenance(double max_abs_command_V);
 
 /// Integrator settings as a JSON object (method, erk_table, relative_tolerance,
 /// absolute_tolerance, max_steps), for provenance.

@@ -2,7 +2,6 @@
 #include <flextune/surrogate/model_use.hpp>
 #include <flextune/util/number_text.hpp>
 
-#include <cmath>
 #include <stdexcept>
 
 namespace flextune::surrogate {

@@ -56,16 +56,11 @@ surrogate::TrainOptions train_options(const DefaultSurrogateOptions& options) {
 
 // Refuses an output the data set will not have, before any simulator run.
 void check_outputs(const std::vector<std::string>& outputs) {
-  std::string names;
-  for (sim::Metric m : data::recorded_metrics()) {
-    names += (names.empty() ? "" : ", ") + std::string(sim::metric_name(m));
-  }
+  const std::vector<std::string>& recorded = data::recorded_metric_names();
   for (const std::string& name : outputs) {
-    const auto m = sim::find_metric(name);
-    const bool recorded =
-        m && std::find(data::recorded_metrics().begin(), data::recorded_metrics().end(), *m) !=
-                 data::recorded_metrics().end();
-    if (!recorded) {
+    if (std::find(recorded.begin(), recorded.end(), name) == recorded.end()) {
+      std::string names;
+      for (const auto& r : recorded) names += (names.empty() ? "" : ", ") + r;
       throw std::invalid_argument("default surrogate: unknown output '" + name +
                                   "' (expected one of " + names + ")");
     }
