@@ -76,9 +76,9 @@ int main() {
     CHECK((J.transpose() * residual.transpose() - grad).norm() <= 1e-12 * (1 + grad.norm()));
 
     // Single-pattern evaluation: same output as the batch, and d out / d x.
-    double dx[8];
+    std::vector<double> dx(static_cast<std::size_t>(sizes[0]));
     for (int p = 0; p < n; ++p) {
-      const double out = net.evaluate(X.col(p).data(), dx);
+      const double out = net.evaluate(X.col(p).data(), dx.data());
       CHECK_NEAR(out, cache.a.back()(0, p), 1e-14, 1e-14);
       for (int i = 0; i < sizes[0]; ++i) {
         Eigen::VectorXd xp = X.col(p), xm = X.col(p);
