@@ -81,7 +81,7 @@ void run_dataset(const DatasetOptions& opt) {
                 {"design", opt.design},
                 {"seed", opt.seed},
                 {"metrics", d.metric_names},
-                {"u_max_V", opt.u_max_V > 0 ? nlohmann::json(opt.u_max_V) : nlohmann::json()}});
+                {"u_max_V", data::actuator_limit_provenance(g.max_abs_command_V)}});
   } else {
     std::printf(
         "wrote %s: %zu patterns (%zu unstable), %zu computed, %zu resumed, %.2f s on %u threads\n",
@@ -135,7 +135,7 @@ void add_dataset_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--metrics", opt->metrics,
                 "also record every DESIGN 9 metric per run (settling_time_s, overshoot_percent, "
-                "..., one column each; each run costs about twice as much)");
+                "..., one column each; each run costs about 1.5 times as much)");
   cmd->add_option("--u-max", opt->u_max_V, "actuator saturation |u| <= u_max (V); 0: none")
       ->check(non_negative_number());
   cmd->add_flag("--json", opt->json, "print a JSON summary");
