@@ -192,14 +192,15 @@ void SurrogateObjective::require_bounds_in_domain(const std::vector<double>& low
   }
 }
 
-std::vector<double> SurrogateObjective::inputs(const double* gains) const {
-  std::vector<double> x = fixed_inputs_;
+void SurrogateObjective::inputs(const double* gains, double* x) const {
+  std::copy(fixed_inputs_.begin(), fixed_inputs_.end(), x);
   for (std::size_t i = 0; i < dimension(); ++i) x[index_[i]] = gains[i];
-  return x;
 }
 
 double SurrogateObjective::stable_probability(const double* gains) const {
-  return model_.stable_probability(inputs(gains).data());
+  double x[surrogate::kMaxLayerWidth];  // a model has at most this many inputs
+  inputs(gains, x);
+  return model_.stable_probability(x);
 }
 
 Evaluation SurrogateObjective::evaluate(const double* gains) const {
@@ -208,20 +209,21 @@ Evaluation SurrogateObjective::evaluate(const double* gains) const {
 
 Evaluation SurrogateObjective::evaluate_with_gradient(const double* gains, double* grad) const {
   count();
-  const std::vector<double> x = inputs(gains);
+  // No allocation per evaluation but the result's: a model has at most kMaxLayerWidth inputs.
+  double x[surrogate::kMaxLayerWidth], dy[surrogate::kMaxLayerWidth];
+  inputs(gains, x);
   Evaluation e;
   e.objective = 0;
-  std::vector<double> dy(grad != nullptr ? x.size() : 0);
   if (grad != nullptr) std::fill(grad, grad + dimension(), 0.0);
   for (const auto& [k, w] : objective_outputs_) {
-    e.objective += w * model_.predict_output(k, x.data(), grad != nullptr ? dy.data() : nullptr);
+    e.objective += w * model_.predict_output(k, x, grad != nullptr ? dy : nullptr);
     for (std::size_t i = 0; grad != nullptr && i < dimension(); ++i) grad[i] += w * dy[index_[i]];
   }
   e.requirement_values.reserve(requirement_outputs_.size());
   for (std::size_t k : requirement_outputs_) {
-    e.requirement_values.push_back(model_.predict_output(k, x.data()));
+    e.requirement_values.push_back(model_.predict_output(k, x));
   }
-  e.feasible = model_.stable_probability(x.data()) >= 0.5;
+  e.feasible = model_.stable_probability(x) >= 0.5;
   if (!e.feasible) e.reason = "predicted unstable";
   return e;
 }

@@ -125,7 +125,7 @@ class SurrogateObjective final : public Objective {
                                 const std::vector<double>& upper) const;
 
  private:
-  std::vector<double> inputs(const double* gains) const;
+  void inputs(const double* gains, double* x) const;
   const surrogate::Model& model_;
   std::vector<std::size_t> index_;    ///< model input index of each tuned gain
   std::vector<double> fixed_inputs_;  ///< the model's inputs for this task
