@@ -173,7 +173,18 @@ int main() {
     CHECK_THROWS_WITH(tune::tune(r), "requirement: unknown metric 'overshoot' (expected one of");
     r.requirements = {{"overshoot_percent", 2.0}};
     r.objective = {{sim::Metric::criterion, 0.0}};
-    CHECK_THROWS_WITH(tune::tune(r), "objective weight of criterion = 0: must be finite and > 0");
+    CHECK_THROWS_WITH(tune::tune(r), "objective weight of criterion = 0: must be > 0, within");
+    // A weight that makes every J overflow (or vanish) would leave a flat search whose first
+    // point came back as "feasible".
+    r.objective = {{sim::Metric::settling_time_s, 1e308}};
+    CHECK_THROWS_WITH(tune::tune(r), "within [1e-100, 1e100]");
+    r.objective = {{sim::Metric::criterion, 5e-324}};
+    CHECK_THROWS_WITH(tune::tune(r), "within [1e-100, 1e100]");
+    // pd has no Kvc term: tuning it would report a flat direction as an answer.
+    r.objective = {{sim::Metric::criterion, 1.0}};
+    r.law = "pd";
+    CHECK_THROWS_WITH(tune::tune(r), "law 'pd' has no Kvc term");
+    r.law = "mpid";
     r.objective = {{sim::Metric::criterion, 1.0}, {sim::Metric::criterion, 2.0}};
     CHECK_THROWS_WITH(tune::tune(r), "objective: metric criterion given twice");
     r.objective = {};
@@ -230,6 +241,12 @@ int main() {
     // The settling bound is active: the criterion alone settles in ~4–6 s with these gains.
     CHECK(s.requirements[0].margin < 0.05);
     CHECK(s.metrics.size() == sim::all_metrics().size());
+    // The metrics table shows each requirement's metric as the requirement does.
+    for (const auto& q : s.requirements) {
+      for (const auto& [name, value] : s.metrics) {
+        if (name == q.metric) CHECK(value == q.oracle);
+      }
+    }
   }
   return flextune_test::report();
 }

@@ -122,7 +122,7 @@ void test_fixed_and_tuned_gains() {
 void test_objective_plant_and_budgets() {
   Study s = parse(R"({"objective": {"criterion": 1, "settling_time_s": 1e-3},
                       "plant": {"EI": 5.5, "zeta": 0.01}, "modes": 3, "law": "pd",
-                      "t_final_s": 6, "strategy": "oracle", "oracle_budget": 9})");
+                      "gains": {"kd": {"min": 100, "max": 400}}, "t_final_s": 6, "strategy": "oracle", "oracle_budget": 9})");
   const tune::TuneRequest& r = s.request;
   CHECK(r.objective.size() == 2);
   CHECK(r.objective[0].metric == sim::Metric::criterion && r.objective[0].weight == 1);
@@ -311,7 +311,8 @@ void test_default_surrogate_options() {
   o = tune::default_surrogate_options(parse(R"({"objective": {"criterion": 1, "itae_error": 0.1},
                 "requirements": {"peak_abs_command_V": 240, "settling_time_s": 2,
                                  "criterion": 1e-3},
-                "law": "pd", "t_final_s": 6, "u_max_V": 200})")
+                "law": "pd", "gains": {"kd": {"min": 100, "max": 400}}, "t_final_s": 6,
+                "u_max_V": 200})")
                                           .request);
   CHECK((o.outputs ==
          std::vector<std::string>{"itae_error", "settling_time_s", "peak_abs_command_V"}));

@@ -104,6 +104,11 @@ Evaluation OracleObjective::evaluate(const double* gains) const {
   } else {
     e.objective = std::numeric_limits<double>::infinity();
   }
+  // A settled run whose J overflows (or is NaN) cannot be ranked: not an answer.
+  if (e.feasible && !std::isfinite(e.objective)) {
+    e.feasible = false;
+    e.reason = "the objective is not finite at this settled run (its weights overflow)";
+  }
   e.requirement_values.reserve(requirement_metrics_.size());
   for (sim::Metric m : requirement_metrics_) {
     e.requirement_values.push_back(sim::metric_value(r.criteria, m));

@@ -126,16 +126,24 @@ void TuneRequest::validate() const {
     throw std::invalid_argument("objective: no term (the default is criterion 1)");
   for (std::size_t i = 0; i < objective.size(); ++i) {
     const std::string name(sim::metric_name(objective[i].metric));
-    if (!(std::isfinite(objective[i].weight) && objective[i].weight > 0)) {
+    // Bounded so that no weighted metric overflows or vanishes (a weight of 1e308 makes
+    // every J infinite, one of 5e-324 every J zero: the search would be flat).
+    if (!(objective[i].weight >= 1e-100 && objective[i].weight <= 1e100)) {
       throw std::invalid_argument("objective weight of " + name + " = " +
                                   util::number_text(objective[i].weight) +
-                                  ": must be finite and > 0");
+                                  ": must be > 0, within [1e-100, 1e100]");
     }
     for (std::size_t k = 0; k < i; ++k) {
       if (objective[k].metric == objective[i].metric) {
         throw std::invalid_argument("objective: metric " + name + " given twice");
       }
     }
+  }
+  // The pd law has no vibration term: a tuned Kvc would be a flat direction reported as
+  // an answer.
+  if (law == "pd" && std::find(gains.begin(), gains.end(), "kvc") != gains.end()) {
+    throw std::invalid_argument(
+        "law 'pd' has no Kvc term: tune kp and kd with it, or use law mpid or mpid-relay");
   }
   if (custom_oracle != nullptr) {
     if (!(objective.size() == 1 && objective[0].metric == sim::Metric::criterion &&
@@ -657,7 +665,10 @@ TuneSummary tune(const TuneRequest& request) {
     if (!c.holds) violated.push_back(c.metric);
     result.requirements.push_back(c);
   }
-  result.feasible = result.settled && violated.empty();
+  result.feasible = result.settled && violated.empty() && std::isfinite(result.objective_oracle);
+  if (result.settled && !std::isfinite(result.objective_oracle)) {
+    result.notes.push_back("the objective is not finite at the answer: not a feasible design");
+  }
   if (!result.settled) {
     result.notes.push_back("no settled gain in bounds");
   } else if (!violated.empty()) {
@@ -688,8 +699,14 @@ TuneSummary tune(const TuneRequest& request) {
   if (builtin) {
     const sim::SimulationResult all = builtin->simulate_all_metrics(best.x.data());
     for (sim::Metric m : sim::all_metrics()) {
-      result.metrics.emplace_back(std::string(sim::metric_name(m)),
-                                  sim::metric_value(all.criteria, m));
+      // A requirement's metric is shown as the run that decided it had it: the extra
+      // quadratures of this run change the integrator's steps and so the last digits.
+      double value = sim::metric_value(all.criteria, m);
+      for (std::size_t j = 0; j < result.requirements.size(); ++j) {
+        if (result.requirements[j].metric == sim::metric_name(m))
+          value = result.requirements[j].oracle;
+      }
+      result.metrics.emplace_back(std::string(sim::metric_name(m)), value);
     }
   }
   result.oracle_evaluations = oracle.evaluations();

@@ -164,7 +164,10 @@ struct TuneSummary {
   bool feasible = false;
   std::vector<RequirementCheck> requirements;  ///< in request order
   /// Every DESIGN §9 metric at the answer on the built-in oracle (empty for a custom one),
-  /// by name; from one more oracle run, counted in oracle_evaluations.
+  /// by name; from one more oracle run, counted in oracle_evaluations, except the
+  /// requirements' metrics, which are those of `requirements` (the run that decided them).
+  /// That run also integrates every quadrature, which changes the integrator's steps: its
+  /// values (the criterion among them) can differ from objective_oracle in the 7th digit.
   std::vector<std::pair<std::string, double>> metrics;
   /// Tuned gains within 1 % of the range from a bound (the optimum may lie beyond it);
   /// each also has a note naming the bound. The range is that of the coordinate searched
