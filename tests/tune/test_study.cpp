@@ -212,6 +212,10 @@ void test_refusals() {
   CHECK_REFUSED(R"({"objective": {"criterion": 0}})",
                 "objective.criterion = 0: a weight must be > 0");
   CHECK_REFUSED(R"({"objective": {"criterion": -2}})", "objective.criterion = -2");
+  // A weight that makes every J overflow (or vanish) would leave the search flat.
+  CHECK_REFUSED(R"({"objective": {"settling_time_s": 1e308}})",
+                "objective.settling_time_s = 1e+308: a weight must be > 0, within [1e-100, 1e100]");
+  CHECK_REFUSED(R"({"objective": {"criterion": 5e-324}})", "within [1e-100, 1e100]");
   CHECK_REFUSED(R"({"objective": {}})", "objective is empty");
   // No tuned gain.
   CHECK_REFUSED(R"({"gains": {"kp": 600, "kvc": 2e5}})", "gains: no tuned gain");

@@ -196,7 +196,10 @@ void read_objective(const Reader& in, const nlohmann::json& v, TuneRequest& r) {
     const std::string path = path_of("objective", name);
     const sim::Metric m = metric(in, "objective", name);
     const double w = in.number(weight, path);
-    if (!(w > 0)) in.refuse(path + " = " + number_text(w) + ": a weight must be > 0");
+    if (!(w >= 1e-100 && w <= 1e100)) {
+      in.refuse(path + " = " + number_text(w) +
+                ": a weight must be > 0, within [1e-100, 1e100] (beyond, J overflows or vanishes)");
+    }
     r.objective.push_back({m, w});
   }
 }
@@ -414,7 +417,7 @@ gains          {"kp" | "kd" | "kvc": a number (fixed) or {"min": ..., "max": ...
                 min < max)}; Kp in V/rad, Kd in V s/rad, Kvc in V s/m^2; |value| <= 1e6,
                 1e5, 1e9. A gain left out is fixed at Kp 600, Kd 400, Kvc 0; at least one
                 must be tuned. Without "gains": Kvc tuned in [0, 1e6].
-objective      {metric: weight > 0}: minimises the weighted sum (default {"criterion": 1}).
+objective      {metric: weight in [1e-100, 1e100]}: minimises the weighted sum (default {"criterion": 1}).
 requirements   {metric: upper bound >= 0}: each must hold on the simulator (default none).
                Metrics: criterion, integral_delta_sq, integral_t_delta_sq, ise_error,
                itae_error, settling_time_s, overshoot_percent, rise_time_s,
