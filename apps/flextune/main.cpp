@@ -1,3 +1,4 @@
+#include <flextune/util/joined.hpp>
 // flextune command line: tunes controller gains by optimisation (see README.md).
 #include "cli_common.hpp"
 #include "cli_outputs.hpp"
@@ -12,11 +13,7 @@
 
 namespace {
 
-std::string joined(const std::vector<std::string>& names) {
-  std::string out;
-  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
-  return out;
-}
+using flextune::util::joined;
 
 std::string suggestion(const std::string& word, const std::vector<std::string>& candidates) {
   const std::string near = flextune::cli::nearest(word, candidates);

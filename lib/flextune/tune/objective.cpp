@@ -1,4 +1,5 @@
 #include <flextune/tune/objective.hpp>
+#include <flextune/util/joined.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -135,8 +136,7 @@ std::size_t input_index(const surrogate::Model& m, const std::string& name) {
 
 std::size_t output_index(const surrogate::Model& m, const std::string& name) {
   if (auto k = m.find_output(name)) return *k;
-  std::string have;
-  for (const auto& n : m.output_names()) have += (have.empty() ? "" : ", ") + n;
+  const std::string have = util::joined(m.output_names());
   throw std::invalid_argument("the surrogate" +
                               (m.source().empty() ? std::string() : " " + m.source()) +
                               " has no output '" + name + "' (it predicts " + have +

@@ -3,6 +3,7 @@
 #include <flextune/sim/metric.hpp>
 #include <flextune/sim/report.hpp>
 #include <flextune/tune/study.hpp>
+#include <flextune/util/joined.hpp>
 #include <flextune/util/number_text.hpp>
 
 #include <algorithm>
@@ -26,11 +27,7 @@ const std::vector<std::string> kGainNames = {"kp", "kd", "kvc"};
 /// domain must keep θref > 0 and Kvc + 2e4 > 0.
 constexpr double kSurrogateKvcLogOffset = 2e4;
 
-std::string joined(const std::vector<std::string>& names) {
-  std::string out;
-  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
-  return out;
-}
+using util::joined;
 
 // The value as the user wrote it, shortened: a message quotes the offending value, not a
 // whole object pasted in by mistake.

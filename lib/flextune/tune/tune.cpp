@@ -1,5 +1,6 @@
 #include <flextune/surrogate/model_use.hpp>
 #include <flextune/tune/tune.hpp>
+#include <flextune/util/joined.hpp>
 #include <flextune/util/number_text.hpp>
 
 #include <algorithm>
@@ -153,8 +154,7 @@ void TuneRequest::validate() const {
           "its own (leave objective at its default, criterion 1)");
     }
     if (custom_oracle->gain_names() != gains) {
-      std::string have;
-      for (const auto& g : custom_oracle->gain_names()) have += (have.empty() ? "" : ", ") + g;
+      const std::string have = util::joined(custom_oracle->gain_names());
       throw std::invalid_argument("custom_oracle takes the gains (" + have +
                                   "), which must equal the tuned gains in order");
     }
@@ -164,8 +164,7 @@ void TuneRequest::validate() const {
     if (custom_oracle != nullptr) {
       const auto& names = custom_oracle->requirement_names();
       if (std::find(names.begin(), names.end(), r.metric) == names.end()) {
-        std::string have;
-        for (const auto& n : names) have += (have.empty() ? "" : ", ") + n;
+        const std::string have = util::joined(names);
         throw std::invalid_argument(
             "requirement on '" + r.metric + "': the custom objective computes " +
             (have.empty() ? std::string("no requirement metric") : "only " + have));
@@ -394,11 +393,7 @@ int corrected_steps(const Objective& surrogate, const Objective& oracle,
   return used;
 }
 
-std::string joined(const std::vector<std::string>& v) {
-  std::string s;
-  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
-  return s;
-}
+using util::joined;
 
 }  // namespace
 
