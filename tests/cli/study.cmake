@@ -121,7 +121,7 @@ flextune_add_study_test(study_example_three_gains integration ${example_studies}
 # once in the tests' cache, about 7 s). The plot (SVG, to read its labels) draws u_max and
 # the bounds.
 flextune_add_study_test(study_example_saturated integration ${example_studies}/saturated.json 0
-  "FEASIBLE: every requirement holds.*settling_time_s +2 +[0-9.]+ +[0-9.]+ .*holds.*metrics at the answer.*peak_abs_command_V +100\n.*\\(surrogate-then-oracle, "
+  "FEASIBLE: every requirement holds.*settling_time_s +2 +[0-9.]+ +[0-9.]+ .*holds.*metrics at the answer.*peak_abs_command_V +100\n.*\\(surrogate-then-oracle\\)\nstages: surrogate direct-l 2000 \\(budget\\) > surrogate cobyla "
   ARGS --plot ${CMAKE_CURRENT_BINARY_DIR}/saturated.svg)
 set_tests_properties(study_example_saturated PROPERTIES
   ENVIRONMENT "XDG_CACHE_HOME=${CMAKE_BINARY_DIR}/test-cache" RESOURCE_LOCK default_surrogate)

@@ -80,7 +80,8 @@ flextune_add_cli_failure_test(ti_model_with_oracle unit
   "--model: the oracle strategy uses the simulator only"
   tune --strategy oracle --model ${sdata}/model.json)
 # --optimizer grid honours --points in a surrogate strategy (it used the surrogate budget, 200).
-flextune_add_cli_test(ti_grid_honours_points integration "\"termination\":\"grid of 5 points per gain\""
+flextune_add_cli_test(ti_grid_honours_points integration
+  "\"evaluations\":5,\"evaluator\":\"surrogate\",\"optimizer\":\"grid\",\"stage\":\"search\",\"termination\":\"grid-complete\""
   tune --strategy surrogate --optimizer grid --points 5 --model ${sdata}/model.json --json)
 
 # --- Bounded work.

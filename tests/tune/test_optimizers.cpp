@@ -54,7 +54,7 @@ int main() {
     o.max_evaluations = std::string(name) == "grid" ? 201 : 400;
     const MinimizeResult r = minimize(objective, o);
     std::printf("%-8s k = %.6f, %ld evaluations, %s\n", name, r.x[0] / 1e6, r.evaluations,
-                r.termination.c_str());
+                std::string(flextune::tune::termination_name(r.termination)).c_str());
     CHECK(r.feasible);
     CHECK_NEAR(r.x[0] / 1e6, 0.5, 0, std::string(name) == "grid" ? 5e-3 : 2e-3);
     CHECK_NEAR(std::log(r.objective), -1.0, 0, 1e-3);
@@ -69,7 +69,7 @@ int main() {
     o.x_tolerance = 1e-7;
     const MinimizeResult r = minimize(objective, o);
     std::printf("%-8s k = %.6f, %ld evaluations, %s\n", name, r.x[0] / 1e6, r.evaluations,
-                r.termination.c_str());
+                std::string(flextune::tune::termination_name(r.termination)).c_str());
     CHECK(r.feasible);
     CHECK_NEAR(r.x[0] / 1e6, 0.5, 0, 1e-4);
   }

@@ -87,6 +87,17 @@ int main() {
     r.model = &model;
     r.disagreement_tolerance = 1e-12;
     const tune::TuneSummary got = tune::tune(r);
+    CHECK(got.fallback == tune::Fallback::disagreement);
+    // The stages account for every oracle run but the proposal's check and the metrics run:
+    // the surrogate's search and polish, then the oracle strategy's search and polish.
+    long staged = 0;
+    for (const tune::StageReport& s : got.stages) {
+      if (s.evaluator == tune::Evaluator::oracle) staged += s.evaluations;
+    }
+    CHECK(staged + 2 == got.oracle_evaluations);
+    CHECK(got.stages.size() == 4 && got.stages[2].stage == tune::Stage::search &&
+          got.stages[2].evaluator == tune::Evaluator::oracle &&
+          got.stages[2].optimizer == tune::Optimizer::direct_l);
     CHECK(has_note(got, "disagrees with the oracle"));
     CHECK(got.oracle_evaluations == direct.oracle_evaluations + 1);
     CHECK(got.objective_oracle == direct.objective_oracle);
@@ -96,7 +107,9 @@ int main() {
     tune::TuneRequest r;
     r.model = &never;
     const tune::TuneSummary got = tune::tune(r);
-    CHECK(has_note(got, "the surrogate found no stable gain; fell back to the oracle"));
+    CHECK(got.fallback == tune::Fallback::no_stable_proposal);
+    CHECK(
+        has_note(got, "the surrogate predicts no stable gain in bounds; fell back to the oracle"));
     CHECK(got.feasible && got.objective_oracle == direct.objective_oracle);
   }
   {  // the network's proposal diverges on the oracle: at 25 deg, 0.25 kg, Kp 800, Kd 100
@@ -110,6 +123,7 @@ int main() {
     r.lower = {8e5};
     r.upper = {1e6};
     const tune::TuneSummary got = tune::tune(r);
+    CHECK(got.fallback == tune::Fallback::proposal_unstable);
     CHECK(has_note(got, "the surrogate's proposal is unstable on the oracle"));
     tune::TuneRequest o = r;
     o.strategy = flextune::tune::parse_strategy("oracle");

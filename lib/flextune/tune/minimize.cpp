@@ -59,6 +59,42 @@ Optimizer parse_optimizer(std::string_view name) {
                               ")");
 }
 
+namespace {
+
+struct TerminationInfo {
+  Termination termination;
+  std::string_view name, description;
+};
+
+constexpr TerminationInfo kTerminations[] = {
+    {Termination::converged, "converged", "the method's convergence test was met"},
+    {Termination::x_tolerance, "x-tolerance", "a step moved every gain by less than x_tolerance"},
+    {Termination::f_tolerance, "f-tolerance",
+     "the objective changed by less than the method's tolerance"},
+    {Termination::budget, "budget", "the evaluation budget was spent"},
+    {Termination::grid_complete, "grid-complete", "every grid point was evaluated"},
+    {Termination::roundoff_limited, "roundoff-limited", "rounding errors stopped progress"},
+    {Termination::unsettled_step, "unsettled-step",
+     "a corrected-surrogate step landed where the oracle's run does not settle"},
+    {Termination::failure, "failure", "the method reported a failure"},
+};
+
+const TerminationInfo& info(Termination t) {
+  for (const auto& i : kTerminations) {
+    if (i.termination == t) return i;
+  }
+  throw std::logic_error("unknown termination");
+}
+
+}  // namespace
+
+std::string_view termination_name(Termination termination) {
+  return info(termination).name;
+}
+std::string_view termination_description(Termination termination) {
+  return info(termination).description;
+}
+
 bool optimizer_needs_gradient(Optimizer optimizer) {
   return info(optimizer).gradient;
 }
@@ -133,6 +169,14 @@ constexpr double kConstraintMargin = 1e-3;
 /// J = 0 (a zero overshoot objective, say) is as good as it gets; its log is capped.
 constexpr double kSmallestObjective = 1e-300;
 
+// (v − b)/|b| (|b| → 1 for b = 0), capped at kMaxViolationTerm; 1 for a NaN value.
+double requirement_excess(double value, double bound) {
+  const double scale = bound != 0 ? std::fabs(bound) : 1.0;
+  const double r = (value - bound) / scale;
+  if (std::isnan(r)) return 1.0;
+  return std::min(r, kMaxViolationTerm);
+}
+
 // Works in s ∈ [0, 1]ⁿ (each gain scaled by its range, or its log coordinate by that
 // coordinate's range), on f = log J with the penalties.
 class Search {
@@ -177,11 +221,7 @@ class Search {
 
   /// Requirement j's relative excess (≤ 0 holds), capped; NaN counts as violated.
   double relative_excess(std::size_t j, double value) const {
-    const double b = options_.requirement_bounds[j];
-    const double scale = b != 0 ? std::fabs(b) : 1.0;
-    const double r = (value - b) / scale;
-    if (std::isnan(r)) return 1.0;
-    return std::min(r, kMaxViolationTerm);
+    return requirement_excess(value, options_.requirement_bounds[j]);
   }
 
   // f(s) and, when grad != nullptr, ∂f/∂s. With `penalise_requirements` false (the
@@ -255,9 +295,9 @@ class Search {
       out[j] = last_excess_[j] + kConstraintMargin;
   }
 
-  MinimizeResult result(std::string termination) const {
+  MinimizeResult result(Termination termination) const {
     MinimizeResult r;
-    r.termination = std::move(termination);
+    r.termination = termination;
     r.evaluations = evaluations_;
     if (!best_.empty()) {
       r.x = best_;
@@ -306,26 +346,33 @@ class Search {
   std::vector<double> last_s_, last_excess_;
 };
 
-std::string nlopt_result_name(nlopt::result r) {
+Termination termination_of(nlopt::result r) {
   switch (r) {
     case nlopt::SUCCESS:
-      return "success";
     case nlopt::STOPVAL_REACHED:
-      return "stopval reached";
+      return Termination::converged;
     case nlopt::FTOL_REACHED:
-      return "ftol reached";
+      return Termination::f_tolerance;
     case nlopt::XTOL_REACHED:
-      return "xtol reached";
+      return Termination::x_tolerance;
     case nlopt::MAXEVAL_REACHED:
-      return "evaluation budget reached";
     case nlopt::MAXTIME_REACHED:
-      return "time budget reached";
+      return Termination::budget;
     case nlopt::ROUNDOFF_LIMITED:
-      return "roundoff limited";
-    case nlopt::FORCED_STOP:
-      return "forced stop";
+      return Termination::roundoff_limited;
     default:
-      return "failure " + std::to_string(static_cast<int>(r));
+      return Termination::failure;
+  }
+}
+
+Termination termination_of(ceres::TerminationType t) {
+  switch (t) {
+    case ceres::CONVERGENCE:
+      return Termination::converged;
+    case ceres::NO_CONVERGENCE:
+      return Termination::budget;
+    default:
+      return Termination::failure;
   }
 }
 
@@ -410,8 +457,7 @@ MinimizeResult run_nlopt(Search& search, bool use_gradient) {
     if (std::string_view(e.what()).substr(0, 5) != "nlopt") throw;
     r = nlopt::FAILURE;
   }
-  return search.result("NLopt " + std::string(optimizer_name(o.optimizer)) + ": " +
-                       nlopt_result_name(r));
+  return search.result(termination_of(r));
 }
 
 // Ceres' GradientProblemSolver is unconstrained: s = (1 + sin z)/2 maps ℝ onto [0, 1].
@@ -451,7 +497,7 @@ MinimizeResult run_ceres(Search& search) {
   options.logging_type = ceres::SILENT;
   ceres::GradientProblemSolver::Summary summary;
   ceres::Solve(options, problem, z.data(), &summary);
-  return search.result("Ceres LBFGS: " + summary.message);
+  return search.result(termination_of(summary.termination_type));
 }
 
 MinimizeResult run_grid(Search& search) {
@@ -467,10 +513,27 @@ MinimizeResult run_grid(Search& search) {
     while (k < n && ++index[k] == points) index[k++] = 0;
     if (k == n) break;
   }
-  return search.result("grid of " + std::to_string(points) + " points per gain");
+  return search.result(Termination::grid_complete);
 }
 
 }  // namespace
+
+double requirement_violation(const std::vector<double>& values, const std::vector<double>& bounds) {
+  if (values.size() != bounds.size()) {
+    throw std::logic_error(std::to_string(values.size()) + " requirement values for " +
+                           std::to_string(bounds.size()) + " bounds");
+  }
+  double violation = 0;
+  for (std::size_t j = 0; j < bounds.size(); ++j)
+    violation += std::max(0.0, requirement_excess(values[j], bounds[j]));
+  return violation;
+}
+
+bool better_result(const MinimizeResult& a, const MinimizeResult& b) {
+  if (a.feasible != b.feasible) return a.feasible;
+  if (a.feasible) return a.objective < b.objective;
+  return a.violation < b.violation;
+}
 
 double search_coordinate(const MinimizeOptions& o, std::size_t i, double g) {
   const double range = o.upper.at(i) - o.lower.at(i);

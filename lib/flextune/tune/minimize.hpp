@@ -36,6 +36,24 @@ bool optimizer_needs_gradient(Optimizer optimizer);
 /// Whether it handles the requirements as constraints itself (cobyla, isres).
 bool optimizer_takes_constraints(Optimizer optimizer);
 
+/// Why a search stopped: one closed list for every method (NLopt's results, Ceres'
+/// termination types, the grid, and tune()'s corrected-surrogate steps).
+enum class Termination {
+  converged,         ///< the method's own convergence test (NLopt success; Ceres' tolerances)
+  x_tolerance,       ///< a step changed every gain by less than x_tolerance
+  f_tolerance,       ///< the objective changed by less than the method's tolerance
+  budget,            ///< max_evaluations (or Ceres' iteration limit) spent
+  grid_complete,     ///< every grid point evaluated
+  roundoff_limited,  ///< NLopt: rounding errors stopped progress
+  unsettled_step,    ///< tune(): a corrected-surrogate step landed where the oracle did not settle
+  failure,           ///< the method reported a failure
+};
+/// "converged", "x-tolerance", "f-tolerance", "budget", "grid-complete", "roundoff-limited",
+/// "unsettled-step", "failure".
+std::string_view termination_name(Termination termination);
+/// A sentence for reports, e.g. "the evaluation budget was spent".
+std::string_view termination_description(Termination termination);
+
 struct MinimizeOptions {
   Optimizer optimizer = Optimizer::direct_l;
   std::vector<double> lower, upper;  ///< bounds per gain, lower < upper, finite
@@ -73,11 +91,19 @@ struct MinimizeResult {
   bool feasible = false;                   ///< x is accepted: feasible and every requirement holds
   /// Σ relative violations at x (0 when feasible; +∞ when no feasible point was seen).
   double violation = 0;
-  std::string termination;  ///< the optimiser's own reason
-  long evaluations = 0;     ///< of the objective, by this call
+  Termination termination = Termination::failure;
+  long evaluations = 0;  ///< of the objective, by this call
 };
 
 MinimizeResult minimize(const Objective& objective, const MinimizeOptions& options);
+
+/// Σ over requirements of the relative excess max(0, (v − b)/|b|) (|b| → 1 for b = 0), as
+/// minimize() measures it: each term capped at 10 (so that an unsettled run's infinite
+/// settling time stays comparable), a NaN value (a metric the run never reached) counting 1.
+double requirement_violation(const std::vector<double>& values, const std::vector<double>& bounds);
+/// Whether a is the better answer: an accepted one beats one that is not; then the lower
+/// objective among accepted ones, the smaller violation among the rest.
+bool better_result(const MinimizeResult& a, const MinimizeResult& b);
 
 /// Where gain i lies in the coordinate the search uses, 0 at its lower bound and 1 at its
 /// upper bound (linear, or logarithmic with options.log_offset).

@@ -4,10 +4,44 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <stdexcept>
 
 namespace flextune::tune {
 
 namespace {
+
+template <class E>
+struct Named {
+  E value;
+  std::string_view name, description;
+};
+
+constexpr Named<Evaluator> kEvaluators[] = {{Evaluator::surrogate, "surrogate", ""},
+                                            {Evaluator::oracle, "oracle", ""}};
+constexpr Named<Stage> kStages[] = {{Stage::search, "search", ""},
+                                    {Stage::polish, "polish", ""},
+                                    {Stage::corrected_steps, "corrected-steps", ""},
+                                    {Stage::refinement, "refinement", ""}};
+constexpr Named<Fallback> kFallbacks[] = {
+    {Fallback::none, "none", "no fallback"},
+    {Fallback::no_stable_proposal, "no-stable-proposal",
+     "the surrogate predicts no stable gain in bounds"},
+    {Fallback::proposal_unstable, "proposal-unstable",
+     "the surrogate's proposal is unstable on the oracle"},
+    {Fallback::proposal_unsettled, "proposal-unsettled",
+     "the surrogate's proposal does not settle on the oracle"},
+    {Fallback::disagreement, "disagreement", "the surrogate disagrees with the oracle"},
+    {Fallback::no_feasible_refinement, "no-feasible-refinement",
+     "no design near the surrogate's proposal meets every requirement on the oracle"},
+};
+
+template <class E, std::size_t N>
+const Named<E>& find(const Named<E> (&table)[N], E value) {
+  for (const auto& entry : table) {
+    if (entry.value == value) return entry;
+  }
+  throw std::logic_error("a value outside its enum");
+}
 
 nlohmann::json number_or_null(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
@@ -35,12 +69,39 @@ std::string verdict(const TuneSummary& s) {
 void cost_lines(const TuneSummary& s, std::ostringstream& out) {
   out << "cost: " << s.oracle_evaluations << " oracle and " << s.surrogate_evaluations
       << " surrogate evaluations, " << shown(s.wall_time_s) << " s (" << strategy_name(s.strategy)
-      << ", " << s.optimizer << ")\n";
-  out << "termination: " << s.termination << "\n";
+      << ")\n";
+  out << "stages: " << s.stages_text() << "\n";
+  out << "termination: " << termination_description(s.termination) << "\n";
   for (const auto& n : s.notes) out << "note: " << n << "\n";
 }
 
 }  // namespace
+
+std::string_view evaluator_name(Evaluator evaluator) {
+  return find(kEvaluators, evaluator).name;
+}
+std::string_view stage_name(Stage stage) {
+  return find(kStages, stage).name;
+}
+std::string_view fallback_name(Fallback fallback) {
+  return find(kFallbacks, fallback).name;
+}
+std::string_view fallback_description(Fallback fallback) {
+  return find(kFallbacks, fallback).description;
+}
+
+std::string TuneSummary::stages_text() const {
+  std::string text;
+  for (const StageReport& r : stages) {
+    if (!text.empty()) text += " > ";
+    text += std::string(evaluator_name(r.evaluator)) + " ";
+    if (r.stage == Stage::corrected_steps || r.stage == Stage::refinement)
+      text += std::string(stage_name(r.stage)) + "/";
+    text += std::string(optimizer_name(r.optimizer)) + " " + std::to_string(r.evaluations) + " (" +
+            std::string(termination_name(r.termination)) + ")";
+  }
+  return text;
+}
 
 std::string TuneSummary::brief_report() const {
   std::ostringstream out;
@@ -120,8 +181,17 @@ nlohmann::json TuneSummary::to_json() const {
   j["surrogate_evaluations"] = surrogate_evaluations;
   j["wall_time_s"] = wall_time_s;
   j["strategy"] = std::string(strategy_name(strategy));
-  j["optimizer"] = optimizer;
-  j["termination"] = termination;
+  nlohmann::json stage_list = nlohmann::json::array();
+  for (const StageReport& r : stages) {
+    stage_list.push_back({{"stage", std::string(stage_name(r.stage))},
+                          {"evaluator", std::string(evaluator_name(r.evaluator))},
+                          {"optimizer", std::string(optimizer_name(r.optimizer))},
+                          {"evaluations", r.evaluations},
+                          {"termination", std::string(termination_name(r.termination))}});
+  }
+  j["stages"] = stage_list;
+  j["termination"] = std::string(termination_name(termination));
+  j["fallback"] = std::string(fallback_name(fallback));
   j["notes"] = notes;
   return j;
 }

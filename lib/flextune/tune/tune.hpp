@@ -151,6 +151,45 @@ struct RequirementCheck {
   bool holds = false;    ///< oracle ≤ upper_bound
 };
 
+/// What a stage of a tuning ran on.
+enum class Evaluator { surrogate, oracle };
+/// "surrogate", "oracle".
+std::string_view evaluator_name(Evaluator evaluator);
+
+/// The searches a tuning runs, in order (TuneSummary::stages).
+enum class Stage {
+  search,           ///< the global search, or the one named optimizer, or the sweep's grid
+  polish,           ///< the local method from the search's best point
+  corrected_steps,  ///< surrogate-then-oracle: corrected-surrogate steps, one oracle run each
+  refinement,       ///< surrogate-then-oracle: a round of the local method on the oracle
+};
+/// "search", "polish", "corrected-steps", "refinement".
+std::string_view stage_name(Stage stage);
+
+struct StageReport {
+  Stage stage = Stage::search;
+  Evaluator evaluator = Evaluator::oracle;
+  /// The method (for corrected steps: the one run on each corrected surrogate).
+  Optimizer optimizer = Optimizer::direct_l;
+  long evaluations = 0;  ///< of the evaluator, by this stage
+  Termination termination = Termination::failure;
+};
+
+/// Why surrogate-then-oracle handed the problem to the oracle strategy.
+enum class Fallback {
+  none,
+  no_stable_proposal,      ///< the surrogate predicts no stable gain in bounds
+  proposal_unstable,       ///< its proposal diverges on the oracle
+  proposal_unsettled,      ///< its proposal is stable on the oracle but does not settle
+  disagreement,            ///< J on the surrogate and the oracle differ beyond the tolerance
+  no_feasible_refinement,  ///< no design near the proposal meets every requirement
+};
+/// "none", "no-stable-proposal", "proposal-unstable", "proposal-unsettled",
+/// "disagreement", "no-feasible-refinement".
+std::string_view fallback_name(Fallback fallback);
+/// A phrase for reports, e.g. "the surrogate's proposal is unstable on the oracle".
+std::string_view fallback_description(Fallback fallback);
+
 struct TuneSummary {
   std::vector<std::string> gain_names;
   std::vector<double> gains;       ///< the tuned values
@@ -176,9 +215,17 @@ struct TuneSummary {
   long oracle_evaluations = 0, surrogate_evaluations = 0;
   double wall_time_s = 0;
   Strategy strategy = Strategy::surrogate_then_oracle;
-  std::string optimizer;    ///< what ran, e.g. "direct-l+cobyla + oracle cobyla"
-  std::string termination;  ///< the optimiser's reason, and any fallback
+  /// The searches that ran, in order. oracle_evaluations is the sum over the oracle
+  /// stages plus the single runs outside them: surrogate-then-oracle's check of the
+  /// proposal, the `surrogate` strategy's verification, and the metrics run.
+  std::vector<StageReport> stages;
+  Termination termination = Termination::failure;  ///< the last stage's
+  Fallback fallback = Fallback::none;
   std::vector<std::string> notes;
+
+  /// The stages in one line, e.g. "surrogate direct-l 2000 (budget) > surrogate cobyla 131
+  /// (x-tolerance) > oracle corrected-steps/cobyla 3 (x-tolerance) > ...".
+  std::string stages_text() const;
 
   /// A few lines for people: gains, objective, violated requirements, cost.
   std::string brief_report() const;
@@ -188,7 +235,8 @@ struct TuneSummary {
   /// DESIGN §8's fields: gains, objective_oracle, objective_surrogate, feasible,
   /// requirements (name → {bound, oracle, surrogate, margin, holds}), at_bound,
   /// oracle_evaluations, surrogate_evaluations, wall_time_s, strategy; and stable,
-  /// settled, metrics, optimizer, termination, notes (∞ and NaN as null).
+  /// settled, metrics, stages (stage, evaluator, optimizer, evaluations, termination),
+  /// termination, fallback, notes (∞ and NaN as null).
   nlohmann::json to_json() const;
 };
 
