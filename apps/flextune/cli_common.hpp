@@ -3,6 +3,7 @@
 #pragma once
 
 #include <flextune/plant/arm.hpp>
+#include <flextune/util/units.hpp>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -57,13 +58,9 @@ std::size_t edit_distance(const std::string& a, const std::string& b);
 /// The candidate nearest to `word`, or "" when none is close enough to be a likely typo.
 std::string nearest(const std::string& word, const std::vector<std::string>& candidates);
 
-inline constexpr double kPi = 3.14159265358979323846;
-inline double deg_to_rad(double deg) {
-  return deg * kPi / 180.0;
-}
-inline double rad_to_deg(double rad) {
-  return rad * 180.0 / kPi;
-}
+using util::deg_to_rad;
+using util::kPi;
+using util::rad_to_deg;
 
 /// The step task and the joint gains: --theta-ref-deg, --payload-kg, --kp, --kd.
 struct TaskOptions {

@@ -17,6 +17,21 @@
 
 namespace flextune::cli {
 
+namespace {
+
+// A refusal that comes after the file was read (the default surrogate's domain, the
+// request's own rules) still starts with the file's path, as the reader's refusals do.
+template <class Work>
+auto in_study_terms(const std::string& study_path, Work work) {
+  try {
+    return work();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(study_path + ": " + e.what());
+  }
+}
+
+}  // namespace
+
 int run_tune_study(const TuneStudyOptions& o) {
   io::check_outputs({{"--plot", o.plot_path}},
                     {{"--study", o.study_path}, {"--model", o.model_path}});
@@ -44,15 +59,18 @@ int run_tune_study(const TuneStudyOptions& o) {
       model = surrogate::Model::load(o.model_path);
     } else {
       // The library says which network the study needs (its metrics, domain and oracle).
-      tune::DefaultSurrogateOptions options = tune::default_surrogate_options(request);
-      options.log = [](const std::string& message) {
-        if (stderr_is_terminal()) std::fprintf(stderr, "flextune: %s\n", message.c_str());
-      };
-      model = std::move(tune::default_surrogate(options).model);
+      model = in_study_terms(o.study_path, [&] {
+        tune::DefaultSurrogateOptions options = tune::default_surrogate_options(request);
+        options.log = [](const std::string& message) {
+          if (stderr_is_terminal()) std::fprintf(stderr, "flextune: %s\n", message.c_str());
+        };
+        return std::move(tune::default_surrogate(options).model);
+      });
     }
     request.model = &model;  // tune() checks it was made for this study's oracle
   }
-  const tune::TuneSummary summary = tune::tune(request);
+  const tune::TuneSummary summary =
+      in_study_terms(o.study_path, [&] { return tune::tune(request); });
 
   if (o.json) {
     print_json(summary.to_json());

@@ -58,6 +58,13 @@ int run_tune(const TuneCliOptions& o) {
   if (!o.plot_path.empty()) io::check_plot_path(o.plot_path);
   const plant::ArmParams arm = arm_params(o.plant, o.task.payload_kg);
   tune::TuneRequest request;
+  const double theta_deg = std::fabs(o.task.theta_ref_deg);
+  if (!(theta_deg >= tune::kMinAbsThetaRef_deg && theta_deg <= tune::kMaxAbsThetaRef_deg)) {
+    throw std::invalid_argument("--theta-ref-deg " + util::number_text(o.task.theta_ref_deg) +
+                                ": |value| must be in [" +
+                                util::number_text(tune::kMinAbsThetaRef_deg) + ", " +
+                                util::number_text(tune::kMaxAbsThetaRef_deg) + "]");
+  }
   request.task.theta_ref_rad = deg_to_rad(o.task.theta_ref_deg);
   request.task.payload_mass_kg = o.task.payload_kg;
   request.task.gains = {o.task.kp, o.task.kd, 0.0};

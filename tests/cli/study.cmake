@@ -88,7 +88,24 @@ flextune_add_cli_success_test(study_check unit
   study --check ${studies}/oracle_small.json)
 flextune_add_cli_failure_test(study_check_refused unit "unknown key 'gian'"
   study --check ${studies}/unknown_key.json)
-list(APPEND study_tests study_no_action study_keys study_check study_check_refused)
+# A key given twice in one object: nlohmann keeps the last; the reader refuses the file.
+flextune_add_cli_failure_test(study_duplicate_key unit
+  "duplicate_key.json: key 'kvc' appears twice in one object"
+  study --check ${studies}/duplicate_key.json)
+list(APPEND study_tests study_duplicate_key)
+# A study the default surrogate cannot serve (Kvc beyond 1e7): --check says so without
+# refusing the file (a model of one's own may cover it); tune refuses it before building
+# any data set, the message starting with the file.
+flextune_add_cli_success_test(study_check_beyond_default_surrogate unit
+  "default surrogate \\(without --model\\): not available: kvc = 1000000000: the default surrogate covers Kvc <= 10000000"
+  study --check ${studies}/beyond_default_surrogate.json)
+flextune_add_cli_failure_test(study_beyond_default_surrogate unit
+  "beyond_default_surrogate.json: kvc = 1000000000: the default surrogate covers Kvc <= 10000000"
+  tune --study ${studies}/beyond_default_surrogate.json)
+set_tests_properties(study_beyond_default_surrogate PROPERTIES
+  ENVIRONMENT "XDG_CACHE_HOME=${CMAKE_CURRENT_BINARY_DIR}/beyond-default-cache")
+list(APPEND study_tests study_no_action study_keys study_check study_check_refused
+  study_check_beyond_default_surrogate study_beyond_default_surrogate)
 
 # --- Runs.
 # The template, as printed, tunes and meets its requirements.

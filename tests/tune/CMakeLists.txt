@@ -51,7 +51,7 @@ flextune_add_cli_failure_test_code(cli_tune_no_stable_gain unit 3
 
 # Wrong tuning answers (each printed a gain, or "no stable gain", with the wrong meaning).
 flextune_add_cli_failure_test(cli_tune_zero_step unit
-  "theta_ref_rad = 0: must be non-zero" tune --strategy oracle --theta-ref-deg 0)
+  "--theta-ref-deg 0: \\|value\\| must be in \\[0.001, 360\\]" tune --strategy oracle --theta-ref-deg 0)
 flextune_add_cli_failure_test(cli_tune_kvc_max_beyond_cap unit
   "--kvc-max 1e\\+308: \\|value\\| must be <= 1000000000" tune --strategy oracle --kvc-max 1e308)
 flextune_add_cli_failure_test(cli_tune_kd_beyond_cap unit

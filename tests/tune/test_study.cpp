@@ -257,7 +257,15 @@ void test_refusals() {
   CHECK_REFUSED(R"({"plant": {"EI": -1}})",
                 "plant: invalid arm parameter EI (flexural rigidity, N m^2) = -1");
   CHECK_REFUSED(R"({"plant": {"N": 3}, "modes": 2})", "modes and plant.N both");
-  CHECK_REFUSED(R"({"t_final_s": 800})", "t_final_s = 800: must be > 0 and <= 700 s");
+  CHECK_REFUSED(R"({"t_final_s": 800})", "t_final_s = 800: must be in [0.001, 700] s");
+  // Shorter than one interval of the metrics' grid: refused by the reader, not at the first
+  // simulator run.
+  CHECK_REFUSED(R"({"t_final_s": 0.0001})", "t_final_s = 0.0001: must be in [0.001, 700] s");
+  // A step the integrator resolves, and at most a turn (1e308 deg is not "inf rad").
+  CHECK_REFUSED(R"({"task": {"theta_ref_deg": 1e-300}})",
+                "task.theta_ref_deg = 1e-300: |theta_ref_deg| must be in [0.001, 360]");
+  CHECK_REFUSED(R"({"task": {"theta_ref_deg": 1e308}})",
+                "task.theta_ref_deg = 1e+308: |theta_ref_deg| must be in [0.001, 360]");
   // Keys the strategy would ignore, and budgets out of range.
   CHECK_REFUSED(R"({"strategy": "oracle", "refine_budget": 3})",
                 "refine_budget applies to strategy surrogate-then-oracle only (the strategy is "

@@ -162,7 +162,13 @@ int main() {
   // The request's rules, each naming the field, the value and the rule.
   tune::TuneRequest bad;
   bad.task.theta_ref_rad = 0;
-  CHECK_THROWS_WITH(bad.validate(), "theta_ref_rad = 0: must be non-zero");
+  CHECK_THROWS_WITH(bad.validate(),
+                    "theta_ref_rad = 0 (0 deg): |theta_ref| must be in [0.001, 360] deg");
+  bad.task.theta_ref_rad = 7;  // 401 deg
+  CHECK_THROWS_WITH(bad.validate(), "|theta_ref| must be in [0.001, 360] deg");
+  bad = {};
+  bad.t_final_s = 1e-4;  // the simulator's own rule, before any run
+  CHECK_THROWS_WITH(bad.validate(), "t_final_s = 0.0001: must be >= metrics_interval_s");
   bad = {};
   bad.upper = {1e308};
   CHECK_THROWS_WITH(bad.validate(), "|bound| <= 1e+09");

@@ -2,7 +2,10 @@
 #include <flextune/io/json_file.hpp>
 
 #include <cmath>
+#include <set>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace flextune::io {
 
@@ -12,12 +15,34 @@ nlohmann::json read_json_file(const std::filesystem::path& path) {
     throw std::invalid_argument(path.string() + " is a directory, not a JSON file");
   }
   const std::string text = read_file(path);
+  // nlohmann::json keeps the last of repeated keys silently; a file that says two things
+  // for one key is refused (RFC 8259: names "SHOULD be unique"), naming the key.
+  std::vector<std::set<std::string>> open_objects;
+  std::string duplicate;
+  const auto track = [&](int, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+    using Event = nlohmann::json::parse_event_t;
+    if (event == Event::object_start) {
+      open_objects.emplace_back();
+    } else if (event == Event::object_end) {
+      if (!open_objects.empty()) open_objects.pop_back();
+    } else if (event == Event::key && !open_objects.empty() && duplicate.empty()) {
+      const std::string key = parsed.get<std::string>();
+      if (!open_objects.back().insert(key).second) duplicate = key;
+    }
+    return true;
+  };
+  nlohmann::json value;
   try {
-    return nlohmann::json::parse(text);
+    value = nlohmann::json::parse(text, track);
   } catch (const nlohmann::json::exception& e) {
     // parse_error, and out_of_range for a number beyond double range (1e999).
     throw std::invalid_argument(path.string() + ": malformed JSON: " + e.what());
   }
+  if (!duplicate.empty()) {
+    throw std::invalid_argument(path.string() + ": key '" + duplicate +
+                                "' appears twice in one object (which one is meant?)");
+  }
+  return value;
 }
 
 void write_json_file(const std::filesystem::path& path, const nlohmann::json& value) {

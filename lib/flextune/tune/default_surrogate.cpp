@@ -220,7 +220,18 @@ DefaultSurrogate default_surrogate(const DefaultSurrogateOptions& options) {
       std::filesystem::remove(data::sidecar_path(gen.out));
     }
     const data::Dataset dataset = data::generate(gen);
-    surrogate::TrainSummary report = surrogate::train(dataset, train);
+    surrogate::TrainSummary report = [&] {
+      try {
+        return surrogate::train(dataset, train);
+      } catch (const std::invalid_argument& e) {
+        // Said in the user's terms: the data are the cache's, the cause is the domain.
+        throw std::invalid_argument(
+            std::string("the default surrogate cannot be fitted on its ") +
+            std::to_string(dataset.size()) + " simulator runs (" + e.what() +
+            "): the bounds reach far into the unstable region; narrow them, use the oracle "
+            "strategy, or a model of your own");
+      }
+    }();
     report.model.info()["recipe"] = recipe;
     report.model.save(model_path);
     io::write_json_file(dir / "recipe.json", recipe);

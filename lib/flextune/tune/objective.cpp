@@ -1,5 +1,6 @@
 #include <flextune/tune/objective.hpp>
 #include <flextune/util/joined.hpp>
+#include <flextune/util/units.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -8,9 +9,7 @@
 #include <stdexcept>
 
 namespace flextune::tune {
-namespace {
-constexpr double kDeg = 180.0 / 3.14159265358979323846;
-}  // namespace
+namespace {}  // namespace
 
 void set_gain(control::Gains& g, const std::string& name, double value) {
   if (name == "kp") {
@@ -92,7 +91,7 @@ Evaluation OracleObjective::evaluate(const double* gains) const {
   } else if (!r.settled) {
     std::ostringstream out;
     out.precision(4);
-    out << "not settled: |theta - theta_ref| = " << r.criteria.final_error_rad * kDeg
+    out << "not settled: |theta - theta_ref| = " << util::rad_to_deg(r.criteria.final_error_rad)
         << " deg at t_final, outside the " << 100 * options_.settling_band_fraction << " % band";
     e.reason = out.str();
   }
@@ -165,11 +164,12 @@ SurrogateObjective::SurrogateObjective(const surrogate::Model& model, const Task
   for (std::size_t i = 0; i < model.input_count(); ++i) {
     x[i] = 0.5 * (model.input_lower()[i] + model.input_upper()[i]);
   }
-  const std::pair<const char*, double> fixed[] = {{"theta_ref_deg", task.theta_ref_rad * kDeg},
-                                                  {"payload_kg", task.payload_mass_kg},
-                                                  {"kp", task.gains.kp_V_per_rad},
-                                                  {"kd", task.gains.kd_V_s_per_rad},
-                                                  {"kvc", task.gains.kvc_V_s_per_m2}};
+  const std::pair<const char*, double> fixed[] = {
+      {"theta_ref_deg", util::rad_to_deg(task.theta_ref_rad)},
+      {"payload_kg", task.payload_mass_kg},
+      {"kp", task.gains.kp_V_per_rad},
+      {"kd", task.gains.kd_V_s_per_rad},
+      {"kvc", task.gains.kvc_V_s_per_m2}};
   for (const auto& [name, value] : fixed) {
     bool tuned = false;
     for (const auto& n : gain_names()) tuned = tuned || n == name;

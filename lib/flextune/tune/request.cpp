@@ -2,6 +2,7 @@
 #include <flextune/tune/tune.hpp>
 #include <flextune/util/joined.hpp>
 #include <flextune/util/number_text.hpp>
+#include <flextune/util/units.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -235,10 +236,13 @@ void TuneRequest::validate() const {
         "task payload_mass_kg = " + util::number_text(task.payload_mass_kg) + ": must be finite");
   }
   // A zero step has criterion 0 for every gain and no settling band (2 % of 0).
-  if (task.theta_ref_rad == 0) {
-    throw std::invalid_argument(
-        "task theta_ref_rad = 0: must be non-zero (a zero step has criterion 0 for every gain "
-        "and no settling band)");
+  const double theta_deg = std::fabs(util::rad_to_deg(task.theta_ref_rad));
+  if (!(theta_deg >= kMinAbsThetaRef_deg && theta_deg <= kMaxAbsThetaRef_deg)) {
+    throw std::invalid_argument("task theta_ref_rad = " + util::number_text(task.theta_ref_rad) +
+                                " (" + util::number_text(util::rad_to_deg(task.theta_ref_rad)) +
+                                " deg): |theta_ref| must be in [" +
+                                util::number_text(kMinAbsThetaRef_deg) + ", " +
+                                util::number_text(kMaxAbsThetaRef_deg) + "] deg (see tune.hpp)");
   }
   if (!(std::isfinite(t_final_s) && t_final_s > 0)) {
     throw std::invalid_argument("t_final_s = " + util::number_text(t_final_s) +
@@ -249,6 +253,13 @@ void TuneRequest::validate() const {
                                 ": must be > 0 (infinity: no actuator limit)");
   }
   arm.validate();
+  // The oracle's own rules (a horizon of at least one metrics interval, at most 700 s),
+  // checked here so that a request is refused before any work rather than at its first run.
+  sim::SimulationOptions so;
+  so.theta_ref_rad = task.theta_ref_rad;
+  so.t_final_s = t_final_s;
+  so.max_abs_command_V = u_max_V;
+  so.validate(plant::build_arm(arm));
 }
 
 }  // namespace flextune::tune

@@ -5,6 +5,7 @@
 #include <flextune/tune/study.hpp>
 #include <flextune/util/joined.hpp>
 #include <flextune/util/number_text.hpp>
+#include <flextune/util/units.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -18,9 +19,9 @@ namespace {
 
 using util::number_text;
 
-constexpr double kPi = 3.14159265358979323846;
 /// The simulated horizon's cap (s): the criterion's weight e^t overflows beyond 709 s.
 constexpr double kMaxHorizon_s = 700.0;
+constexpr double kMaxDefaultSurrogateKvc_V_s_per_m2 = 1e7;
 /// The canonical order of the tunable gains (TuneRequest::gains follows it).
 const std::vector<std::string> kGainNames = {"kp", "kd", "kvc"};
 /// The network scales θref and Kvc logarithmically (surrogate/train.hpp's log_offsets): its
@@ -119,7 +120,11 @@ void read_task(const Reader& in, const nlohmann::json& v, TuneRequest& r) {
       in.refuse(
           "task.theta_ref_deg = 0: must be non-zero (a step of zero has no response to tune)");
     }
-    r.task.theta_ref_rad = deg * kPi / 180.0;
+    if (!(std::fabs(deg) >= kMinAbsThetaRef_deg && std::fabs(deg) <= kMaxAbsThetaRef_deg)) {
+      in.refuse("task.theta_ref_deg = " + number_text(deg) + ": |theta_ref_deg| must be in [" +
+                number_text(kMinAbsThetaRef_deg) + ", " + number_text(kMaxAbsThetaRef_deg) + "]");
+    }
+    r.task.theta_ref_rad = util::deg_to_rad(deg);
   }
   if (v.contains("payload_kg")) {
     const double kg = in.number(v["payload_kg"], "task.payload_kg");
@@ -298,10 +303,12 @@ Study parse_study(const nlohmann::json& j, const std::string& source) {
   }
   if (j.contains("t_final_s")) {
     r.t_final_s = in.number(j["t_final_s"], "t_final_s");
-    if (!(r.t_final_s > 0 && r.t_final_s <= kMaxHorizon_s)) {
-      in.refuse("t_final_s = " + number_text(r.t_final_s) +
-                ": must be > 0 and <= " + number_text(kMaxHorizon_s) +
-                " s (the criterion's weight e^t overflows beyond 709 s)");
+    const double shortest_s = sim::SimulationOptions{}.metrics_interval_s;
+    if (!(r.t_final_s >= shortest_s && r.t_final_s <= kMaxHorizon_s)) {
+      in.refuse("t_final_s = " + number_text(r.t_final_s) + ": must be in [" +
+                number_text(shortest_s) + ", " + number_text(kMaxHorizon_s) +
+                "] s (at least one interval of the metrics' grid; the criterion's weight e^t "
+                "overflows beyond 709 s)");
     }
   }
   if (j.contains("strategy")) {
@@ -424,7 +431,7 @@ plant          {symbol: value} for L, EI, rho, Jh, bv, ku, Jt, zeta, N (as a --p
                the payload is task.payload_kg).
 modes          retained flexible modes N, 1..5 (default 2; or plant.N, not both).
 law            "mpid" (default), "mpid-relay" or "pd".
-t_final_s      horizon of every simulator run in s, > 0 and <= 700 (default 10).
+t_final_s      horizon of every simulator run in s, in [0.001, 700] (default 10).
 strategy       "surrogate-then-oracle" (default), "surrogate", "oracle" or "sweep".
 optimizer      "direct-l", "crs2", "mlsl", "isres", "bobyqa", "cobyla", "lbfgs", "ceres" or
                "grid" (default: the strategy's measured choice; not with "sweep").
@@ -445,7 +452,7 @@ sweep_points   grid points per tuned gain (strategy sweep or optimizer grid), 2.
 std::string describe_study(const Study& study) {
   const TuneRequest& r = study.request;
   std::ostringstream out;
-  out << "task: theta_ref " << number_text(r.task.theta_ref_rad * 180.0 / kPi) << " deg, Mt "
+  out << "task: theta_ref " << number_text(util::rad_to_deg(r.task.theta_ref_rad)) << " deg, Mt "
       << number_text(r.task.payload_mass_kg) << " kg\n";
   out << "tuned:";
   for (std::size_t i = 0; i < r.gains.size(); ++i) {
@@ -502,6 +509,22 @@ std::string describe_study(const Study& study) {
       break;
   }
   out << "\n";
+  // Whether `tune --study` without --model can build the network it needs (a refusal here
+  // is not the study's: a model of one's own may cover it).
+  if (uses_surrogate(r.strategy)) {
+    try {
+      const DefaultSurrogateOptions o = default_surrogate_options(r);
+      out << "default surrogate (without --model): outputs criterion";
+      for (const std::string& name : o.outputs) out << ", " << name;
+      out << "; domain";
+      for (const data::Variable& v : o.domain.variables) {
+        out << " " << v.name << " [" << number_text(v.lower) << ", " << number_text(v.upper) << "]";
+      }
+      out << "\n";
+    } catch (const std::invalid_argument& e) {
+      out << "default surrogate (without --model): not available: " << e.what() << "\n";
+    }
+  }
   return out.str();
 }
 
@@ -548,7 +571,7 @@ void plot_study_response(const Study& study, const TuneSummary& summary,
   }
   const std::string title = r.law + " tuned to requirements (" +
                             std::string(strategy_name(r.strategy)) + "): theta_ref " +
-                            number_text(r.task.theta_ref_rad * 180.0 / kPi) + " deg, Mt " +
+                            number_text(util::rad_to_deg(r.task.theta_ref_rad)) + " deg, Mt " +
                             number_text(r.task.payload_mass_kg) + " kg";
   sim::plot_responses(runs, r.task.theta_ref_rad, bounds, output, title);
 }
@@ -581,7 +604,7 @@ DefaultSurrogateOptions default_surrogate_options(const TuneRequest& request) {
     v.lower = std::min(v.lower, lo);
     v.upper = std::max(v.upper, hi);
   };
-  const double theta_deg = request.task.theta_ref_rad * 180.0 / kPi;
+  const double theta_deg = util::rad_to_deg(request.task.theta_ref_rad);
   widen("theta_ref_deg", theta_deg, theta_deg);
   widen("payload_kg", request.task.payload_mass_kg, request.task.payload_mass_kg);
   for (const std::string& name : kGainNames) {
@@ -599,6 +622,16 @@ DefaultSurrogateOptions default_surrogate_options(const TuneRequest& request) {
         "theta_ref_deg = " + number_text(theta_deg) +
         ": the default surrogate models steps with theta_ref > 0 only (its input is log "
         "theta_ref); use the oracle strategy, or a model of your own");
+  }
+  // Above ~1e7 no step of the default arm settles (tune.hpp's gain caps): a data set
+  // reaching there is mostly unstable runs, and the network fails to fit after all the work.
+  const double kvc_upper = o.domain.variables[o.domain.index("kvc")].upper;
+  if (kvc_upper > kMaxDefaultSurrogateKvc_V_s_per_m2) {
+    throw std::invalid_argument(
+        "kvc = " + number_text(kvc_upper) +
+        ": the default surrogate covers Kvc <= " + number_text(kMaxDefaultSurrogateKvc_V_s_per_m2) +
+        " (beyond it no run of the arm settles); narrow the bounds, use the oracle strategy, "
+        "or a model of your own");
   }
   const double kvc_lower = o.domain.variables[o.domain.index("kvc")].lower;
   if (!(kvc_lower + kSurrogateKvcLogOffset > 0)) {

@@ -39,6 +39,12 @@ namespace flextune::tune {
 inline constexpr double kMaxAbsKvc_V_s_per_m2 = 1e9;
 inline constexpr double kMaxAbsKd_V_s_per_rad = 1e5;
 inline constexpr double kMaxAbsKp_V_per_rad = 1e6;
+/// The step a task may ask for, |θref| in [kMinAbsThetaRef_deg, kMaxAbsThetaRef_deg]:
+/// below, the integrator's absolute tolerance shows in the answer (a linear run's criterion,
+/// exactly ∝ θref², is off by 4e-9 at 1e-2°, 2e-7 at 1e-4°, 1e-5 at 1e-6°: measured with
+/// `flextune simulate --kvc 0`); above one full turn a setpoint is not a step of this arm.
+inline constexpr double kMinAbsThetaRef_deg = 1e-3;
+inline constexpr double kMaxAbsThetaRef_deg = 360;
 /// The cap of a gain by name ("kp", "kd", "kvc").
 double gain_cap(const std::string& name);
 /// Budget caps: ~3 ms per oracle run makes 1000 runs about 3 s per call; 1e5 surrogate
@@ -162,8 +168,9 @@ enum class Stage {
   polish,           ///< the local method from the search's best point
   corrected_steps,  ///< surrogate-then-oracle: corrected-surrogate steps, one oracle run each
   refinement,       ///< surrogate-then-oracle: a round of the local method on the oracle
+  snap_to_bounds,   ///< surrogate-then-oracle: gains within 1 % of a bound set on it (one run)
 };
-/// "search", "polish", "corrected-steps", "refinement".
+/// "search", "polish", "corrected-steps", "refinement", "snap-to-bounds".
 std::string_view stage_name(Stage stage);
 
 struct StageReport {
