@@ -3,6 +3,9 @@
 //   ./build/benchmarks/tune_requirements [--problems 12] [--seed 7] [--reference-runs 2000]
 //       [--oracle-budgets 30,60,120,240] [--no-surrogate] [--threads 2]
 //       [--problems-file F] [--penalty 10] [--corrections 8] [--refine-budget 24]
+//       [--only K] [--verbose]
+// --oracle-budgets none skips the oracle strategy; --only K runs the strategies on problem K
+// alone (the set is still drawn whole, so K is the same problem as in a full run).
 // --problems-file keeps the drawn problems and their reference in F (JSON) and reads them
 // from there when F exists and was made with the same seed, count and reference runs:
 // settings can then be compared without recomputing the reference.
@@ -253,6 +256,7 @@ int main(int argc, char** argv) {
   std::vector<int> budgets = {30, 60, 120, 240};
   std::string problems_file;
   bool surrogates = true, verbose = false;
+  int only = -1;
   double penalty = tune::MinimizeOptions{}.violation_penalty;
   int corrections = tune::TuneRequest{}.corrections, refine_budget = 0;
   for (int i = 1; i < argc; ++i) {
@@ -278,8 +282,14 @@ int main(int argc, char** argv) {
       corrections = std::atoi(argv[++i]);
     } else if (a == "--refine-budget" && has_value) {
       refine_budget = std::atoi(argv[++i]);
+    } else if (a == "--only" && has_value) {
+      only = std::atoi(argv[++i]);
     } else if (a == "--oracle-budgets" && has_value) {
       budgets.clear();
+      if (std::strcmp(argv[i + 1], "none") == 0) {
+        ++i;
+        continue;
+      }
       std::stringstream list(argv[++i]);
       for (std::string b; std::getline(list, b, ',');) budgets.push_back(std::atoi(b.c_str()));
     } else {
@@ -308,6 +318,14 @@ int main(int argc, char** argv) {
       io::write_file_atomically(problems_file,
                                 nlohmann::json{{"key", key}, {"problems", to_json(set)}}.dump(1));
     }
+  }
+  if (only >= problems) {
+    std::fprintf(stderr, "--only %d: the set has problems 0..%d\n", only, problems - 1);
+    return 2;
+  }
+  if (only >= 0) {
+    set = {set[static_cast<std::size_t>(only)]};
+    problems = 1;
   }
   int active = 0, total = 0;
   for (int k = 0; k < problems; ++k) {

@@ -147,7 +147,8 @@ std::size_t output_index(const surrogate::Model& m, const std::string& name) {
 SurrogateObjective::SurrogateObjective(const surrogate::Model& model, const Task& task,
                                        std::vector<std::string> names,
                                        std::vector<ObjectiveTerm> objective,
-                                       std::vector<std::string> requirement_names)
+                                       std::vector<std::string> requirement_names,
+                                       bool task_inputs_required)
     : Objective(std::move(names), std::move(requirement_names)), model_(model) {
   for (const auto& n : gain_names()) index_.push_back(input_index(model, n));
   for (const auto& t : objective) {
@@ -173,7 +174,11 @@ SurrogateObjective::SurrogateObjective(const surrogate::Model& model, const Task
   for (const auto& [name, value] : fixed) {
     bool tuned = false;
     for (const auto& n : gain_names()) tuned = tuned || n == name;
-    if (!tuned) x[input_index(model, name)] = value;
+    if (tuned) continue;
+    const auto& inputs = model.input_names();
+    if (!task_inputs_required && std::find(inputs.begin(), inputs.end(), name) == inputs.end())
+      continue;
+    x[input_index(model, name)] = value;
   }
   fixed_inputs_ = x;  // the tuned entries are overwritten per evaluation
   std::string why;

@@ -106,15 +106,18 @@ class OracleObjective final : public Objective {
 
 /// The network: cheap; feasible when its classifier says stable. J = Σ weight · the
 /// model's output of that metric, each requirement value the output of its metric, every
-/// input found by name (the model's input_names()) with sizes from the model. Throws
-/// std::invalid_argument when the task lies outside the model's domain, or the model has
-/// no output for a metric asked for.
+/// input found by name (the model's input_names()) with sizes from the model. A model of
+/// the arm has the task's inputs (theta_ref_deg, payload_kg and the fixed gains); with
+/// `task_inputs_required` false (a network of a user's own simulator, tune()'s custom
+/// oracle) those the model lacks are skipped. Throws std::invalid_argument when the task
+/// lies outside the model's domain, or the model has no output for a metric asked for.
 class SurrogateObjective final : public Objective {
  public:
   SurrogateObjective(const surrogate::Model& model, const Task& task,
                      std::vector<std::string> names,
                      std::vector<ObjectiveTerm> objective = {{sim::Metric::criterion, 1.0}},
-                     std::vector<std::string> requirement_names = {});
+                     std::vector<std::string> requirement_names = {},
+                     bool task_inputs_required = true);
   Evaluation evaluate(const double* gains) const override;
   bool has_gradient() const override { return true; }
   Evaluation evaluate_with_gradient(const double* gains, double* dJ_dgain) const override;

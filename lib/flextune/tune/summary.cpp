@@ -21,8 +21,7 @@ constexpr Named<Evaluator> kEvaluators[] = {{Evaluator::surrogate, "surrogate", 
 constexpr Named<Stage> kStages[] = {{Stage::search, "search", ""},
                                     {Stage::polish, "polish", ""},
                                     {Stage::corrected_steps, "corrected-steps", ""},
-                                    {Stage::refinement, "refinement", ""},
-                                    {Stage::snap_to_bounds, "snap-to-bounds", ""}};
+                                    {Stage::refinement, "refinement", ""}};
 constexpr Named<Fallback> kFallbacks[] = {
     {Fallback::none, "none", "no fallback"},
     {Fallback::no_stable_proposal, "no-stable-proposal",
@@ -96,11 +95,7 @@ std::string TuneSummary::stages_text() const {
   for (const StageReport& r : stages) {
     if (!text.empty()) text += " > ";
     text += std::string(evaluator_name(r.evaluator)) + " ";
-    if (r.stage == Stage::snap_to_bounds) {
-      text += "snap-to-bounds 1";
-      continue;
-    }
-    if (r.stage == Stage::corrected_steps || r.stage == Stage::refinement)
+    if (r.stage != Stage::search && r.stage != Stage::polish)
       text += std::string(stage_name(r.stage)) + "/";
     text += std::string(optimizer_name(r.optimizer)) + " " + std::to_string(r.evaluations) + " (" +
             std::string(termination_name(r.termination)) + ")";

@@ -126,7 +126,7 @@ class Tuning {
     surrogate_ = std::make_unique<SurrogateObjective>(
         *request_.model, request_.task, request_.gains,
         builtin_ ? request_.objective : std::vector<ObjectiveTerm>{{sim::Metric::criterion, 1.0}},
-        requirement_names_);
+        requirement_names_, builtin_ != nullptr);
     surrogate_->require_bounds_in_domain(request_.lower, request_.upper);
   }
 

@@ -133,7 +133,9 @@ struct TuneRequest {
   /// its gain_names() must equal `gains` and every requirement must name one of its
   /// requirement_names(). It is evaluated as the oracle is (it should be exact: the
   /// answer is verified on it). With a model, that model must predict the user's
-  /// objective as its output "criterion" and each requirement under its name.
+  /// objective as its output "criterion" and each requirement under its name, with an
+  /// input per tuned gain (the task's inputs, theta_ref_deg and so on, only if it has them;
+  /// tests/tune/test_custom_surrogate.cpp is an example).
   const Objective* custom_oracle = nullptr;
 
   /// Throws std::invalid_argument naming the field and its value (everything but the
@@ -168,9 +170,8 @@ enum class Stage {
   polish,           ///< the local method from the search's best point
   corrected_steps,  ///< surrogate-then-oracle: corrected-surrogate steps, one oracle run each
   refinement,       ///< surrogate-then-oracle: a round of the local method on the oracle
-  snap_to_bounds,   ///< surrogate-then-oracle: gains within 1 % of a bound set on it (one run)
 };
-/// "search", "polish", "corrected-steps", "refinement", "snap-to-bounds".
+/// "search", "polish", "corrected-steps", "refinement".
 std::string_view stage_name(Stage stage);
 
 struct StageReport {
