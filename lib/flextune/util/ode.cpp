@@ -20,8 +20,9 @@ Method parse_method(const std::string& name) {
   if (name == "cvode-adams") return Method::cvode_adams;
   if (name == "cvode-bdf") return Method::cvode_bdf;
   if (name == "arkode-erk") return Method::arkode_erk;
+  if (name == "dop853") return Method::dop853;
   throw std::invalid_argument("unknown integrator '" + name +
-                              "' (expected cvode-adams, cvode-bdf or arkode-erk)");
+                              "' (expected cvode-adams, cvode-bdf, arkode-erk or dop853)");
 }
 
 std::string method_name(Method method) {
@@ -32,6 +33,8 @@ std::string method_name(Method method) {
       return "cvode-bdf";
     case Method::arkode_erk:
       return "arkode-erk";
+    case Method::dop853:
+      return "dop853";
   }
   return "?";
 }
@@ -129,6 +132,11 @@ Integrator::Integrator(System& system, double t0, const std::vector<double>& y0,
                        const Options& options)
     : impl_(std::make_unique<Impl>(system, options)) {
   Impl& m = *impl_;
+  if (options.method == Method::dop853) {
+    throw std::invalid_argument(
+        "integrator dop853 is the arm simulator's own path (sim/fast_oracle.hpp); "
+        "ode::Integrator runs cvode-adams, cvode-bdf or arkode-erk");
+  }
   if (static_cast<int>(y0.size()) != m.n) {
     throw std::invalid_argument("initial state has " + std::to_string(y0.size()) +
                                 " components, system has " + std::to_string(m.n));
@@ -180,6 +188,9 @@ Integrator::Integrator(System& system, double t0, const std::vector<double>& y0,
     // and slopes and is accurate to O(h⁴), ample for sampled output (measured: 46 000 ->
     // 30 000 evaluations with 1 ms output on the default task).
     sundials::check(ERKStepSetInterpolantDegree(mem, 3), "ERKStepSetInterpolantDegree");
+    if (std::isfinite(options.stop_time_s)) {
+      sundials::check(ERKStepSetStopTime(mem, options.stop_time_s), "ERKStepSetStopTime");
+    }
     if (nroots > 0) {
       sundials::check(ERKStepRootInit(mem, nroots, &Impl::root_callback), "ERKStepRootInit");
     }
@@ -196,6 +207,9 @@ Integrator::Integrator(System& system, double t0, const std::vector<double>& y0,
   sundials::check(CVodeSVtolerances(mem, options.relative_tolerance, m.atol.get()),
                   "CVodeSVtolerances");
   sundials::check(CVodeSetMaxNumSteps(mem, options.max_steps), "CVodeSetMaxNumSteps");
+  if (std::isfinite(options.stop_time_s)) {
+    sundials::check(CVodeSetStopTime(mem, options.stop_time_s), "CVodeSetStopTime");
+  }
   if (adams) {
     m.nonlinear_solver = sundials::check_ptr(SUNNonlinSol_FixedPoint(m.y.get(), 0, m.ctx),
                                              "SUNNonlinSol_FixedPoint");
@@ -251,6 +265,9 @@ void Integrator::restart_after_discontinuity() {
   // state at the switching time. CVodeReInit zeroes the counters, so keep them.
   const Statistics so_far = statistics();
   sundials::check(CVodeReInit(m.mem->get(), m.t_last, m.y.get()), "CVodeReInit");
+  if (std::isfinite(m.options.stop_time_s)) {
+    sundials::check(CVodeSetStopTime(m.mem->get(), m.options.stop_time_s), "CVodeSetStopTime");
+  }
   m.before_reinit = so_far;
 }
 

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <exception>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -27,9 +28,13 @@ enum class Method {
   cvode_adams,  ///< CVODES, variable-order Adams–Moulton with fixed-point iteration
   cvode_bdf,    ///< CVODES, BDF with Newton iteration and a dense direct linear solver
   arkode_erk,   ///< ARKODE ERKStep, an explicit embedded Runge–Kutta pair (see erk_table)
+  /// Dormand–Prince 8(5,3) over fixed-size arrays (util/dop853.hpp): the arm simulator's
+  /// own path for its built-in laws (sim/fast_oracle.hpp). Integrator below refuses it.
+  dop853,
 };
 
-/// Parses "cvode-adams", "cvode-bdf", "arkode-erk"; throws std::invalid_argument otherwise.
+/// Parses "cvode-adams", "cvode-bdf", "arkode-erk", "dop853"; throws std::invalid_argument
+/// otherwise.
 Method parse_method(const std::string& name);
 std::string method_name(Method method);
 
@@ -44,6 +49,10 @@ struct Options {
   /// > 0: ARKODE ERK takes steps of exactly this size (s) without error control, so a
   /// method's order of convergence can be measured; 0: adaptive steps (the tolerances).
   double fixed_step_s = 0.0;
+  /// Finite: no step goes beyond this time, so the state there is the method's own, not
+  /// interpolated back from a step that overshot it (the criterion at t_final is weighted
+  /// by e^t_final and interpolation error there is amplified).
+  double stop_time_s = std::numeric_limits<double>::infinity();
 };
 
 struct Statistics {
