@@ -25,7 +25,7 @@ struct SimulateOptions {
   double relay_epsilon = 1e-3;
   double t_final_s = 10.0;
   double u_max_V = 0.0;
-  std::string integrator = "arkode-erk";
+  std::string integrator = "dop853";
   std::optional<double> rtol;  ///< empty: the simulator's default
   std::string csv_path, plot_path;
   bool json = false;
@@ -53,7 +53,7 @@ int run_simulate(const SimulateOptions& o) {
   options.t_final_s = o.t_final_s;
   options.time_domain_metrics = true;
   if (o.u_max_V > 0) options.max_abs_command_V = o.u_max_V;  // 0: none (checked >= 0)
-  options.integrator.method = ode::parse_method(o.integrator);
+  options.integrator = sim::IntegratorSettings::defaults_for(ode::parse_method(o.integrator));
   if (o.rtol) {
     // A user's rtol keeps the default ratio of absolute to relative tolerance.
     const double ratio =
@@ -162,11 +162,13 @@ void add_simulate_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--u-max", options->u_max_V, "actuator saturation |u| <= u_max (V); 0: none")
       ->check(non_negative_number());
-  cmd->add_option("--integrator", options->integrator, "arkode-erk, cvode-adams or cvode-bdf")
+  cmd->add_option("--integrator", options->integrator,
+                  "dop853 (default: the fast path for pd and mpid; other laws run arkode-erk), "
+                  "arkode-erk, cvode-adams or cvode-bdf")
       ->capture_default_str();
   cmd->add_option_function<double>(
          "--rtol", [options](const double& rtol) { options->rtol = rtol; },
-         "relative tolerance (default 1e-8)")
+         "relative tolerance (default 1e-5 for dop853, 1e-8 for the SUNDIALS methods)")
       ->check(positive_number());
   cmd->add_option("--csv", options->csv_path, "write the trajectories (1 ms samples) to CSV");
   cmd->add_option("--plot", options->plot_path, "plot the responses (.png or .svg)");

@@ -83,13 +83,13 @@ int main() {
   // --integrator: BDF reproduces DESIGN §4's check value.
   {
     const nlohmann::json bdf = simulate_json("--kvc 0 --integrator cvode-bdf");
-    const nlohmann::json erk = simulate_json("--kvc 0");
+    const nlohmann::json erk = simulate_json("--kvc 0");  // the default, dop853
     const double c = number(bdf, "criterion");
-    std::printf("cvode-bdf: C(0) = %.9g (%g RHS evaluations); arkode-erk: %.9g (%g)\n", c,
+    std::printf("cvode-bdf: C(0) = %.9g (%g RHS evaluations); dop853: %.9g (%g)\n", c,
                 number(bdf, "rhs_evaluations"), number(erk, "criterion"),
                 number(erk, "rhs_evaluations"));
     CHECK(bdf.value("integrator", "") == "cvode-bdf");
-    CHECK(erk.value("integrator", "") == "arkode-erk");
+    CHECK(erk.value("integrator", "") == "dop853");
     CHECK_NEAR(c, 6.24308e-3, 1e-6, 0.5e-8);
     // Another method really ran: its cost differs.
     CHECK(number(bdf, "rhs_evaluations") != number(erk, "rhs_evaluations"));
@@ -99,11 +99,11 @@ int main() {
   {
     const nlohmann::json base = simulate_json("--kvc 2e5");
     const nlohmann::json tight = simulate_json("--kvc 2e5 --rtol 1e-10");
-    const nlohmann::json loose = simulate_json("--kvc 2e5 --rtol 1e-5");
+    const nlohmann::json loose = simulate_json("--kvc 2e5 --rtol 1e-3");
     const double n_base = number(base, "rhs_evaluations"),
                  n_tight = number(tight, "rhs_evaluations"),
                  n_loose = number(loose, "rhs_evaluations");
-    std::printf("--rtol 1e-5 / default 1e-8 / 1e-10: %g / %g / %g RHS evaluations\n", n_loose,
+    std::printf("--rtol 1e-3 / default 1e-5 / 1e-10: %g / %g / %g RHS evaluations\n", n_loose,
                 n_base, n_tight);
     CHECK(n_tight > 1.5 * n_base);  // measured: see the printout
     CHECK(n_loose < 0.5 * n_base);

@@ -21,3 +21,5 @@ flextune_add_cli_failure_test(cli_simulate_horizon_too_short unit
 flextune_add_cli_failure_test(cli_simulate_zero_step unit
   "theta_ref_rad = 0: must be non-zero" simulate --theta-ref-deg 0)
 flextune_add_test(test_time_domain_metrics integration test_time_domain_metrics.cpp)
+flextune_add_test(test_fast_oracle integration test_fast_oracle.cpp)
+flextune_add_test(test_fast_metrics integration test_fast_metrics.cpp)

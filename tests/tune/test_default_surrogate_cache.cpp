@@ -43,8 +43,10 @@ int main() {
   const nlohmann::json recipe = tune::default_surrogate_recipe(base);
   CHECK(recipe["data"]["law"] == "mpid");
   CHECK(recipe["data"]["t_final_s"] == 10.0);
-  CHECK(recipe["data"]["integrator"]["relative_tolerance"] == 1e-8);
-  CHECK(recipe["data"]["integrator"]["method"] == "arkode-erk");
+  // dop853 since issue 13 (ARKODE at 1e-8 before): a model cached from the old oracle has
+  // another key, and its recorded recipe differs, so it is rebuilt, not reused.
+  CHECK(recipe["data"]["integrator"]["relative_tolerance"] == 1e-5);
+  CHECK(recipe["data"]["integrator"]["method"] == "dop853");
   CHECK(recipe["data"]["plant"]["N"] == 2);
   CHECK(recipe["training"]["hidden"] == nlohmann::json({8, 8, 8}));
   const std::string key = tune::cache_key(recipe);

@@ -45,6 +45,7 @@ class PdLaw final : public ControlLaw {
   PdLaw(double kp, double kd);
   double command(const Signals& s) const override { return kp_ * s.e_rad + kd_ * s.e_dot_rad_s; }
   std::string name() const override { return "pd"; }
+  Gains gains() const { return {kp_, kd_, 0.0}; }
 
  private:
   double kp_, kd_;
@@ -62,6 +63,7 @@ class MpidLaw final : public ControlLaw {
            kvc_ * (s.delta_m < 0 ? -s.delta_m : s.delta_m) * s.delta_dot_m_s;
   }
   std::string name() const override { return "mpid"; }
+  Gains gains() const { return {kp_, kd_, kvc_}; }
 
  private:
   double kp_, kd_, kvc_;

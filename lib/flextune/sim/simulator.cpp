@@ -1,10 +1,12 @@
 #include <flextune/criterion/step_metrics.hpp>
 #include <flextune/sim/arm_dynamics.hpp>
+#include <flextune/sim/fast_oracle.hpp>
 #include <flextune/sim/simulator.hpp>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -23,8 +25,33 @@
 //    tolerance 1e-10 per radian of move gave a worst error of 5.8e-7 (Dormand–Prince at
 //    the same settings: 1.3e-6, and 40 % slower). It is the default.
 // All three integrators stay available (IntegratorSettings::method) for cross-checking.
+// Since issue 13 the default is dop853 (sim/fast_oracle.hpp, 12× faster at N = 2 and
+// within 1e-7 on random tasks) for the built-in laws pd and mpid; the paragraphs above
+// describe the SUNDIALS path, which runs every other law (sundials_equivalent()) and
+// whatever --integrator names.
 
 namespace flextune::sim {
+
+IntegratorSettings IntegratorSettings::defaults_for(ode::Method method) {
+  IntegratorSettings s;
+  s.method = method;
+  if (method != ode::Method::dop853) {
+    s.relative_tolerance = kSundialsRelativeTolerance;
+    s.absolute_tolerance = kSundialsAbsoluteTolerance;
+  }
+  return s;
+}
+
+IntegratorSettings IntegratorSettings::sundials_equivalent() const {
+  if (method != ode::Method::dop853) return *this;
+  IntegratorSettings s = *this;
+  s.method = ode::Method::arkode_erk;
+  s.relative_tolerance =
+      kSundialsRelativeTolerance * (relative_tolerance / kDop853RelativeTolerance);
+  s.absolute_tolerance =
+      kSundialsAbsoluteTolerance * (absolute_tolerance / kDop853AbsoluteTolerance);
+  return s;
+}
 
 IntegratorSettings IntegratorSettings::tightened(double factor) const {
   IntegratorSettings s = *this;
@@ -110,7 +137,14 @@ class Observer {
   void observe(double t, const double* y, bool metrics, bool store) {
     const control::Signals s = signals_of(model_, options_.theta_ref_rad, t, y);
     const double u = dynamics_.command(t, y);
-    if (metrics) metrics_->add(t, s.theta_rad, u, s.delta_m);
+    if (metrics) {
+      metrics_->add(t, s.theta_rad, u, s.delta_m);
+      const double x = s.theta_rad / options_.theta_ref_rad;
+      peak_x_ = std::max(peak_x_, x);
+      peak_abs_u_ = std::max(peak_abs_u_, std::fabs(u));
+      peak_abs_delta_ = std::max(peak_abs_delta_, std::fabs(s.delta_m));
+      reached_90_ = reached_90_ || x >= 0.9;
+    }
     if (store) {
       Trajectory& tr = result_.trajectory;
       tr.t_s.push_back(t);
@@ -126,9 +160,35 @@ class Observer {
     }
   }
 
+  /// What the samples of a step with these bounds can change: until the rise is complete
+  /// every sample counts (its time interpolates between neighbours); then a sample
+  /// outside the band or a new peak of |u| or |δ| needs the step observed, a new peak of
+  /// θ only its deferred look (fast::StepUse::peak_only); otherwise none.
+  fast::StepUse step_use(const fast::StepBounds& b) const {
+    if (!reached_90_) return fast::StepUse::observe;
+    const double ref = options_.theta_ref_rad;
+    const double band = options_.settling_band_fraction * std::fabs(ref);
+    if (std::fabs(ref - b.theta_lo_rad) > band || std::fabs(ref - b.theta_hi_rad) > band ||
+        b.abs_u_hi_V >= peak_abs_u_ || b.abs_delta_hi_m >= peak_abs_delta_) {
+      return fast::StepUse::observe;
+    }
+    return x_high(b) >= peak_x_ ? fast::StepUse::peak_only : fast::StepUse::skip;
+  }
+
+  /// A deferred step's samples at `times` (in (t0, t1)), for the peak of θ only.
+  template <class Times>
+  void deferred_peak(const fast::StepBounds& b, const Times& times,
+                     const std::function<const double*(double)>& state_at) {
+    if (x_high(b) < peak_x_) return;
+    for (double t : times) peak_x_ = std::max(peak_x_, state_at(t)[0] / options_.theta_ref_rad);
+  }
+
   void finish(Criteria& c) const {
     if (!metrics_) return;
-    const criterion::StepMetrics m = metrics_->finish();
+    criterion::StepMetrics m = metrics_->finish();
+    // The peak with the deferred steps' samples (StepMetrics' own formulas).
+    m.peak_theta_rad = peak_x_ * options_.theta_ref_rad;
+    m.overshoot_percent = std::max(0.0, 100.0 * (peak_x_ - 1.0));
     c.settling_time_s = m.settling_time_s;
     c.overshoot_percent = m.overshoot_percent;
     c.rise_time_s = m.rise_time_s;
@@ -144,6 +204,13 @@ class Observer {
   const SimulationOptions& options_;
   SimulationResult& result_;
   std::optional<criterion::StepMetricsAccumulator> metrics_;
+  double peak_x_ = -std::numeric_limits<double>::infinity(), peak_abs_u_ = 0, peak_abs_delta_ = 0;
+  bool reached_90_ = false;
+
+  double x_high(const fast::StepBounds& b) const {
+    return std::max(b.theta_lo_rad / options_.theta_ref_rad,
+                    b.theta_hi_rad / options_.theta_ref_rad);
+  }
 };
 
 bool all_finite(const double* y, int n) {
@@ -161,72 +228,34 @@ std::string describe_divergence(const char* what, double t) {
   return out.str();
 }
 
-}  // namespace
-
-SimulationResult simulate(const plant::ArmModel& model, const control::ControlLaw& law,
-                          const SimulationOptions& options) {
-  options.validate(model);
-  const auto start = std::chrono::steady_clock::now();
-  const int n = model.dof();
-
-  const ArmDynamics::Limits limits{
-      options.max_abs_error_rad,
-      options.max_abs_deflection_fraction_of_length * model.params.link_length_m,
-      options.max_abs_command_V};
-  ArmDynamics dynamics(model, law, options.theta_ref_rad, limits, options.secondary_criteria);
-
-  std::vector<double> y0(dynamics.size(), 0.0);
-  for (int i = 0; i < n; ++i) {
-    if (!options.initial_positions.empty()) y0[i] = options.initial_positions[i];
-    if (!options.initial_rates.empty()) y0[n + i] = options.initial_rates[i];
-  }
-
+// The SUNDIALS path: integrates with `settings` from y0, stopping at every observation
+// target (next_target) and at the roots; leaves the end time, state and integrals.
+template <class NextTarget, class Observe>
+void run_sundials(ArmDynamics& dynamics, const IntegratorSettings& settings,
+                  const SimulationOptions& options, const std::vector<double>& y0,
+                  NextTarget&& next_target, Observe&& observe, SimulationResult& result, double& t,
+                  std::vector<double>& y_end, std::vector<double>& integrals) {
+  const int n = dynamics.dof();
   ode::Options ode_options;
-  ode_options.method = options.integrator.method;
-  ode_options.erk_table = options.integrator.erk_table;
-  ode_options.relative_tolerance = options.integrator.relative_tolerance;
+  ode_options.method = settings.method;
+  ode_options.erk_table = settings.erk_table;
+  ode_options.relative_tolerance = settings.relative_tolerance;
   // For a linear arm the whole response scales with θref (the criterion with θref²), so
   // the absolute tolerances scale with it too: the relative accuracy of the criterion is
   // then the same for a 5° move as for a 25° one.
   const double move = std::max(std::fabs(options.theta_ref_rad), 1e-2);
-  const double state_atol = options.integrator.absolute_tolerance * move;
+  const double state_atol = settings.absolute_tolerance * move;
   ode_options.absolute_tolerance.assign(dynamics.size(), state_atol);
   for (int i = 2 * n; i < dynamics.size(); ++i) {
     ode_options.absolute_tolerance[i] = state_atol * move * 1e-3;
   }
-  ode_options.max_steps = options.integrator.max_steps;
+  ode_options.max_steps = settings.max_steps;
+  ode_options.stop_time_s = options.t_final_s;
   ode::Integrator integrator(dynamics, 0.0, y0, ode_options);
 
-  SimulationResult result;
-  Observer observer(model, dynamics, options, result);
   const double t_final = options.t_final_s;
-  const bool store = options.sample_interval_s > 0;
-  const bool metrics = options.time_domain_metrics;
-  // Metrics are observed at k·metrics_interval_s (§9's grid, t_final included), samples
-  // stored at i·sample_interval_s; both computed, not accumulated, so there is no drift.
-  // The integrator is stopped at whichever comes next.
   const double time_eps = 1e-9 * t_final;
-  long next_metric = 0, next_sample = 0;
-  auto metric_time = [&](long i) { return std::min(t_final, i * options.metrics_interval_s); };
-  auto sample_time = [&](long i) { return std::min(t_final, i * options.sample_interval_s); };
-  auto next_target = [&] {
-    double target = t_final;
-    if (metrics) target = std::min(target, metric_time(next_metric));
-    if (store) target = std::min(target, sample_time(next_sample));
-    return target;
-  };
-  auto observe = [&](double t, const double* y) {
-    const bool at_metric = metrics && t >= metric_time(next_metric) - time_eps;
-    if (at_metric) ++next_metric;
-    const bool take = store && t >= sample_time(next_sample) - time_eps;
-    if (take) ++next_sample;
-    if (at_metric || take) observer.observe(t, y, at_metric, take);
-  };
-  observe(0.0, y0.data());
-
-  result.stable = true;
-  result.reason = "completed";
-  double t = 0.0, last_switch_t = -1.0, window_start_t = 0.0;
+  double last_switch_t = -1.0, window_start_t = 0.0;
   int switches_in_window = 0;
   constexpr double kChatterWindow_s = 1e-3;
   constexpr int kMaxSwitchesPerWindow = 200;
@@ -278,14 +307,127 @@ SimulationResult simulate(const plant::ArmModel& model, const control::ControlLa
   }
 
   const double* y = integrator.state();
-  const double* q = y + 2 * n;
+  y_end.assign(y, y + 2 * n);
+  integrals.assign(y + 2 * n, y + dynamics.size());
+  const ode::Statistics stats = integrator.statistics();
+  result.rhs_evaluations = stats.rhs_evaluations;
+  result.steps = stats.steps;
+}
+
+}  // namespace
+
+SimulationResult simulate(const plant::ArmModel& model, const control::ControlLaw& law,
+                          const SimulationOptions& options) {
+  options.validate(model);
+  const auto start = std::chrono::steady_clock::now();
+  const int n = model.dof();
+
+  const ArmDynamics::Limits limits{
+      options.max_abs_error_rad,
+      options.max_abs_deflection_fraction_of_length * model.params.link_length_m,
+      options.max_abs_command_V};
+  ArmDynamics dynamics(model, law, options.theta_ref_rad, limits, options.secondary_criteria);
+
+  std::vector<double> y0(dynamics.size(), 0.0);
+  for (int i = 0; i < n; ++i) {
+    if (!options.initial_positions.empty()) y0[i] = options.initial_positions[i];
+    if (!options.initial_rates.empty()) y0[n + i] = options.initial_rates[i];
+  }
+
+  SimulationResult result;
+  Observer observer(model, dynamics, options, result);
+  const double t_final = options.t_final_s;
+  const bool store = options.sample_interval_s > 0;
+  const bool metrics = options.time_domain_metrics;
+  // Metrics are observed at k·metrics_interval_s (§9's grid, t_final included), samples
+  // stored at i·sample_interval_s; both computed, not accumulated, so there is no drift.
+  // The integrator is stopped (SUNDIALS) or interpolated (dop853) at whichever comes next.
+  const double time_eps = 1e-9 * t_final;
+  long next_metric = 0, next_sample = 0;
+  auto metric_time = [&](long i) { return std::min(t_final, i * options.metrics_interval_s); };
+  auto sample_time = [&](long i) { return std::min(t_final, i * options.sample_interval_s); };
+  auto next_target = [&] {
+    double target = t_final;
+    if (metrics) target = std::min(target, metric_time(next_metric));
+    if (store) target = std::min(target, sample_time(next_sample));
+    return target;
+  };
+  auto observe = [&](double t, const double* y) {
+    const bool at_metric = metrics && t >= metric_time(next_metric) - time_eps;
+    if (at_metric) ++next_metric;
+    const bool take = store && t >= sample_time(next_sample) - time_eps;
+    if (take) ++next_sample;
+    if (at_metric || take) observer.observe(t, y, at_metric, take);
+  };
+  observe(0.0, y0.data());
+
+  result.stable = true;
+  result.reason = "completed";
+  double t = 0.0;
+  std::vector<double> y_end;
+  std::vector<double> integrals;
+  const std::optional<control::Gains> fast_gains =
+      options.integrator.method == ode::Method::dop853 ? fast::supported_gains(law) : std::nullopt;
+  if (fast_gains) {
+    bool final_observed = false;
+    fast::Observation observation{[&] {
+                                    return final_observed || !(metrics || store)
+                                               ? std::numeric_limits<double>::infinity()
+                                               : next_target();
+                                  },
+                                  [&](double t_obs, const double* y) {
+                                    observe(t_obs, y);
+                                    if (t_obs >= t_final - time_eps) final_observed = true;
+                                  },
+                                  nullptr, nullptr, nullptr};
+    // Metrics alone (no stored trajectory): steps that cannot change them go unobserved,
+    // so a run costs about what the criterion alone does (10 000 grid points otherwise).
+    if (metrics && !store) {
+      observation.step_use = [&](const fast::StepBounds& b) { return observer.step_use(b); };
+      observation.skip_before = [&](double t_s) {
+        while (metric_time(next_metric) < t_s) ++next_metric;
+      };
+      observation.deferred_peak = [&](double t0, double t1, const fast::StepBounds& b,
+                                      const std::function<const double*(double)>& state_at) {
+        std::vector<double> times;
+        const double dt = options.metrics_interval_s;
+        for (long i = static_cast<long>(std::floor(t0 / dt)); i * dt < t1 - time_eps; ++i) {
+          if (i * dt > t0 + time_eps) times.push_back(i * dt);
+        }
+        observer.deferred_peak(b, times, state_at);
+      };
+    }
+    fast::Outcome out =
+        fast::run(model, *fast_gains, options, y0, metrics || store ? &observation : nullptr);
+    t = out.t_end_s;
+    if (!out.stable) {
+      result.stable = false;
+      result.reason = out.solver_failure ? "solver failure (" + out.stop_reason + ")"
+                                         : describe_divergence(out.stop_reason.c_str(), t);
+    }
+    y_end = std::move(out.state);
+    integrals = std::move(out.integrals);
+    result.rhs_evaluations = out.rhs_evaluations;
+    result.steps = out.steps;
+  } else {
+    // SUNDIALS: the method asked for, or (dop853 asked for a law it does not take) the
+    // equivalent ARKODE settings.
+    const IntegratorSettings settings = options.integrator.method == ode::Method::dop853
+                                            ? options.integrator.sundials_equivalent()
+                                            : options.integrator;
+    run_sundials(dynamics, settings, options, y0, next_target, observe, result, t, y_end,
+                 integrals);
+  }
+
+  const double* y = y_end.data();
   Criteria& c = result.criteria;
-  c.criterion = result.stable ? q[kWeightedDeltaSq] : std::numeric_limits<double>::infinity();
-  if (dynamics.integral_count() == kIntegralCount) {
-    c.integral_delta_sq = q[kDeltaSq];
-    c.integral_t_delta_sq = q[kTimeDeltaSq];
-    c.ise_error = q[kErrorSq];
-    c.itae_error = q[kTimeAbsError];
+  c.criterion =
+      result.stable ? integrals[kWeightedDeltaSq] : std::numeric_limits<double>::infinity();
+  if (integrals.size() == static_cast<std::size_t>(kIntegralCount)) {
+    c.integral_delta_sq = integrals[kDeltaSq];
+    c.integral_t_delta_sq = integrals[kTimeDeltaSq];
+    c.ise_error = integrals[kErrorSq];
+    c.itae_error = integrals[kTimeAbsError];
   }
   observer.finish(c);
   result.t_end_s = t;
@@ -294,9 +436,6 @@ SimulationResult simulate(const plant::ArmModel& model, const control::ControlLa
   c.final_error_rad = final_error;
   result.settled = result.stable && options.theta_ref_rad != 0 &&
                    final_error <= options.settling_band_fraction * std::fabs(options.theta_ref_rad);
-  const ode::Statistics stats = integrator.statistics();
-  result.rhs_evaluations = stats.rhs_evaluations;
-  result.steps = stats.steps;
   result.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

@@ -13,18 +13,35 @@
 
 namespace flextune::sim {
 
-/// Integrator settings. The defaults were chosen by measurement (see simulator.cpp):
-/// they give the criterion to better than 1e-6 relative against a 100× tighter run.
+/// Integrator settings. The defaults were chosen by measurement (simulator.cpp,
+/// fast_oracle.hpp): dop853, the fast path, for the built-in laws pd and mpid; a law it
+/// does not take (mpid-relay, a user's own) runs on SUNDIALS with sundials_equivalent().
+/// Both give the criterion to better than 1e-6 relative against a tight reference.
 struct IntegratorSettings {
-  ode::Method method = ode::Method::arkode_erk;
+  ode::Method method = ode::Method::dop853;
+  /// ARKODE ERK table by its SUNDIALS name (arkode-erk only).
   std::string erk_table = "ARKODE_CASH_KARP_6_4_5";
-  double relative_tolerance = 1e-8;
+  double relative_tolerance = kDop853RelativeTolerance;
   /// Absolute tolerance on the states (rad, m, rad/s, m/s) per radian of |θref| (at least
-  /// 0.01 rad); the integrals get it times |θref|·1e-3. Small, because late deflections,
-  /// weighted by eᵗ, decide the criterion.
-  double absolute_tolerance = 1e-10;
+  /// 0.01 rad); for SUNDIALS the integrals get it times |θref|·1e-3 (dop853 leaves them
+  /// out of the error norm). Small, because late deflections, weighted by eᵗ, decide the
+  /// criterion.
+  double absolute_tolerance = kDop853AbsoluteTolerance;
   long max_steps = 1000000;
 
+  static constexpr double kDop853RelativeTolerance = 1e-5;
+  static constexpr double kDop853AbsoluteTolerance = 1e-6;
+  /// ARKODE Cash–Karp's (the default before dop853; simulator.cpp says why).
+  static constexpr double kSundialsRelativeTolerance = 1e-8;
+  static constexpr double kSundialsAbsoluteTolerance = 1e-10;
+
+  /// The defaults for `method`: dop853's tolerances above, or for a SUNDIALS method the
+  /// SUNDIALS ones (Cash–Karp table for arkode-erk).
+  static IntegratorSettings defaults_for(ode::Method method);
+  /// What a dop853 setting runs on SUNDIALS (a law the fast path does not take):
+  /// arkode-erk, Cash–Karp, with the SUNDIALS tolerances scaled by the factor by which
+  /// these differ from dop853's defaults. Other methods: unchanged.
+  IntegratorSettings sundials_equivalent() const;
   /// The same settings with both tolerances divided by `factor` (accuracy studies).
   IntegratorSettings tightened(double factor) const;
 };
