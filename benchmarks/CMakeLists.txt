@@ -2,6 +2,8 @@
 #   ./build/benchmarks/bench_simulation --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 add_executable(bench_simulation bench_simulation.cpp)
 target_link_libraries(bench_simulation PRIVATE flextune::flextune benchmark::benchmark)
+# The accuracy counter uses the tests' reference run.
+target_include_directories(bench_simulation PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_options(bench_simulation PRIVATE -Wall -Wextra)
 
 file(GLOB bench_snippets CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
@@ -29,3 +31,11 @@ target_compile_options(tune_requirements PRIVATE -Wall -Wextra)
 add_executable(metric_surrogate metric_surrogate.cpp)
 target_link_libraries(metric_surrogate PRIVATE flextune::flextune)
 target_compile_options(metric_surrogate PRIVATE -Wall -Wextra)
+
+# The oracle's accuracy on random tasks against the ARKODE reference with the kink located
+# (chooses dop853's default tolerances; fast_oracle.hpp and docs/performance.md):
+#   ./build/benchmarks/oracle_accuracy [seed] [tasks] [modes] [method] [rtol] [atol]
+add_executable(oracle_accuracy oracle_accuracy.cpp)
+target_link_libraries(oracle_accuracy PRIVATE flextune::flextune)
+target_include_directories(oracle_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_options(oracle_accuracy PRIVATE -Wall -Wextra)
