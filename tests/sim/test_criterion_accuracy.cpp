@@ -82,9 +82,11 @@ int main() {
 
   // Independent integrators agree.
   const Task t{24, 0.5, 600, 400, 2e5};
-  sim::IntegratorSettings adams = defaults.tightened(100), bdf = defaults.tightened(100);
-  adams.method = ode::Method::cvode_adams;
-  bdf.method = ode::Method::cvode_bdf;
+  // Each at its own defaults, 100× tighter (dop853's default is 1e-5, the SUNDIALS ones 1e-8).
+  const sim::IntegratorSettings adams =
+      sim::IntegratorSettings::defaults_for(ode::Method::cvode_adams).tightened(100);
+  const sim::IntegratorSettings bdf =
+      sim::IntegratorSettings::defaults_for(ode::Method::cvode_bdf).tightened(100);
   const double c_erk = criterion(t, defaults.tightened(100));
   CHECK_NEAR(criterion(t, adams), c_erk, 1e-6, 0);
   CHECK_NEAR(criterion(t, bdf), c_erk, 1e-6, 0);

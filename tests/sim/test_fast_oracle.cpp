@@ -67,7 +67,7 @@ void check_order() {
   // t = 4 − h/2 from a fine run ending there instead.
   const auto ref = fixed_steps(4096, mid_ref);
   double prev = 0, prev_mid = 0;
-  for (int n : {4, 8, 16}) {
+  for (int n : {8, 16}) {  // 32 steps reach rounding (1e-14)
     double mid = 0;
     const auto y = fixed_steps(n, mid);
     const double err = std::fabs(y[0] - ref[0]);

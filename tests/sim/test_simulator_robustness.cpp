@@ -191,14 +191,20 @@ int main() {
     CHECK(std::fabs(theta_free[saturated - 1] - theta_rk4[saturated - 1]) >
           1.0 * theta_rk4[saturated - 1]);
 
-    // The clamp in the law instead of the options: the same motion throughout.
+    // The clamp in the law instead of the options: the same motion throughout. A user's
+    // law runs on SUNDIALS, so the options' clamp is compared on the same integrator.
     sim::SimulationOptions unlimited = sat;
     unlimited.max_abs_command_V = std::numeric_limits<double>::infinity();
+    unlimited.integrator = unlimited.integrator.sundials_equivalent();
     const sim::SimulationResult by_law = sim::simulate(m, SaturatedLaw(mpid, u_max_V), unlimited);
+    sim::SimulationOptions sat_sundials = sat;
+    sat_sundials.integrator = unlimited.integrator;
+    const sim::SimulationResult limited_sundials = sim::simulate(m, mpid, sat_sundials);
     CHECK(by_law.trajectory.size() == tr.size());
-    for (std::size_t k = 0; k < tr.size() && k < by_law.trajectory.size(); k += 250) {
-      CHECK_NEAR(tr.theta_rad[k], by_law.trajectory.theta_rad[k], 1e-7, 1e-10);
-      CHECK_NEAR(tr.delta_m[k], by_law.trajectory.delta_m[k], 1e-5, 1e-9);
+    const sim::Trajectory& ts = limited_sundials.trajectory;
+    for (std::size_t k = 0; k < ts.size() && k < by_law.trajectory.size(); k += 250) {
+      CHECK_NEAR(ts.theta_rad[k], by_law.trajectory.theta_rad[k], 1e-7, 1e-10);
+      CHECK_NEAR(ts.delta_m[k], by_law.trajectory.delta_m[k], 1e-5, 1e-9);
     }
     CHECK_NEAR(limited.criteria.criterion, by_law.criteria.criterion, 1e-6, 0);
     // …and saturation changes the answer: u_max = 50 V is not a no-op on this task.

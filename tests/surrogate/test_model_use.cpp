@@ -1,9 +1,9 @@
 // surrogate::model_mismatch / check_model_use: a model is compared with the setting it is
 // used in, field by field in a fixed order, and the first difference is named with both
 // values; a missing record is a difference; the payload (a model input) is not compared.
-// The fixture is tests/surrogate/data/model.json (default arm, law mpid, 10 s, integrator
-// arkode-erk at its defaults: the default before dop853), with its record edited here where
-// a case needs it.
+// The fixture is tests/surrogate/data/model.json (default arm, law mpid, 10 s, default
+// integrator: its record says dop853 since issue 13, though its numbers were fitted to
+// ARKODE's, which agree to 1e-7), with its record edited here where a case needs it.
 #include <flextune/io/json_file.hpp>
 #include <flextune/surrogate/model_use.hpp>
 
@@ -25,16 +25,21 @@ int main() {
     return Model::from_json(j, "edited.json");
   };
 
-  // A model from the ARKODE oracle is not taken for one of the dop853 oracle (the default
-  // since issue 13): same criterion to 1e-6, but another computation.
-  CHECK(model_mismatch(model, ModelUse{}) ==
-        "model.json was trained for integrator method = 'arkode-erk', this run uses "
-        "method = 'dop853'");
+  // A model recorded for the ARKODE oracle (the default before issue 13) is not taken for
+  // the dop853 one: the same criterion to 1e-6, but another computation.
+  {
+    const Model old = edited([](nlohmann::json& d) {
+      d["integrator"]["method"] = "arkode-erk";
+      d["integrator"]["relative_tolerance"] = 1e-8;
+      d["integrator"]["absolute_tolerance"] = 1e-10;
+    });
+    CHECK(model_mismatch(old, ModelUse{}) ==
+          "edited.json was trained for integrator method = 'arkode-erk', this run uses "
+          "method = 'dop853'");
+  }
 
   // The setting it was made for, whatever the payload.
-  ModelUse old_oracle;
-  old_oracle.integrator = sim::IntegratorSettings::defaults_for(ode::Method::arkode_erk);
-  ModelUse use = old_oracle;
+  ModelUse use;
   CHECK(model_mismatch(model, use) == "");
   use.arm.payload_mass_kg = 0.3;
   CHECK(model_mismatch(model, use) == "");
@@ -42,39 +47,39 @@ int main() {
 
   // Each kind of difference, named with both values.
   {
-    ModelUse u = old_oracle;
+    ModelUse u;
     u.integrator.relative_tolerance = 1e-6;
     CHECK(model_mismatch(model, u) ==
-          "model.json was trained for integrator relative_tolerance = 1e-08, this run uses "
+          "model.json was trained for integrator relative_tolerance = 1e-05, this run uses "
           "relative_tolerance = 1e-06");
   }
   {
-    ModelUse u = old_oracle;
+    ModelUse u;
     u.integrator.method = ode::Method::cvode_bdf;
     CHECK(model_mismatch(model, u) ==
-          "model.json was trained for integrator method = 'arkode-erk', this run uses "
+          "model.json was trained for integrator method = 'dop853', this run uses "
           "method = 'cvode-bdf'");
   }
   {
-    ModelUse u = old_oracle;
+    ModelUse u;
     u.integrator.erk_table = "ARKODE_VERNER_8_5_6";
     CHECK_THROWS_WITH(check_model_use(model, u, false), "integrator erk_table");
   }
   {
-    ModelUse u = old_oracle;
+    ModelUse u;
     u.t_final_s = 20;
     CHECK(model_mismatch(model, u) ==
           "model.json was trained for horizon t_final_s = 10 s, this run uses 20 s");
   }
   {
-    ModelUse u = old_oracle;
+    ModelUse u;
     u.arm.payload_inertia_kg_m2 = 1e-3;
     CHECK(model_mismatch(model, u) ==
           "model.json was trained for plant Jt = 0, this run uses Jt = 0.001");
   }
   // The first difference, in the documented order: the plant before the law.
   {
-    ModelUse u = old_oracle;
+    ModelUse u;
     u.law = "pd";
     u.arm.flexural_rigidity_N_m2 = 12.6;
     CHECK(model_mismatch(model, u) ==
@@ -97,7 +102,7 @@ int main() {
   // The actuator limit, compared last. The fixture's data set is of format 1, which had no
   // limit: it counts as made without one.
   {
-    ModelUse u = old_oracle;
+    ModelUse u;
     u.max_abs_command_V = 300;
     CHECK(model_mismatch(model, u) ==
           "model.json was trained for actuator limit u_max_V = none, this run uses 300 V");
@@ -128,7 +133,7 @@ int main() {
 
   // Refused with the way round it; allowed, the same sentence comes back as a warning.
   {
-    ModelUse u = old_oracle;
+    ModelUse u;
     u.law = "pd";
     CHECK_THROWS(check_model_use(model, u, false), std::invalid_argument);
     CHECK_THROWS_WITH(check_model_use(model, u, false),
