@@ -2,7 +2,8 @@
 // used in, field by field in a fixed order, and the first difference is named with both
 // values; a missing record is a difference; the payload (a model input) is not compared.
 // The fixture is tests/surrogate/data/model.json (default arm, law mpid, 10 s, default
-// integrator), with its record edited here where a case needs it.
+// integrator: its record says dop853 since issue 13, though its numbers were fitted to
+// ARKODE's, which agree to 1e-7), with its record edited here where a case needs it.
 #include <flextune/io/json_file.hpp>
 #include <flextune/surrogate/model_use.hpp>
 
@@ -24,6 +25,19 @@ int main() {
     return Model::from_json(j, "edited.json");
   };
 
+  // A model recorded for the ARKODE oracle (the default before issue 13) is not taken for
+  // the dop853 one: the same criterion to 1e-6, but another computation.
+  {
+    const Model old = edited([](nlohmann::json& d) {
+      d["integrator"]["method"] = "arkode-erk";
+      d["integrator"]["relative_tolerance"] = 1e-8;
+      d["integrator"]["absolute_tolerance"] = 1e-10;
+    });
+    CHECK(model_mismatch(old, ModelUse{}) ==
+          "edited.json was trained for integrator method = 'arkode-erk', this run uses "
+          "method = 'dop853'");
+  }
+
   // The setting it was made for, whatever the payload.
   ModelUse use;
   CHECK(model_mismatch(model, use) == "");
@@ -36,14 +50,14 @@ int main() {
     ModelUse u;
     u.integrator.relative_tolerance = 1e-6;
     CHECK(model_mismatch(model, u) ==
-          "model.json was trained for integrator relative_tolerance = 1e-08, this run uses "
+          "model.json was trained for integrator relative_tolerance = 1e-05, this run uses "
           "relative_tolerance = 1e-06");
   }
   {
     ModelUse u;
     u.integrator.method = ode::Method::cvode_bdf;
     CHECK(model_mismatch(model, u) ==
-          "model.json was trained for integrator method = 'arkode-erk', this run uses "
+          "model.json was trained for integrator method = 'dop853', this run uses "
           "method = 'cvode-bdf'");
   }
   {
