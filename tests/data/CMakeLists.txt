@@ -9,3 +9,8 @@ flextune_add_test(test_generate_failures integration test_generate_failures.cpp)
 # Metric columns and the actuator limit, generated, resumed and refused (about 50 runs with
 # every metric observed).
 flextune_add_test(test_generate_metrics integration test_generate_metrics.cpp)
+# Job-array parts: ranges, parsing, the farms' guided chunk sizes.
+flextune_add_test(test_shard unit test_shard.cpp)
+# Parts generated (one interrupted and resumed) and merged into the unsharded file, byte for
+# byte; refused merges (about 80 oracle runs).
+flextune_add_test(test_shard_merge integration test_shard_merge.cpp)

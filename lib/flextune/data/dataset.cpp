@@ -1,5 +1,6 @@
 #include <flextune/data/dataset.hpp>
 
+#include <flextune/data/shard.hpp>
 #include <flextune/io/atomic_file.hpp>
 #include <flextune/io/csv.hpp>
 #include <flextune/io/json_file.hpp>
@@ -20,7 +21,13 @@ std::size_t Dataset::stable_count() const {
 std::size_t Dataset::missing_rows() const {
   if (!provenance.is_object() || !provenance.contains("n") || !provenance["n"].is_number_integer())
     return 0;
-  const auto n = provenance["n"].get<std::int64_t>();
+  auto n = provenance["n"].get<std::int64_t>();
+  // A part of a sharded run promises its own rows only.
+  if (provenance.contains("shard")) {
+    const Shard s = shard_of(provenance, source);
+    n = static_cast<std::int64_t>(s.end(static_cast<std::size_t>(n)) -
+                                  s.first(static_cast<std::size_t>(n)));
+  }
   return n > static_cast<std::int64_t>(size()) ? static_cast<std::size_t>(n) - size() : 0;
 }
 

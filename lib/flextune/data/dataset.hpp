@@ -56,7 +56,8 @@ struct Dataset {
 
   std::size_t size() const { return inputs.size(); }
   std::size_t stable_count() const;
-  /// Rows the sidecar promises (n) minus rows present; 0 without a sidecar.
+  /// Rows the sidecar promises (n, or a shard's rows) minus rows present; 0 without a
+  /// sidecar.
   std::size_t missing_rows() const;
   /// The values of the metric column `name` (one per row), or nullptr when there is none.
   const std::vector<double>* metric_column(std::string_view name) const;

@@ -63,6 +63,7 @@ void GenerateOptions::validate() const {
   if (design == DesignKind::sobol && domain.size() > kSobolMaxDimensions) {
     throw std::invalid_argument("sobol design: too many dimensions");
   }
+  shard.validate(n);
   plant.validate();
   (void)control::make_law(law, control::Gains{});  // throws on an unknown name
 }
@@ -123,22 +124,24 @@ nlohmann::json actuator_limit_provenance(double max_abs_command_V) {
 // cannot differ, and a sidecar written before it was recorded still resumes (the
 // checkpoint then adds it).
 nlohmann::json generation_provenance(const GenerateOptions& o) {
-  return {{"format_version", kDatasetFormatVersion},
-          {"generator", "flextune dataset"},
-          {"flextune_version", kFlextuneVersion},
-          {"design", design_name(o.design)},
-          {"seed", o.seed},
-          {"n", o.n},
-          {"input_names", o.domain.names()},
-          {"domain", o.domain.to_json()},
-          {"plant", plant_provenance(o.plant)},
-          {"law", o.law},
-          {"t_final_s", o.t_final_s},
-          {"metrics",
-           o.record_metrics ? nlohmann::json(recorded_metric_names()) : nlohmann::json::array()},
-          {"u_max_V", actuator_limit_provenance(o.max_abs_command_V)},
-          {"integrator", integrator_provenance(generator_integrator())},
-          {"criterion", kCriterionDescription}};
+  nlohmann::json p = {{"format_version", kDatasetFormatVersion},
+                      {"generator", "flextune dataset"},
+                      {"flextune_version", kFlextuneVersion},
+                      {"design", design_name(o.design)},
+                      {"seed", o.seed},
+                      {"n", o.n},
+                      {"input_names", o.domain.names()},
+                      {"domain", o.domain.to_json()},
+                      {"plant", plant_provenance(o.plant)},
+                      {"law", o.law},
+                      {"t_final_s", o.t_final_s},
+                      {"metrics", o.record_metrics ? nlohmann::json(recorded_metric_names())
+                                                   : nlohmann::json::array()},
+                      {"u_max_V", actuator_limit_provenance(o.max_abs_command_V)},
+                      {"integrator", integrator_provenance(generator_integrator())},
+                      {"criterion", kCriterionDescription}};
+  if (!o.shard.whole()) p["shard"] = shard_provenance(o.shard, o.n);
+  return p;
 }
 
 std::filesystem::path lock_path(const std::filesystem::path& out) {
@@ -161,19 +164,15 @@ std::vector<std::vector<double>> design_points(const GenerateOptions& o) {
 
 namespace {
 
-struct Row {
-  double criterion = 0;
-  bool stable = false;
+struct Row : PatternResult {
   bool done = false;
-  std::string reason;           ///< why an unstable run ended; "" when stable
-  std::vector<double> metrics;  ///< recorded_metrics() order; empty unless recorded
 };
 
 // Compares the recorded provenance with this run's, naming the first differing field.
 void check_resumable(const nlohmann::json& recorded, const nlohmann::json& wanted,
                      const std::string& meta) {
   for (const char* key : {"format_version", "design", "seed", "n", "input_names", "domain", "plant",
-                          "law", "t_final_s", "metrics", "u_max_V", "adaptive"}) {
+                          "law", "t_final_s", "metrics", "u_max_V", "adaptive", "shard"}) {
     const nlohmann::json a = recorded.contains(key) ? recorded[key] : nlohmann::json();
     const nlohmann::json b = wanted.contains(key) ? wanted[key] : nlohmann::json();
     if (a != b) {
@@ -216,15 +215,160 @@ Dataset generate(const GenerateOptions& o, const ProgressCallback& progress,
   return evaluate_points(o, design_points(o), generation_provenance(o), false, progress, summary);
 }
 
+std::vector<PatternResult> evaluate_chunk(const GenerateOptions& o,
+                                          const std::vector<std::vector<double>>& points) {
+  std::vector<PatternResult> results;
+  results.reserve(points.size());
+  for (const auto& x : points) {
+    PatternResult row;
+    plant::ArmParams params = o.plant;
+    params.payload_mass_kg = x[1];
+    const plant::ArmModel model = plant::build_arm(params);
+    const auto law = control::make_law(o.law, control::Gains{x[2], x[3], x[4]});
+    sim::SimulationOptions so;
+    so.theta_ref_rad = x[0] * kPi / 180.0;
+    so.t_final_s = o.t_final_s;
+    so.max_abs_command_V = o.max_abs_command_V;
+    so.secondary_criteria = false;
+    if (o.record_metrics) sim::enable_metrics(so, sim::all_metrics());
+    const sim::SimulationResult r = sim::simulate(model, *law, so);
+    row.stable = r.stable && std::isfinite(r.criteria.criterion);
+    row.criterion = row.stable ? r.criteria.criterion : std::numeric_limits<double>::infinity();
+    if (!row.stable) row.reason = r.stable ? "non-finite criterion" : r.reason;
+    if (o.record_metrics) {
+      for (sim::Metric m : recorded_metrics()) {
+        row.metrics.push_back(sim::metric_value(r.criteria, m));
+      }
+    }
+    results.push_back(std::move(row));
+  }
+  return results;
+}
+
+std::vector<PatternResult> evaluate_keeping_rows(const GenerateOptions& o,
+                                                 const ChunkEvaluator& evaluator,
+                                                 const std::vector<std::vector<double>>& points,
+                                                 std::exception_ptr* failure) {
+  const auto run = [&](const std::vector<std::vector<double>>& x) {
+    return evaluator ? evaluator(o, x) : evaluate_chunk(o, x);
+  };
+  *failure = nullptr;
+  try {
+    return run(points);
+  } catch (...) {
+    if (points.size() == 1) {
+      *failure = std::current_exception();
+      return {};
+    }
+  }
+  // A batch oracle fails as a whole; one point at a time tells which point failed, and
+  // keeps the rows before it (a rare path: it costs at most one chunk again).
+  std::vector<PatternResult> kept;
+  for (const auto& x : points) {
+    try {
+      std::vector<PatternResult> one = run({x});
+      kept.push_back(std::move(one.at(0)));
+    } catch (...) {
+      *failure = std::current_exception();
+      break;
+    }
+  }
+  return kept;
+}
+
+std::size_t guided_chunk_size(std::size_t remaining, std::size_t workers, std::size_t min_chunk,
+                              std::size_t k) {
+  const std::size_t share = std::max<std::size_t>(1, k * std::max<std::size_t>(1, workers));
+  const std::size_t guided = (remaining + share - 1) / share;
+  return std::min(remaining, std::max(guided, std::max<std::size_t>(1, min_chunk)));
+}
+
+namespace {
+
+// A chunk taken by this process's threads: small, so that a stop or a checkpoint finds
+// few patterns in flight (a chunk's rows arrive together).
+constexpr std::size_t kMaxThreadChunk = 8;
+
+// The indices of one run, handed out in chunks, and the rows delivered back; the
+// coordinating loop waits on `changed`.
+class RunQueue final : public ChunkQueue {
+ public:
+  RunQueue(std::vector<std::size_t> todo, const std::vector<std::vector<double>>& points,
+           std::vector<Row>& rows, std::size_t ranks)
+      : todo_(std::move(todo)), points_(points), rows_(rows) {
+    per_rank.assign(ranks, 0);
+    for (const Row& r : rows_) unstable += (r.done && !r.stable) ? 1 : 0;
+  }
+
+  std::vector<std::size_t> take(std::size_t max_size) override {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (stop.load()) return {};
+    const std::size_t k = std::min(max_size, todo_.size() - next_);
+    std::vector<std::size_t> chunk(todo_.begin() + static_cast<std::ptrdiff_t>(next_),
+                                   todo_.begin() + static_cast<std::ptrdiff_t>(next_ + k));
+    next_ += k;
+    return chunk;
+  }
+  std::size_t remaining() const override {
+    std::lock_guard<std::mutex> lock(mutex);
+    return todo_.size() - next_;
+  }
+  const std::vector<double>& point(std::size_t index) const override { return points_[index]; }
+  void deliver(std::size_t index, PatternResult result, std::size_t worker) override {
+    std::lock_guard<std::mutex> lock(mutex);
+    Row& row = rows_[index];
+    static_cast<PatternResult&>(row) = std::move(result);
+    row.done = true;
+    ++finished;
+    if (!row.stable) ++unstable;
+    if (worker < per_rank.size()) ++per_rank[worker];
+    changed.notify_all();
+  }
+  bool stopping() const override { return stop.load(); }
+
+  /// Records the first failure and stops the run.
+  void fail(std::exception_ptr e) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!failure) failure = e;
+    stop = true;
+    changed.notify_all();
+  }
+  std::size_t size() const { return todo_.size(); }
+
+  mutable std::mutex mutex;
+  std::condition_variable changed;
+  std::atomic<bool> stop{false};
+  std::size_t finished = 0;  // guarded by mutex, as are the three below
+  std::size_t unstable = 0;
+  std::vector<std::size_t> per_rank;
+  std::exception_ptr failure;
+
+ private:
+  const std::vector<std::size_t> todo_;
+  std::size_t next_ = 0;
+  const std::vector<std::vector<double>>& points_;
+  std::vector<Row>& rows_;
+};
+
+}  // namespace
+
 Dataset evaluate_points(const GenerateOptions& o, const std::vector<std::vector<double>>& points,
                         const nlohmann::json& provenance, bool later_rows_allowed,
                         const ProgressCallback& progress, GenerateSummary* summary) {
   o.validate();
+  if (later_rows_allowed && !o.shard.whole()) {
+    // A staged design chooses each stage from all rows of the earlier ones.
+    throw std::invalid_argument("shard " + o.shard.text() +
+                                ": a design made in stages cannot be split into parts");
+  }
   // Held for the whole run: declared before everything else here, so released after the
   // last checkpoint is written.
   const std::optional<io::FileLock> out_lock = lock_output(o);
   const auto start = std::chrono::steady_clock::now();
   const std::size_t n = points.size();
+  // The part of the design this run computes: all of it unless it is a shard.
+  const std::size_t first = o.shard.whole() ? 0 : o.shard.first(n);
+  const std::size_t end = o.shard.whole() ? n : o.shard.end(n);
   std::vector<Row> rows(n);
   std::size_t later_rows = 0;  // rows of a later stage (later_rows_allowed only)
 
@@ -255,10 +399,13 @@ Dataset evaluate_points(const GenerateOptions& o, const std::vector<std::vector<
           ++later_rows;
           continue;
         }
-        if (idx < 0 || idx >= static_cast<std::int64_t>(n)) {
-          throw std::invalid_argument(o.out.string() + ": line " + std::to_string(r + 2) +
-                                      ": index " + std::to_string(idx) +
-                                      " is not a design index of this run");
+        if (idx < static_cast<std::int64_t>(first) || idx >= static_cast<std::int64_t>(end)) {
+          throw std::invalid_argument(
+              o.out.string() + ": line " + std::to_string(r + 2) + ": index " +
+              std::to_string(idx) + " is not a design index of this run" +
+              (o.shard.whole() ? std::string()
+                               : " (shard " + o.shard.text() + " holds " + std::to_string(first) +
+                                     " to " + std::to_string(end - 1) + ")"));
         }
         // Exact comparison is right: both come from the same design and CSV numbers are
         // written in shortest round-trip form.
@@ -268,7 +415,10 @@ Dataset evaluate_points(const GenerateOptions& o, const std::vector<std::vector<
                                       " (the file was edited or made by another version)");
         }
         Row& row = rows[static_cast<std::size_t>(idx)];
-        row = {old.criterion[r], old.stable[r] == 1, true, old.reason[r], {}};
+        row.criterion = old.criterion[r];
+        row.stable = old.stable[r] == 1;
+        row.reason = old.reason[r];
+        row.done = true;
         // The sidecar listed these metrics (check_resumable), so the file has them.
         for (std::size_t m = 0; m < metric_columns.size(); ++m) {
           row.metrics.push_back((*metric_columns[m])[r]);
@@ -281,9 +431,10 @@ Dataset evaluate_points(const GenerateOptions& o, const std::vector<std::vector<
   }
 
   std::vector<std::size_t> todo;
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = first; i < end; ++i) {
     if (!rows[i].done) todo.push_back(i);
   }
+  const std::size_t ranks = o.farm ? o.farm->ranks() : 1;
   if (later_rows > 0) {
     // A staged design writes stage k + 1 only after stage k is complete; anything else
     // means the file was edited.
@@ -298,6 +449,8 @@ Dataset evaluate_points(const GenerateOptions& o, const std::vector<std::vector<
       *summary = GenerateSummary{};
       summary->resumed_rows = resumed;
       summary->complete = true;
+      summary->ranks = ranks;
+      summary->patterns_per_rank.assign(ranks, 0);
       summary->wall_time_s =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     }
@@ -306,62 +459,46 @@ Dataset evaluate_points(const GenerateOptions& o, const std::vector<std::vector<
   unsigned threads = o.threads ? o.threads : std::max(1U, std::thread::hardware_concurrency());
   threads =
       static_cast<unsigned>(std::min<std::size_t>(threads, std::max<std::size_t>(1, todo.size())));
+  if (o.farm && !o.threads_evaluate) threads = 0;
+  const std::size_t part_size = end - first;
 
-  std::mutex mutex;
-  std::condition_variable finished_cv;
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> stop{false};
-  std::size_t finished = 0;  // guarded by mutex
-  std::size_t unstable = 0;
-  for (const Row& r : rows) unstable += (r.done && !r.stable) ? 1 : 0;
-  std::exception_ptr failure;
+  RunQueue queue(std::move(todo), points, rows, ranks);
+  const std::size_t workers = threads + (o.farm ? o.farm->workers() : 0);
 
   const auto worker = [&]() {
-    while (!stop.load()) {
-      const std::size_t k = next.fetch_add(1);
-      if (k >= todo.size()) break;
-      const std::size_t i = todo[k];
-      Row row;
-      try {
-        const auto& x = points[i];
-        plant::ArmParams params = o.plant;
-        params.payload_mass_kg = x[1];
-        const plant::ArmModel model = plant::build_arm(params);
-        const auto law = control::make_law(o.law, control::Gains{x[2], x[3], x[4]});
-        sim::SimulationOptions so;
-        so.theta_ref_rad = x[0] * kPi / 180.0;
-        so.t_final_s = o.t_final_s;
-        so.max_abs_command_V = o.max_abs_command_V;
-        so.secondary_criteria = false;
-        if (o.record_metrics) sim::enable_metrics(so, sim::all_metrics());
-        const sim::SimulationResult r = sim::simulate(model, *law, so);
-        row.stable = r.stable && std::isfinite(r.criteria.criterion);
-        row.criterion = row.stable ? r.criteria.criterion : std::numeric_limits<double>::infinity();
-        if (!row.stable) row.reason = r.stable ? "non-finite criterion" : r.reason;
-        if (o.record_metrics) {
-          for (sim::Metric m : recorded_metrics()) {
-            row.metrics.push_back(sim::metric_value(r.criteria, m));
-          }
-        }
-        row.done = true;
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!failure) failure = std::current_exception();
-        stop = true;
-        finished_cv.notify_all();
+    while (!queue.stopping()) {
+      const std::vector<std::size_t> chunk =
+          queue.take(std::min(kMaxThreadChunk, guided_chunk_size(queue.remaining(), workers, 1)));
+      if (chunk.empty()) break;
+      std::vector<std::vector<double>> x;
+      x.reserve(chunk.size());
+      for (std::size_t i : chunk) x.push_back(points[i]);
+      std::exception_ptr failure;
+      std::vector<PatternResult> results = evaluate_keeping_rows(o, o.evaluator, x, &failure);
+      for (std::size_t k = 0; k < results.size(); ++k) {
+        queue.deliver(chunk[k], std::move(results[k]), 0);
+      }
+      if (failure) {
+        queue.fail(failure);
         return;
       }
-      std::lock_guard<std::mutex> lock(mutex);
-      rows[i] = row;
-      ++finished;
-      if (!row.stable) ++unstable;
-      finished_cv.notify_all();
     }
   };
 
   std::vector<std::thread> pool;
-  pool.reserve(threads);
-  for (unsigned t = 0; t < threads && !todo.empty(); ++t) pool.emplace_back(worker);
+  pool.reserve(threads + 1);
+  if (queue.size() > 0) {
+    for (unsigned t = 0; t < threads; ++t) pool.emplace_back(worker);
+    if (o.farm) {
+      pool.emplace_back([&] {
+        try {
+          o.farm->serve(queue, o);
+        } catch (...) {
+          queue.fail(std::current_exception());
+        }
+      });
+    }
+  }
 
   const auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -382,29 +519,29 @@ Dataset evaluate_points(const GenerateOptions& o, const std::vector<std::vector<
   // them, and is rethrown once they are joined.
   std::exception_ptr coordinator_failure;
   try {
-    std::unique_lock<std::mutex> lock(mutex);
+    std::unique_lock<std::mutex> lock(queue.mutex);
     std::size_t reported = 0;
     double last_checkpoint_s = elapsed();
     std::size_t checkpointed = 0;
     while (true) {
-      finished_cv.wait_for(lock, std::chrono::milliseconds(200), [&] {
-        return finished != reported || stop.load() || finished == todo.size();
+      queue.changed.wait_for(lock, std::chrono::milliseconds(200), [&] {
+        return queue.finished != reported || queue.stop.load() || queue.finished == queue.size();
       });
-      const bool all_done = finished == todo.size();
-      if (finished != reported && progress) {
-        reported = finished;
-        const Progress p{resumed + finished, n, resumed, unstable, elapsed()};
+      const bool all_done = queue.finished == queue.size();
+      if (queue.finished != reported && progress) {
+        reported = queue.finished;
+        const Progress p{resumed + queue.finished, part_size, resumed, queue.unstable, elapsed()};
         lock.unlock();
         const bool go_on = progress(p);
         lock.lock();
-        if (!go_on) stop = true;
+        if (!go_on) queue.stop = true;
       }
-      reported = finished;
-      if (stop.load() || all_done) break;
-      if (to_disk && finished != checkpointed &&
+      reported = queue.finished;
+      if (queue.stop.load() || all_done) break;
+      if (to_disk && queue.finished != checkpointed &&
           elapsed() - last_checkpoint_s >= o.checkpoint_interval_s) {
         const std::vector<Row> snapshot = rows;
-        checkpointed = finished;
+        checkpointed = queue.finished;
         lock.unlock();
         checkpoint(snapshot);
         lock.lock();
@@ -413,7 +550,7 @@ Dataset evaluate_points(const GenerateOptions& o, const std::vector<std::vector<
     }
   } catch (...) {
     coordinator_failure = std::current_exception();
-    stop = true;
+    queue.stop = true;
   }
   for (auto& t : pool) t.join();
   // Written also after a failure or a stop, so no finished row is lost (after a failed
@@ -426,10 +563,10 @@ Dataset evaluate_points(const GenerateOptions& o, const std::vector<std::vector<
   }
   // The first cause is reported: a pattern's error keeps its type (it decides the exit
   // code), with a failed save appended so that neither hides the other.
-  if (failure) {
-    if (save_error.empty()) std::rethrow_exception(failure);
+  if (queue.failure) {
+    if (save_error.empty()) std::rethrow_exception(queue.failure);
     try {
-      std::rethrow_exception(failure);
+      std::rethrow_exception(queue.failure);
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument(std::string(e.what()) + "; and " + save_error);
     } catch (const std::exception& e) {
@@ -442,10 +579,12 @@ Dataset evaluate_points(const GenerateOptions& o, const std::vector<std::vector<
   Dataset result = assemble(o, provenance, points, rows);
   if (summary) {
     summary->resumed_rows = resumed;
-    summary->computed_rows = finished;
-    summary->complete = result.size() == n;
+    summary->computed_rows = queue.finished;
+    summary->complete = result.size() == part_size;
     summary->wall_time_s = elapsed();
     summary->threads = threads;
+    summary->ranks = ranks;
+    summary->patterns_per_rank = queue.per_rank;
   }
   return result;
 }

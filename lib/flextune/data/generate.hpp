@@ -1,10 +1,13 @@
 // Data set generation: runs the oracle (sim::simulate) on a space-filling design over the
-// arm's five inputs, in a pool of threads, checkpointing to disk so that an interrupted
-// run resumes where it stopped.
+// arm's five inputs, in a pool of threads (and on MPI ranks, data/farm.hpp), checkpointing
+// to disk so that an interrupted run resumes where it stopped; a part of the design
+// (data/shard.hpp) for job arrays.
 #pragma once
 
 #include <flextune/data/dataset.hpp>
 #include <flextune/data/design.hpp>
+#include <flextune/data/farm.hpp>
+#include <flextune/data/shard.hpp>
 #include <flextune/io/file_lock.hpp>
 #include <flextune/plant/arm.hpp>
 #include <flextune/sim/metric.hpp>
@@ -14,6 +17,7 @@
 #include <filesystem>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -39,6 +43,19 @@ struct GenerateOptions {
   double max_abs_command_V = std::numeric_limits<double>::infinity();
   /// Worker threads; 0: std::thread::hardware_concurrency() (at least 1).
   unsigned threads = 0;
+  /// The part of the design this run computes (job arrays): shard.first(n) ... shard.end(n)
+  /// only, recorded in the sidecar ("shard"), so a resume or a merge knows the part.
+  /// Whole by default; validate() checks it against n.
+  Shard shard;
+  /// Evaluators beside the threads (MPI ranks), or none. Not part of the recipe: the rows
+  /// are the same whoever computes them.
+  std::shared_ptr<Farm> farm;
+  /// With a farm: whether this process's `threads` evaluate too (false: it only
+  /// schedules and writes). Without a farm the threads always evaluate.
+  bool threads_evaluate = true;
+  /// What the threads evaluate a chunk with; empty: evaluate_chunk (the oracle). Not part
+  /// of the recipe: a stand-in is for benchmarks of the schedule, never for data.
+  ChunkEvaluator evaluator;
   /// Empty: generate in memory only. Otherwise the CSV (and its sidecar) is written there
   /// atomically, every `checkpoint_interval_s` of wall time and at the end; when it already
   /// exists with a matching sidecar, its rows are kept and only missing indices computed.
@@ -60,7 +77,7 @@ struct GenerateOptions {
 
 struct Progress {
   std::size_t done = 0;      ///< rows available (resumed + computed)
-  std::size_t total = 0;     ///< n
+  std::size_t total = 0;     ///< n (a shard: its rows)
   std::size_t resumed = 0;   ///< rows taken from an earlier run
   std::size_t unstable = 0;  ///< among done
   double elapsed_s = 0;
@@ -72,9 +89,13 @@ using ProgressCallback = std::function<bool(const Progress&)>;
 struct GenerateSummary {
   std::size_t resumed_rows = 0;
   std::size_t computed_rows = 0;
-  bool complete = false;  ///< all n rows present
+  bool complete = false;  ///< every row of the run (all n, or the shard's) present
   double wall_time_s = 0;
   unsigned threads = 0;
+  std::size_t ranks = 1;  ///< 1 + options.farm->workers(); 1 without a farm
+  /// Patterns computed in this run by each rank, rank 0 (this process's threads) first;
+  /// their sum is computed_rows.
+  std::vector<std::size_t> patterns_per_rank;
 };
 
 /// The lock file of a data set: beside the file a write to `out` reaches (symlinks
@@ -87,8 +108,8 @@ std::filesystem::path lock_path(const std::filesystem::path& out);
 std::optional<io::FileLock> lock_output(const GenerateOptions& options);
 
 /// The provenance (sidecar) a run with these options writes and a resume must match: also
-/// "metrics" (the names of the metric columns, [] when not recorded) and "u_max_V" (null
-/// for no saturation).
+/// "metrics" (the names of the metric columns, [] when not recorded), "u_max_V" (null
+/// for no saturation) and, for a part of the design only, "shard" (shard_provenance).
 nlohmann::json generation_provenance(const GenerateOptions& options);
 
 /// The metrics a data set with record_metrics holds, in column order: every metric of
@@ -106,9 +127,9 @@ Dataset generate(const GenerateOptions& options, const ProgressCallback& progres
 /// The engine behind generate(), for designs made in stages (surrogate/adaptive_design):
 /// runs the oracle on `points` (physical units; row i = index i), resuming from and
 /// checkpointing to `options.out` under `provenance` (the sidecar; options.n, design and
-/// seed are not used). With `later_rows_allowed`, the file may also hold rows of a later
-/// stage (indices ≥ points.size()): then every row of this stage must be there, and the
-/// file is left untouched.
+/// seed are not used; options.shard is: only its indices are computed). With `later_rows_allowed`,
+/// the file may also hold rows of a later stage (indices ≥ points.size()): then every row of this
+/// stage must be there, and the file is left untouched.
 Dataset evaluate_points(const GenerateOptions& options,
                         const std::vector<std::vector<double>>& points,
                         const nlohmann::json& provenance, bool later_rows_allowed,

@@ -176,10 +176,18 @@ data::Dataset generate_adaptive(const data::GenerateOptions& options,
       scaled(data::unit_design(data::DesignKind::lhs, first, options.domain.size(), options.seed),
              options.domain);
   std::size_t computed = 0;
+  std::vector<std::size_t> per_rank;  // summed over the stages
+  const auto count_stage = [&](const data::GenerateSummary& st) {
+    computed += st.computed_rows;
+    per_rank.resize(std::max(per_rank.size(), st.patterns_per_rank.size()), 0);
+    for (std::size_t r = 0; r < st.patterns_per_rank.size(); ++r) {
+      per_rank[r] += st.patterns_per_rank[r];
+    }
+  };
   data::GenerateSummary stage;
   data::Dataset d =
       data::evaluate_points(stage_options, points, provenance, true, stage_progress, &stage);
-  computed += stage.computed_rows;
+  count_stage(stage);
 
   for (std::size_t r = 0; r < stages && points.size() < n && stage.complete; ++r) {
     const std::size_t remaining = n - points.size();
@@ -212,13 +220,16 @@ data::Dataset generate_adaptive(const data::GenerateOptions& options,
       points.push_back(candidates[c]);
     }
     d = data::evaluate_points(stage_options, points, provenance, true, stage_progress, &stage);
-    computed += stage.computed_rows;
+    count_stage(stage);
   }
   if (summary) {
     *summary = data::GenerateSummary{};
     summary->computed_rows = computed;
     summary->resumed_rows = d.size() - std::min(d.size(), computed);
     summary->complete = d.size() == n;
+    summary->ranks = options.farm ? options.farm->ranks() : 1;
+    per_rank.resize(summary->ranks, 0);
+    summary->patterns_per_rank = per_rank;
     summary->threads =
         options.threads ? options.threads : std::max(1U, std::thread::hardware_concurrency());
     summary->wall_time_s =
