@@ -28,6 +28,14 @@ find_package(Ceres 2.1 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
+# The MPI evaluation farm (docs/scale-out.md) is optional: on when Open MPI is found; the
+# plain build, without it, runs the same commands on threads.
+find_package(MPI COMPONENTS CXX QUIET)
+option(FLEXTUNE_WITH_MPI "Build the MPI evaluation farm (needs MPI, e.g. libopenmpi-dev)" ${MPI_CXX_FOUND})
+if(FLEXTUNE_WITH_MPI AND NOT MPI_CXX_FOUND)
+  message(FATAL_ERROR "FLEXTUNE_WITH_MPI is ON but no MPI was found (scripts/setup.sh installs Open MPI)")
+endif()
+message(STATUS "flextune: MPI evaluation farm ${FLEXTUNE_WITH_MPI}")
 
 add_subdirectory(lib)
 add_subdirectory(apps)

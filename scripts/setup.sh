@@ -12,6 +12,7 @@ packages=(
   libcli11-dev           # command line
   nlohmann-json3-dev     # JSON files
   libbenchmark-dev       # Google Benchmark
+  libopenmpi-dev openmpi-bin  # Open MPI 4.1: the MPI evaluation farm (optional component)
   gnuplot-nox            # plots (PNG/SVG)
 )
 

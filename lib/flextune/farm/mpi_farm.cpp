@@ -1,0 +1,265 @@
+#include <flextune/farm/mpi_farm.hpp>
+
+#include <mpi.h>
+
+#include <chrono>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+namespace flextune::farm {
+
+namespace {
+
+enum Tag : int { kChunk = 1, kResults = 2, kStop = 3 };
+
+void check(int rc, const char* call) {
+  if (rc != MPI_SUCCESS) {
+    char text[MPI_MAX_ERROR_STRING];
+    int length = 0;
+    MPI_Error_string(rc, text, &length);
+    throw std::runtime_error(std::string(call) + " failed: " + std::string(text, length));
+  }
+}
+
+// Messages are byte buffers: numbers in the machine's representation (every rank of one
+// job runs the same binary), strings with their length first.
+class Writer {
+ public:
+  template <class T>
+  void put(const T& v) {
+    const auto* p = reinterpret_cast<const char*>(&v);
+    bytes.insert(bytes.end(), p, p + sizeof(T));
+  }
+  void put_string(const std::string& s) {
+    put<std::uint64_t>(s.size());
+    bytes.insert(bytes.end(), s.begin(), s.end());
+  }
+  std::vector<char> bytes;
+};
+
+class Reader {
+ public:
+  explicit Reader(const std::vector<char>& b) : bytes_(b) {}
+  template <class T>
+  T get() {
+    if (at_ + sizeof(T) > bytes_.size()) throw std::runtime_error("MPI farm: truncated message");
+    T v;
+    std::memcpy(&v, bytes_.data() + at_, sizeof(T));
+    at_ += sizeof(T);
+    return v;
+  }
+  std::string get_string() {
+    const auto n = get<std::uint64_t>();
+    if (at_ + n > bytes_.size()) throw std::runtime_error("MPI farm: truncated message");
+    std::string s(bytes_.data() + at_, n);
+    at_ += n;
+    return s;
+  }
+
+ private:
+  const std::vector<char>& bytes_;
+  std::size_t at_ = 0;
+};
+
+void send(const std::vector<char>& bytes, int to, int tag) {
+  check(MPI_Send(bytes.data(), static_cast<int>(bytes.size()), MPI_BYTE, to, tag, MPI_COMM_WORLD),
+        "MPI_Send");
+}
+
+// Waits for a message by polling with short sleeps: a blocking MPI_Recv spins, and would
+// take a core from the oracle runs on this rank (rank 0 evaluates too) or on a shared node.
+// 50 µs of sleep is a few per cent of a millisecond oracle run per chunk of several.
+MPI_Status wait_for_message(int source) {
+  MPI_Status status;
+  int flag = 0;
+  while (true) {
+    check(MPI_Iprobe(source, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &status), "MPI_Iprobe");
+    if (flag) return status;
+    std::this_thread::sleep_for(std::chrono::microseconds(50));
+  }
+}
+
+std::vector<char> receive(const MPI_Status& status) {
+  int count = 0;
+  check(MPI_Get_count(&status, MPI_BYTE, &count), "MPI_Get_count");
+  std::vector<char> bytes(static_cast<std::size_t>(count));
+  check(MPI_Recv(bytes.data(), count, MPI_BYTE, status.MPI_SOURCE, status.MPI_TAG, MPI_COMM_WORLD,
+                 MPI_STATUS_IGNORE),
+        "MPI_Recv");
+  return bytes;
+}
+
+}  // namespace
+
+bool launched_by_mpi() {
+  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"}) {
+    if (std::getenv(name) != nullptr) return true;
+  }
+  return false;
+}
+
+MpiSession::MpiSession(int* argc, char*** argv) {
+  int provided = 0;
+  check(MPI_Init_thread(argc, argv, MPI_THREAD_SERIALIZED, &provided), "MPI_Init_thread");
+  if (provided < MPI_THREAD_SERIALIZED) {
+    MPI_Finalize();
+    throw std::runtime_error(
+        "MPI: the library does not provide MPI_THREAD_SERIALIZED (rank 0 calls MPI from the "
+        "farm's thread)");
+  }
+  check(MPI_Comm_rank(MPI_COMM_WORLD, &rank_), "MPI_Comm_rank");
+  check(MPI_Comm_size(MPI_COMM_WORLD, &size_), "MPI_Comm_size");
+}
+
+MpiSession::~MpiSession() {
+  MPI_Finalize();
+}
+
+MpiFarm::MpiFarm() {
+  int size = 1;
+  check(MPI_Comm_size(MPI_COMM_WORLD, &size), "MPI_Comm_size");
+  if (size < 2) throw std::invalid_argument("MPI farm: needs at least 2 ranks, got 1");
+  workers_ = static_cast<std::size_t>(size - 1);
+}
+
+MpiFarm::~MpiFarm() {
+  try {
+    finish();
+  } catch (...) {
+    // MPI_Finalize (or the launcher) ends the job; a destructor must not throw.
+  }
+}
+
+void MpiFarm::finish() {
+  if (finished_) return;
+  finished_ = true;
+  for (std::size_t w = 1; w <= workers_; ++w) send({}, static_cast<int>(w), kStop);
+}
+
+void MpiFarm::serve(data::ChunkQueue& queue, const data::GenerateOptions& /*options*/) {
+  using clock = std::chrono::steady_clock;
+  const auto serve_start = clock::now();
+  double waiting_s = 0;
+  // in_flight[w]: the chunk rank w is evaluating (empty: idle).
+  std::vector<std::vector<std::size_t>> in_flight(workers_ + 1);
+  std::size_t busy = 0;
+  const auto hand_out = [&](std::size_t w) {
+    const std::size_t size =
+        std::min(kMaxChunk, data::guided_chunk_size(queue.remaining(), ranks(), kMinChunk));
+    std::vector<std::size_t> chunk = queue.take(size);
+    if (chunk.empty()) return;
+    Writer m;
+    m.put<std::uint64_t>(chunk.size());
+    for (std::size_t i : chunk) {
+      m.put<std::uint64_t>(i);
+      const std::vector<double>& x = queue.point(i);
+      m.put<std::uint64_t>(x.size());
+      for (double v : x) m.put(v);
+    }
+    send(m.bytes, static_cast<int>(w), kChunk);
+    in_flight[w] = std::move(chunk);
+    ++busy;
+    ++stats_.chunks;
+    stats_.patterns += in_flight[w].size();
+  };
+  for (std::size_t w = 1; w <= workers_; ++w) hand_out(w);
+  std::string failure;
+  while (busy > 0) {
+    const auto wait_start = clock::now();
+    const MPI_Status status = wait_for_message(MPI_ANY_SOURCE);
+    waiting_s += std::chrono::duration<double>(clock::now() - wait_start).count();
+    const auto w = static_cast<std::size_t>(status.MPI_SOURCE);
+    const std::vector<char> bytes = receive(status);
+    if (w == 0 || w > workers_ || in_flight[w].empty()) {
+      throw std::runtime_error("MPI farm: unexpected message from rank " + std::to_string(w));
+    }
+    Reader r(bytes);
+    if (status.MPI_TAG != kResults) {
+      throw std::runtime_error("MPI farm: unexpected message tag " +
+                               std::to_string(status.MPI_TAG) + " from rank " + std::to_string(w));
+    }
+    // The rows of the chunk before any failure, then the failure ("" for none).
+    const auto count = r.get<std::uint64_t>();
+    if (count > in_flight[w].size()) {
+      throw std::runtime_error("MPI farm: rank " + std::to_string(w) + " sent " +
+                               std::to_string(count) + " results for a chunk of " +
+                               std::to_string(in_flight[w].size()));
+    }
+    for (std::size_t k = 0; k < count; ++k) {
+      data::PatternResult p;
+      p.stable = r.get<std::uint8_t>() != 0;
+      p.criterion = r.get<double>();
+      p.reason = r.get_string();
+      p.metrics.resize(r.get<std::uint64_t>());
+      for (double& v : p.metrics) v = r.get<double>();
+      queue.deliver(in_flight[w][k], std::move(p), w);
+    }
+    const std::string error = r.get_string();
+    if (!error.empty() && failure.empty()) {
+      failure = "rank " + std::to_string(w) + ": " + error;
+    } else if (error.empty() && count != in_flight[w].size()) {
+      throw std::runtime_error("MPI farm: rank " + std::to_string(w) + " sent " +
+                               std::to_string(count) + " results for a chunk of " +
+                               std::to_string(in_flight[w].size()));
+    }
+    in_flight[w].clear();
+    --busy;
+    // After a failure the chunks in flight are collected (their rows are kept), no more
+    // are handed out.
+    if (failure.empty()) hand_out(w);
+  }
+  const double wall_s = std::chrono::duration<double>(clock::now() - serve_start).count();
+  stats_.serve_wall_s += wall_s;
+  stats_.scheduling_s += wall_s - waiting_s;
+  if (!failure.empty()) throw std::runtime_error("MPI farm: " + failure);
+}
+
+std::size_t serve_worker(const data::GenerateOptions& options, const std::string& options_error,
+                         const data::ChunkEvaluator& evaluator) {
+  std::size_t evaluated = 0;
+  while (true) {
+    const MPI_Status status = wait_for_message(0);
+    const std::vector<char> bytes = receive(status);
+    if (status.MPI_TAG == kStop) return evaluated;
+    Writer answer;
+    std::vector<data::PatternResult> results;
+    std::string error = options_error;
+    try {
+      if (status.MPI_TAG != kChunk) {
+        throw std::runtime_error("unexpected message tag " + std::to_string(status.MPI_TAG));
+      }
+      Reader r(bytes);
+      const auto count = r.get<std::uint64_t>();
+      std::vector<std::vector<double>> points(count);
+      for (auto& x : points) {
+        (void)r.get<std::uint64_t>();  // the index: rank 0 keeps track of it
+        x.resize(r.get<std::uint64_t>());
+        for (double& v : x) v = r.get<double>();
+      }
+      if (error.empty()) {
+        std::exception_ptr failure;
+        results = data::evaluate_keeping_rows(options, evaluator, points, &failure);
+        if (failure) std::rethrow_exception(failure);
+      }
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+    answer.put<std::uint64_t>(results.size());
+    for (const data::PatternResult& p : results) {
+      answer.put<std::uint8_t>(p.stable ? 1 : 0);
+      answer.put(p.criterion);
+      answer.put_string(p.reason);
+      answer.put<std::uint64_t>(p.metrics.size());
+      for (double v : p.metrics) answer.put(v);
+    }
+    answer.put_string(error);
+    evaluated += results.size();
+    send(answer.bytes, 0, kResults);
+  }
+}
+
+}  // namespace flextune::farm
