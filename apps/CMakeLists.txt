@@ -6,3 +6,6 @@ target_compile_options(flextune_cli PRIVATE -Wall -Wextra)
 target_link_libraries(flextune_cli PRIVATE flextune::flextune CLI11::CLI11)
 # --version prints the project's version.
 target_compile_definitions(flextune_cli PRIVATE FLEXTUNE_VERSION="${PROJECT_VERSION}")
+if(FLEXTUNE_WITH_MPI)
+  target_link_libraries(flextune_cli PRIVATE flextune_mpi)
+endif()

@@ -1,11 +1,16 @@
 // flextune dataset: oracle patterns on a space-filling design (DESIGN §5).
 #include "cli_common.hpp"
+#include "cli_mpi.hpp"
 #include "commands.hpp"
 
 #include <flextune/data/generate.hpp>
 #include <flextune/io/atomic_file.hpp>
 #include <flextune/io/json_file.hpp>
 #include <flextune/surrogate/adaptive_design.hpp>
+
+#ifdef FLEXTUNE_WITH_MPI
+#include <flextune/farm/mpi_farm.hpp>
+#endif
 
 #include <unistd.h>
 
@@ -24,6 +29,9 @@ struct DatasetOptions {
   std::string domain_file;
   std::string out;
   unsigned threads = 0;
+  bool threads_given = false;  ///< --threads on the command line (its MPI default differs)
+  std::string shard;           ///< "i/n"; empty: the whole design
+  double checkpoint_interval_s = 1.0;
   std::string law = "mpid";
   double t_final_s = 10.0;
   bool metrics = false;
@@ -33,9 +41,8 @@ struct DatasetOptions {
   surrogate::AdaptiveDesignOptions adaptive;
 };
 
-void run_dataset(const DatasetOptions& opt) {
-  io::check_outputs({{"--out", opt.out}},
-                    {{"--domain", opt.domain_file}, {"--plant", opt.plant.plant_file}});
+// The recipe the options describe (the same on every rank of an MPI job).
+data::GenerateOptions generate_options(const DatasetOptions& opt) {
   data::GenerateOptions g;
   g.n = opt.n;
   const bool adaptive = opt.design == "adaptive";
@@ -51,6 +58,56 @@ void run_dataset(const DatasetOptions& opt) {
   if (opt.u_max_V > 0) g.max_abs_command_V = opt.u_max_V;  // 0: none (checked >= 0)
   g.threads = opt.threads;
   g.out = opt.out;
+  g.checkpoint_interval_s = opt.checkpoint_interval_s;
+  if (!opt.shard.empty()) {
+    if (adaptive) {
+      throw std::invalid_argument(
+          "--shard " + opt.shard +
+          ": applies to lhs, sobol and random designs (an adaptive design chooses each stage "
+          "from all the rows before it)");
+    }
+    g.shard = data::Shard::parse(opt.shard, "--shard");
+    try {
+      g.shard.validate(g.n);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("--shard: ") + e.what());
+    }
+  }
+  return g;
+}
+
+void run_dataset(const DatasetOptions& opt) {
+  const MpiPlace& mpi = mpi_place();
+#ifdef FLEXTUNE_WITH_MPI
+  if (mpi.rank != 0) {
+    // A worker: evaluates what rank 0 sends; rank 0 reports every error, this rank's too.
+    data::GenerateOptions g;
+    std::string error;
+    try {
+      g = generate_options(opt);
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+    (void)farm::serve_worker(g, error);
+    return;
+  }
+  // First, so that whatever fails below still releases the workers (~MpiFarm).
+  std::shared_ptr<farm::MpiFarm> mpi_farm;
+  if (mpi.size > 1) mpi_farm = std::make_shared<farm::MpiFarm>();
+#endif
+  io::check_outputs({{"--out", opt.out}},
+                    {{"--domain", opt.domain_file}, {"--plant", opt.plant.plant_file}});
+  data::GenerateOptions g = generate_options(opt);
+  const bool adaptive = opt.design == "adaptive";
+#ifdef FLEXTUNE_WITH_MPI
+  g.farm = mpi_farm;
+  if (mpi_farm) {
+    // One evaluating thread on rank 0 beside one per worker rank (one rank per core);
+    // --threads 0 leaves rank 0 to schedule and write only.
+    g.threads = opt.threads_given ? opt.threads : 1;
+    g.threads_evaluate = g.threads > 0;
+  }
+#endif
 
   // Progress goes to a terminal only: a redirected stderr (logs, CI) stays clean.
   const bool tty = ::isatty(STDERR_FILENO) == 1;
@@ -77,6 +134,9 @@ void run_dataset(const DatasetOptions& opt) {
                 {"resumed", summary.resumed_rows},
                 {"computed", summary.computed_rows},
                 {"threads", summary.threads},
+                {"ranks", mpi.size},
+                {"patterns_per_rank", summary.patterns_per_rank},
+                {"shard", opt.shard.empty() ? nlohmann::json(nullptr) : nlohmann::json(opt.shard)},
                 {"wall_time_s", summary.wall_time_s},
                 {"design", opt.design},
                 {"seed", opt.seed},
@@ -87,6 +147,10 @@ void run_dataset(const DatasetOptions& opt) {
         "wrote %s: %zu patterns (%zu unstable), %zu computed, %zu resumed, %.2f s on %u threads\n",
         opt.out.c_str(), d.size(), unstable, summary.computed_rows, summary.resumed_rows,
         summary.wall_time_s, summary.threads);
+    if (mpi.size > 1) {
+      std::printf("MPI: %d ranks (rank 0 with its threads, then one per rank): %s patterns\n",
+                  mpi.size, nlohmann::json(summary.patterns_per_rank).dump().c_str());
+    }
   }
 }
 
@@ -126,8 +190,19 @@ void add_dataset_command(CLI::App& app) {
                   "{\"kvc\": [0, 5e5]}");
   cmd->add_option("--out", opt->out, "CSV file (resumed if it exists with a matching sidecar)")
       ->required();
-  cmd->add_option("--threads", opt->threads, "worker threads (0: all cores)")
-      ->check(unsigned_in(kMaxThreads))
+  CLI::Option* threads =
+      cmd->add_option("--threads", opt->threads,
+                      "worker threads (0: all cores); under mpirun rank 0's evaluating threads "
+                      "(default 1; 0: rank 0 only schedules and writes)")
+          ->check(unsigned_in(kMaxThreads))
+          ->capture_default_str();
+  cmd->add_option("--shard", opt->shard,
+                  "compute part i of n of the design (1 <= i <= n) into --out; flextune merge "
+                  "combines the parts");
+  cmd->add_option("--checkpoint-interval-s", opt->checkpoint_interval_s,
+                  "wall time between checkpoints of --out (s); a run stopped or killed loses at "
+                  "most the rows of this much time")
+      ->check(positive_number())
       ->capture_default_str();
   cmd->add_option("--law", opt->law, "control law: pd, mpid, mpid-relay")->capture_default_str();
   cmd->add_option("--t-final-s", opt->t_final_s, "criterion horizon ts (s)")
@@ -140,7 +215,8 @@ void add_dataset_command(CLI::App& app) {
       ->check(non_negative_number());
   cmd->add_flag("--json", opt->json, "print a JSON summary");
   add_plant_options(*cmd, opt->plant);
-  cmd->callback([opt, fraction, rounds, candidates] {
+  cmd->callback([opt, fraction, rounds, candidates, threads] {
+    opt->threads_given = threads->count() > 0;
     if (opt->design != "adaptive" &&
         (fraction->count() + rounds->count() + candidates->count()) > 0) {
       throw std::invalid_argument(

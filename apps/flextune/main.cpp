@@ -1,8 +1,13 @@
 #include <flextune/util/joined.hpp>
 // flextune command line: tunes controller gains by optimisation (see README.md).
 #include "cli_common.hpp"
+#include "cli_mpi.hpp"
 #include "cli_outputs.hpp"
 #include "commands.hpp"
+
+#ifdef FLEXTUNE_WITH_MPI
+#include <flextune/farm/mpi_farm.hpp>
+#endif
 
 #include <algorithm>
 #include <cstdio>
@@ -84,6 +89,29 @@ std::optional<int> check_command_line(CLI::App& app, int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+#ifdef FLEXTUNE_WITH_MPI
+  // Only under a launcher: a plain run never starts MPI (which costs time and, as a
+  // singleton, may start a daemon).
+  std::optional<flextune::farm::MpiSession> mpi;
+  if (flextune::farm::launched_by_mpi()) {
+    try {
+      mpi.emplace(&argc, &argv);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "flextune: error: %s\n", e.what());
+      return 1;
+    }
+    flextune::cli::set_mpi_place({mpi->rank(), mpi->size()});
+    if (mpi->size() > 1 && (argc < 2 || !flextune::cli::farms_over_mpi(argv[1]))) {
+      if (mpi->rank() == 0) {
+        std::fprintf(stderr,
+                     "flextune: error: under mpirun with %d ranks only 'dataset' runs (on all "
+                     "ranks together); run '%s' without mpirun\n",
+                     mpi->size(), argc < 2 ? "" : argv[1]);
+      }
+      return 2;
+    }
+  }
+#endif
   CLI::App app{"flextune: tune controller gains of a flexible arm by optimisation", "flextune"};
   app.require_subcommand(1);
   app.fallthrough(false);
@@ -99,6 +127,7 @@ int main(int argc, char** argv) {
   flextune::cli::add_adaptive_command(app);
   flextune::cli::add_check_command(app);
   flextune::cli::add_study_command(app);
+  flextune::cli::add_merge_command(app);
   flextune::cli::refuse_empty_output_names(app);
   flextune::cli::refuse_empty_values(app);
   if (const std::optional<int> code = check_command_line(app, argc, argv)) return *code;

@@ -1,0 +1,62 @@
+# mpirun --oversubscribe -np 3 flextune dataset against the threaded run: the same CSV and
+# sidecar byte for byte, and --json reporting 3 ranks and the patterns each computed (every
+# rank some, summing to n). -DCLI, -DMPIEXEC, -DWORKDIR, -DARGS ('|'-separated recipe).
+string(REPLACE "|" ";" args "${ARGS}")
+file(REMOVE_RECURSE ${WORKDIR})
+file(MAKE_DIRECTORY ${WORKDIR})
+# Open MPI refuses root unless told; set here for this test's processes only (CI runs as
+# root in a container).
+set(mpirun ${CMAKE_COMMAND} -E env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+    ${MPIEXEC} --oversubscribe -np 3)
+
+function(run)
+  execute_process(COMMAND ${ARGN} WORKING_DIRECTORY ${WORKDIR}
+    RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 120)
+  message("${ARGN}\nexit: ${rc}\nstdout: ${out}\nstderr: ${err}")
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "failed: ${ARGN}")
+  endif()
+  set(last_out "${out}" PARENT_SCOPE)
+endfunction()
+
+run(${CLI} dataset ${args} --threads 1 --out threaded.csv)
+run(${mpirun} ${CLI} dataset ${args} --out mpi.csv --json)
+string(JSON ranks GET "${last_out}" ranks)
+string(JSON n GET "${last_out}" n)
+string(JSON counts LENGTH "${last_out}" patterns_per_rank)
+if(NOT ranks EQUAL 3 OR NOT counts EQUAL 3)
+  message(FATAL_ERROR "expected 3 ranks and 3 counts, got ${ranks} and ${counts}")
+endif()
+set(sum 0)
+foreach(r 0 1 2)
+  string(JSON c GET "${last_out}" patterns_per_rank ${r})
+  math(EXPR sum "${sum} + ${c}")
+  # Ranks 1 and 2 get a chunk each before rank 0's thread could take everything.
+  if(r GREATER 0 AND c EQUAL 0)
+    message(FATAL_ERROR "rank ${r} computed nothing")
+  endif()
+endforeach()
+if(NOT sum EQUAL n)
+  message(FATAL_ERROR "patterns_per_rank sums to ${sum}, not n = ${n}")
+endif()
+foreach(f .csv .csv.meta.json)
+  execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${WORKDIR}/threaded${f}
+    ${WORKDIR}/mpi${f} RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "threaded${f} and mpi${f} differ")
+  endif()
+endforeach()
+
+# A bad option under mpirun: refused once, by rank 0, with the documented exit code.
+execute_process(COMMAND ${mpirun} ${CLI} dataset ${args} --shard 5/4 --out never.csv
+  WORKING_DIRECTORY ${WORKDIR} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err
+  TIMEOUT 60)
+message("bad option under mpirun: exit ${rc}\n${out}${err}")
+if(NOT rc EQUAL 2 OR NOT err MATCHES "--shard: shard 5/4: the part must be between 1 and 4")
+  message(FATAL_ERROR "a bad option under mpirun: expected exit code 2 and the message")
+endif()
+string(REGEX MATCHALL "flextune: error" errors "${err}")
+list(LENGTH errors error_count)
+if(NOT error_count EQUAL 1)
+  message(FATAL_ERROR "the error was printed ${error_count} times, not once (by rank 0)")
+endif()
