@@ -59,9 +59,11 @@ class ChunkQueue {
   virtual std::size_t remaining() const = 0;
   /// The design point of an index (physical units).
   virtual const std::vector<double>& point(std::size_t index) const = 0;
-  /// The result of an index taken from here; `worker` is who computed it (0: this
-  /// process's threads, r: MPI rank r), for the per-rank counts.
-  virtual void deliver(std::size_t index, PatternResult result, std::size_t worker) = 0;
+  /// The results of indices taken from here (results[k] for indices[k]); `worker` is who
+  /// computed them (0: this process's threads, r: MPI rank r), for the per-rank counts.
+  /// A chunk at once: one lock and one wake-up of the coordinator, not one per row.
+  virtual void deliver(const std::vector<std::size_t>& indices, std::vector<PatternResult> results,
+                       std::size_t worker) = 0;
   /// True once the run stops early (a failure, or the progress callback said so).
   virtual bool stopping() const = 0;
 };

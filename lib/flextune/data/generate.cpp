@@ -314,14 +314,17 @@ class RunQueue final : public ChunkQueue {
     return todo_.size() - next_;
   }
   const std::vector<double>& point(std::size_t index) const override { return points_[index]; }
-  void deliver(std::size_t index, PatternResult result, std::size_t worker) override {
+  void deliver(const std::vector<std::size_t>& indices, std::vector<PatternResult> results,
+               std::size_t worker) override {
     std::lock_guard<std::mutex> lock(mutex);
-    Row& row = rows_[index];
-    static_cast<PatternResult&>(row) = std::move(result);
-    row.done = true;
-    ++finished;
-    if (!row.stable) ++unstable;
-    if (worker < per_rank.size()) ++per_rank[worker];
+    for (std::size_t k = 0; k < indices.size() && k < results.size(); ++k) {
+      Row& row = rows_[indices[k]];
+      static_cast<PatternResult&>(row) = std::move(results[k]);
+      row.done = true;
+      ++finished;
+      if (!row.stable) ++unstable;
+      if (worker < per_rank.size()) ++per_rank[worker];
+    }
     changed.notify_all();
   }
   bool stopping() const override { return stop.load(); }
@@ -475,9 +478,7 @@ Dataset evaluate_points(const GenerateOptions& o, const std::vector<std::vector<
       for (std::size_t i : chunk) x.push_back(points[i]);
       std::exception_ptr failure;
       std::vector<PatternResult> results = evaluate_keeping_rows(o, o.evaluator, x, &failure);
-      for (std::size_t k = 0; k < results.size(); ++k) {
-        queue.deliver(chunk[k], std::move(results[k]), 0);
-      }
+      queue.deliver(chunk, std::move(results), 0);
       if (failure) {
         queue.fail(failure);
         return;

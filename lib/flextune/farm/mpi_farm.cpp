@@ -2,6 +2,9 @@
 
 #include <mpi.h>
 
+#include <time.h>
+
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <cstdlib>
@@ -72,15 +75,26 @@ void send(const std::vector<char>& bytes, int to, int tag) {
 
 // Waits for a message by polling with short sleeps: a blocking MPI_Recv spins, and would
 // take a core from the oracle runs on this rank (rank 0 evaluates too) or on a shared node.
-// 50 µs of sleep is a few per cent of a millisecond oracle run per chunk of several.
+// The sleep doubles from 20 µs to 1 ms while nothing comes: a message waits at most about
+// 1 ms (against a chunk of several millisecond runs), and a rank waiting long costs little.
 MPI_Status wait_for_message(int source) {
   MPI_Status status;
   int flag = 0;
+  std::chrono::microseconds pause(20);
   while (true) {
     check(MPI_Iprobe(source, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &status), "MPI_Iprobe");
     if (flag) return status;
-    std::this_thread::sleep_for(std::chrono::microseconds(50));
+    std::this_thread::sleep_for(pause);
+    pause = std::min(pause * 2, std::chrono::microseconds(1000));
   }
+}
+
+// CPU time of the calling thread (s): rank 0's scheduling cost without the time the
+// thread was preempted, which on a busy machine dwarfs it.
+double thread_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 std::vector<char> receive(const MPI_Status& status) {
@@ -143,7 +157,8 @@ void MpiFarm::finish() {
 void MpiFarm::serve(data::ChunkQueue& queue, const data::GenerateOptions& /*options*/) {
   using clock = std::chrono::steady_clock;
   const auto serve_start = clock::now();
-  double waiting_s = 0;
+  const double cpu_start = thread_cpu_s();
+  double waiting_cpu_s = 0;
   // in_flight[w]: the chunk rank w is evaluating (empty: idle).
   std::vector<std::vector<std::size_t>> in_flight(workers_ + 1);
   std::size_t busy = 0;
@@ -169,9 +184,9 @@ void MpiFarm::serve(data::ChunkQueue& queue, const data::GenerateOptions& /*opti
   for (std::size_t w = 1; w <= workers_; ++w) hand_out(w);
   std::string failure;
   while (busy > 0) {
-    const auto wait_start = clock::now();
+    const double wait_start = thread_cpu_s();
     const MPI_Status status = wait_for_message(MPI_ANY_SOURCE);
-    waiting_s += std::chrono::duration<double>(clock::now() - wait_start).count();
+    waiting_cpu_s += thread_cpu_s() - wait_start;
     const auto w = static_cast<std::size_t>(status.MPI_SOURCE);
     const std::vector<char> bytes = receive(status);
     if (w == 0 || w > workers_ || in_flight[w].empty()) {
@@ -189,15 +204,15 @@ void MpiFarm::serve(data::ChunkQueue& queue, const data::GenerateOptions& /*opti
                                std::to_string(count) + " results for a chunk of " +
                                std::to_string(in_flight[w].size()));
     }
-    for (std::size_t k = 0; k < count; ++k) {
-      data::PatternResult p;
+    std::vector<data::PatternResult> results(count);
+    for (data::PatternResult& p : results) {
       p.stable = r.get<std::uint8_t>() != 0;
       p.criterion = r.get<double>();
       p.reason = r.get_string();
       p.metrics.resize(r.get<std::uint64_t>());
       for (double& v : p.metrics) v = r.get<double>();
-      queue.deliver(in_flight[w][k], std::move(p), w);
     }
+    queue.deliver(in_flight[w], std::move(results), w);
     const std::string error = r.get_string();
     if (!error.empty() && failure.empty()) {
       failure = "rank " + std::to_string(w) + ": " + error;
@@ -213,18 +228,29 @@ void MpiFarm::serve(data::ChunkQueue& queue, const data::GenerateOptions& /*opti
     if (failure.empty()) hand_out(w);
   }
   const double wall_s = std::chrono::duration<double>(clock::now() - serve_start).count();
+  const double cpu_s = thread_cpu_s() - cpu_start;
   stats_.serve_wall_s += wall_s;
-  stats_.scheduling_s += wall_s - waiting_s;
+  stats_.scheduling_cpu_s += cpu_s - waiting_cpu_s;
+  stats_.polling_cpu_s += waiting_cpu_s;
   if (!failure.empty()) throw std::runtime_error("MPI farm: " + failure);
 }
 
 std::size_t serve_worker(const data::GenerateOptions& options, const std::string& options_error,
-                         const data::ChunkEvaluator& evaluator) {
+                         const data::ChunkEvaluator& evaluator, WorkerStats* stats) {
   std::size_t evaluated = 0;
+  const double cpu_start = thread_cpu_s();
+  double evaluating_s = 0;
   while (true) {
     const MPI_Status status = wait_for_message(0);
     const std::vector<char> bytes = receive(status);
-    if (status.MPI_TAG == kStop) return evaluated;
+    if (status.MPI_TAG == kStop) {
+      if (stats) {
+        stats->patterns = evaluated;
+        stats->evaluating_cpu_s = evaluating_s;
+        stats->messaging_cpu_s = thread_cpu_s() - cpu_start - evaluating_s;
+      }
+      return evaluated;
+    }
     Writer answer;
     std::vector<data::PatternResult> results;
     std::string error = options_error;
@@ -242,7 +268,9 @@ std::size_t serve_worker(const data::GenerateOptions& options, const std::string
       }
       if (error.empty()) {
         std::exception_ptr failure;
+        const double t0 = thread_cpu_s();
         results = data::evaluate_keeping_rows(options, evaluator, points, &failure);
+        evaluating_s += thread_cpu_s() - t0;
         if (failure) std::rethrow_exception(failure);
       }
     } catch (const std::exception& e) {

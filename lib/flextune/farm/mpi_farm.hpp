@@ -52,7 +52,9 @@ inline constexpr std::size_t kMaxChunk = 32;
 struct FarmStats {
   std::size_t chunks = 0;    ///< chunks handed out (= result messages received)
   std::size_t patterns = 0;  ///< patterns in them
-  double scheduling_s = 0;   ///< rank 0's farm thread busy (not waiting for a message)
+  /// CPU time of rank 0's farm thread handling messages (receive, deliver, take, send)
+  double scheduling_cpu_s = 0;
+  double polling_cpu_s = 0;  ///< and waiting for them (MPI_Iprobe and the sleeps)
   double serve_wall_s = 0;   ///< wall time inside serve()
 };
 
@@ -75,12 +77,19 @@ class MpiFarm final : public data::Farm {
   bool finished_ = false;
 };
 
+/// What a worker's loop cost, by its thread's CPU time.
+struct WorkerStats {
+  std::size_t patterns = 0;
+  double evaluating_cpu_s = 0;  ///< in the evaluator
+  double messaging_cpu_s = 0;   ///< everything else: waiting (polling), decoding, encoding, sending
+};
+
 /// A worker rank's loop: evaluates every chunk rank 0 sends with data::evaluate_chunk(
 /// options, ...) until rank 0 says stop; returns the number of patterns evaluated. With
 /// `options_error` non-empty (the rank could not build its options), every chunk is
 /// answered with that error, so rank 0 reports it and stops the job cleanly.
 /// `evaluator` (empty: data::evaluate_chunk) is the benchmark's stand-in for the oracle.
 std::size_t serve_worker(const data::GenerateOptions& options, const std::string& options_error,
-                         const data::ChunkEvaluator& evaluator = {});
+                         const data::ChunkEvaluator& evaluator = {}, WorkerStats* stats = nullptr);
 
 }  // namespace flextune::farm
