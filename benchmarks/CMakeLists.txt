@@ -29,3 +29,11 @@ target_compile_options(tune_requirements PRIVATE -Wall -Wextra)
 add_executable(metric_surrogate metric_surrogate.cpp)
 target_link_libraries(metric_surrogate PRIVATE flextune::flextune)
 target_compile_options(metric_surrogate PRIVATE -Wall -Wextra)
+
+# The MPI farm's efficiency, overhead and simulated cluster (docs/scale-out.md):
+#   bash benchmarks/scale_out.sh build
+if(FLEXTUNE_WITH_MPI)
+  add_executable(scale_out scale_out.cpp)
+  target_link_libraries(scale_out PRIVATE flextune_mpi)
+  target_compile_options(scale_out PRIVATE -Wall -Wextra)
+endif()
