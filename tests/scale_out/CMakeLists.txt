@@ -58,4 +58,10 @@ if(FLEXTUNE_WITH_MPI)
   set_tests_properties(so_mpi_identical so_mpi_kill_resume PROPERTIES LABELS "integration;mpi"
     TIMEOUT 300 RUN_SERIAL TRUE)
   set_tests_properties(so_mpi_kill_resume PROPERTIES PASS_REGULAR_EXPRESSION "PASS")
+  if(FLEXTUNE_SANITIZE)
+    # Open MPI keeps allocations from MPI_Init to exit, which LeakSanitizer reports as
+    # leaks of every rank; address and undefined-behaviour checks stay on.
+    set_tests_properties(so_mpi_identical so_mpi_kill_resume PROPERTIES
+      ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+  endif()
 endif()
