@@ -39,3 +39,10 @@ add_executable(oracle_accuracy oracle_accuracy.cpp)
 target_link_libraries(oracle_accuracy PRIVATE flextune::flextune)
 target_include_directories(oracle_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_options(oracle_accuracy PRIVATE -Wall -Wextra)
+# The MPI farm's efficiency, overhead and simulated cluster (docs/scale-out.md):
+#   bash benchmarks/scale_out.sh build
+if(FLEXTUNE_WITH_MPI)
+  add_executable(scale_out scale_out.cpp)
+  target_link_libraries(scale_out PRIVATE flextune_mpi)
+  target_compile_options(scale_out PRIVATE -Wall -Wextra)
+endif()
