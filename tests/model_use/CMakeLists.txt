@@ -78,16 +78,17 @@ flextune_add_cli_failure_test(cli_model_use_sweep_outside_domain unit
   "--kvc-max 2000000 is outside the model's Kvc domain \\[0, 1000000\\]"
   sweep --model ${CMAKE_SOURCE_DIR}/tests/surrogate/data/model.json --kvc-max 2e6 --points 3)
 
-# A data set whose sidecar predates the integrator record (tests/surrogate/data/small.csv)
-# still resumes (the generator has no integrator option, so it cannot differ), and the
-# checkpoint then records the integrator.
+# A data set whose sidecar predates the integrator record (tests/surrogate/data/small.csv,
+# computed with ARKODE, the default then) ...
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/old_sidecar)
 add_test(NAME cli_model_use_old_sidecar_copy
   COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_SOURCE_DIR}/tests/surrogate/data/small.csv
           ${CMAKE_SOURCE_DIR}/tests/surrogate/data/small.csv.meta.json
           ${CMAKE_CURRENT_BINARY_DIR}/old_sidecar/)
 set_tests_properties(cli_model_use_old_sidecar_copy PROPERTIES FIXTURES_SETUP old_sidecar)
-flextune_add_cli_test(cli_model_use_old_sidecar_resumes integration
-  "wrote old_sidecar/small.csv: 60 patterns .*0 computed, 60 resumed"
+# ... but not resumed by the dop853 oracle: its rows are ARKODE's, and a data set is not
+# finished by another integrator than it was begun with.
+flextune_add_cli_failure_test(cli_model_use_old_sidecar_not_resumed integration
+  "cannot resume: 'integrator' is null there but \\{.*dop853.*\\} in this run"
   dataset --n 60 --seed 11 --threads 1 --out old_sidecar/small.csv)
-set_tests_properties(cli_model_use_old_sidecar_resumes PROPERTIES FIXTURES_REQUIRED old_sidecar)
+set_tests_properties(cli_model_use_old_sidecar_not_resumed PROPERTIES FIXTURES_REQUIRED old_sidecar)

@@ -119,10 +119,9 @@ nlohmann::json actuator_limit_provenance(double max_abs_command_V) {
 }
 
 // "integrator" records what the rows were computed with, so that a model trained on them
-// can be checked against the integrator it is used with. check_resumable does not
-// compare it: the generator has no integrator option, so within one flextune version it
-// cannot differ, and a sidecar written before it was recorded still resumes (the
-// checkpoint then adds it).
+// can be checked against the integrator it is used with. check_resumable compares it:
+// the default oracle changed (ARKODE to dop853), and a data set begun with one must not
+// be finished with the other; a sidecar that records none was begun with ARKODE.
 nlohmann::json generation_provenance(const GenerateOptions& o) {
   nlohmann::json p = {{"format_version", kDatasetFormatVersion},
                       {"generator", "flextune dataset"},
@@ -172,7 +171,8 @@ struct Row : PatternResult {
 void check_resumable(const nlohmann::json& recorded, const nlohmann::json& wanted,
                      const std::string& meta) {
   for (const char* key : {"format_version", "design", "seed", "n", "input_names", "domain", "plant",
-                          "law", "t_final_s", "metrics", "u_max_V", "adaptive", "shard"}) {
+                          "law", "t_final_s", "metrics", "u_max_V", "integrator", "adaptive",
+                          "shard"}) {
     const nlohmann::json a = recorded.contains(key) ? recorded[key] : nlohmann::json();
     const nlohmann::json b = wanted.contains(key) ? wanted[key] : nlohmann::json();
     if (a != b) {
