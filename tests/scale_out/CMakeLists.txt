@@ -49,11 +49,13 @@ if(FLEXTUNE_WITH_MPI)
     COMMAND ${CMAKE_COMMAND} -DCLI=${FLEXTUNE_CLI} -DMPIEXEC=${FLEXTUNE_MPIEXEC}
             -DWORKDIR=${work}/mpi_identical "-DARGS=--n|150|--seed|9|--metrics"
             -P ${CMAKE_CURRENT_SOURCE_DIR}/mpi_identical.cmake)
-  # Checkpoints every 0.2 s, and a run of about 3 s at 3 ranks on 2 cores (N = 4 modes):
-  # the kill finds it going, after its first checkpoint.
+  # Checkpoints every 0.2 s, and a run of about 6 s at 3 ranks on 2 cores (3000 runs at
+  # N = 5, 2.7 ms each with dop853): the kill finds it going, after its first checkpoint,
+  # with seconds to spare on a faster machine (at 1200 runs and N = 4 the dop853 run took
+  # under a second).
   add_test(NAME so_mpi_kill_resume
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_kill_resume.sh ${FLEXTUNE_CLI}
-            ${FLEXTUNE_MPIEXEC} ${work}/mpi_kill --n 1200 --seed 2 --modes 4
+            ${FLEXTUNE_MPIEXEC} ${work}/mpi_kill --n 3000 --seed 2 --modes 5
             --checkpoint-interval-s 0.2)
   set_tests_properties(so_mpi_identical so_mpi_kill_resume PROPERTIES LABELS "integration;mpi"
     TIMEOUT 300 RUN_SERIAL TRUE)
