@@ -1,4 +1,5 @@
 #include <flextune/sim/metric.hpp>
+#include <flextune/util/units.hpp>
 
 #include <array>
 #include <stdexcept>
@@ -86,7 +87,6 @@ void enable_metrics(SimulationOptions& options, const std::vector<Metric>& metri
 }
 
 double metric_value(const Criteria& c, Metric metric) {
-  constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
   switch (metric) {
     case Metric::criterion:
       return c.criterion;
@@ -107,7 +107,7 @@ double metric_value(const Criteria& c, Metric metric) {
     case Metric::peak_abs_command_V:
       return c.peak_abs_command_V;
     case Metric::final_error_deg:
-      return c.final_error_rad * kDegPerRad;
+      return util::rad_to_deg(c.final_error_rad);
     case Metric::peak_tip_deflection_m:
       return c.peak_tip_deflection_m;
   }

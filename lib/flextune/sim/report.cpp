@@ -3,6 +3,7 @@
 #include <flextune/io/plot.hpp>
 #include <flextune/sim/metric.hpp>
 #include <flextune/sim/report.hpp>
+#include <flextune/util/units.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +11,7 @@
 namespace flextune::sim {
 namespace {
 
-constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+constexpr double kRadToDeg = util::kDegPerRad;
 
 nlohmann::json number_or_null(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
