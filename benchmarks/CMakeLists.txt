@@ -46,3 +46,9 @@ if(FLEXTUNE_WITH_MPI)
   target_link_libraries(scale_out PRIVATE flextune_mpi)
   target_compile_options(scale_out PRIVATE -Wall -Wextra)
 endif()
+
+add_executable(robust_tune robust_tune.cpp)
+target_link_libraries(robust_tune PRIVATE flextune::flextune)
+# The dense reference is the one the regret tests and benchmarks share.
+target_include_directories(robust_tune PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_options(robust_tune PRIVATE -Wall -Wextra)

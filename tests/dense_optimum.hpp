@@ -10,8 +10,10 @@
 
 namespace flextune_test {
 
-/// C* (and its Kvc in *kvc_best); counts the oracle runs in *evaluations when given.
-inline double dense_kvc_optimum(const flextune::tune::OracleObjective& oracle, double* kvc_best,
+/// C* (and its Kvc in *kvc_best); counts the objective's evaluations in *evaluations when
+/// given. The objective is the oracle of one Kvc, or anything of one Kvc (benchmarks/
+/// robust_tune: a robust objective over a dense payload grid).
+inline double dense_kvc_optimum(const flextune::tune::Objective& oracle, double* kvc_best,
                                 long* evaluations = nullptr) {
   const int n = 201;
   auto C = [&](double k) {

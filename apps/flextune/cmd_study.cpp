@@ -7,6 +7,7 @@
 #include <flextune/io/plot.hpp>
 #include <flextune/surrogate/model.hpp>
 #include <flextune/tune/default_surrogate.hpp>
+#include <flextune/tune/robust.hpp>
 #include <flextune/tune/study.hpp>
 #include <flextune/util/number_text.hpp>
 
@@ -28,6 +29,54 @@ auto in_study_terms(const std::string& study_path, Work work) {
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(study_path + ": " + e.what());
   }
+}
+
+}  // namespace
+
+namespace {
+
+// The exit status of a tuning by its verdict (docs/interfaces.md): 0 feasible, 3 not; the
+// reason on stderr.
+int verdict_status(const tune::TuneSummary& summary, const std::string& where) {
+  if (summary.feasible) return 0;
+  if (!summary.settled) {
+    std::fprintf(stderr, "flextune: no settled gain in bounds%s%s\n", where.c_str(),
+                 summary.stable ? "" : " (the least-violating design printed is unstable)");
+  }
+  std::string violated;
+  for (const tune::RequirementCheck& c : summary.requirements) {
+    if (c.holds) continue;
+    violated += (violated.empty() ? "" : ", ") + c.metric + " " +
+                (std::isnan(c.oracle) ? std::string("not reached") : util::number_text(c.oracle)) +
+                " > " + util::number_text(c.upper_bound);
+  }
+  if (!violated.empty()) {
+    std::fprintf(stderr, "flextune: not feasible%s: requirements violated: %s\n", where.c_str(),
+                 violated.c_str());
+  }
+  return 3;
+}
+
+// A study with an uncertainty set: tune_robust, its report, the plot of J across the set.
+int run_robust_study(const TuneStudyOptions& o, tune::Study& study) {
+  tune::RobustRequest robust;
+  robust.nominal = study.request;
+  robust.uncertainty = study.uncertainty;
+  robust.robust = study.robust;
+  robust.curve_points = o.plot_path.empty() && !o.json ? 0 : 26;
+  const tune::RobustSummary summary =
+      in_study_terms(o.study_path, [&] { return tune::tune_robust(robust); });
+  if (o.json) {
+    print_json(summary.to_json());
+  } else {
+    std::printf("%s", summary.full_report().c_str());
+  }
+  if (!o.plot_path.empty() && !summary.tuned.gains.empty()) {
+    tune::plot_robust_curves(summary, o.plot_path,
+                             "robust (" + summary.robust.name() + ") and nominal gains across " +
+                                 summary.robust_curve.parameter);
+  }
+  return verdict_status(summary.tuned, " at every point of the set");
 }
 
 }  // namespace
@@ -60,7 +109,8 @@ int run_tune_study(const TuneStudyOptions& o) {
     } else {
       // The library says which network the study needs (its metrics, domain and oracle).
       model = in_study_terms(o.study_path, [&] {
-        tune::DefaultSurrogateOptions options = tune::default_surrogate_options(request);
+        tune::DefaultSurrogateOptions options =
+            tune::default_surrogate_options(request, study.uncertainty);
         options.log = [](const std::string& message) {
           if (stderr_is_terminal()) std::fprintf(stderr, "flextune: %s\n", message.c_str());
         };
@@ -69,6 +119,7 @@ int run_tune_study(const TuneStudyOptions& o) {
     }
     request.model = &model;  // tune() checks it was made for this study's oracle
   }
+  if (!study.uncertainty.empty()) return run_robust_study(o, study);
   const tune::TuneSummary summary =
       in_study_terms(o.study_path, [&] { return tune::tune(request); });
 
@@ -81,22 +132,7 @@ int run_tune_study(const TuneStudyOptions& o) {
   if (!o.plot_path.empty() && !summary.gains.empty()) {
     tune::plot_study_response(study, summary, o.plot_path);
   }
-  if (summary.feasible) return 0;
-  if (!summary.settled) {
-    std::fprintf(stderr, "flextune: no settled gain in bounds%s\n",
-                 summary.stable ? "" : " (the least-violating design printed is unstable)");
-  }
-  std::string violated;
-  for (const tune::RequirementCheck& c : summary.requirements) {
-    if (c.holds) continue;
-    violated += (violated.empty() ? "" : ", ") + c.metric + " " +
-                (std::isnan(c.oracle) ? std::string("not reached") : util::number_text(c.oracle)) +
-                " > " + util::number_text(c.upper_bound);
-  }
-  if (!violated.empty()) {
-    std::fprintf(stderr, "flextune: not feasible: requirements violated: %s\n", violated.c_str());
-  }
-  return 3;
+  return verdict_status(summary, "");
 }
 
 namespace {

@@ -42,10 +42,17 @@ flextune_add_cli_failure_test(study_zero_step unit
   "task.theta_ref_deg = 0: must be non-zero" tune --study ${studies}/zero_step.json)
 flextune_add_cli_failure_test(study_wrong_type unit
   "task.theta_ref_deg must be a number, not \"24\"" tune --study ${studies}/wrong_type.json)
-# Robust tuning is issue 10: said so, not "unknown key".
+# Robust tuning (issue 10): a plant parameter the network does not take is refused with
+# the surrogate strategies, naming the ones that can; the oracle strategy tunes over it and
+# reports the worst point found (J grows with the payload here: its end, 0.5 kg).
 flextune_add_cli_failure_test(study_robust unit
-  "robust.json: 'robust': robust tuning .*is not available in this version"
+  "robust.json: uncertain.EI: the network has no input for EI, so the 'surrogate-then-oracle' strategy cannot tune over it: give \"strategy\": \"oracle\" or \"sweep\""
   tune --study ${studies}/robust.json)
+flextune_add_cli_test(study_robust_oracle integration
+  "\"robust\":\"worst-case\".*\"robust_objective_oracle\":[0-9.e-]+.*\"worst_case\":{\"objective\":[0-9.e-]+,\"parameters\":{\"payload_kg\":0\.5}}"
+  tune --study ${studies}/robust_oracle.json --json --plot ${CMAKE_CURRENT_BINARY_DIR}/robust.svg)
+flextune_add_plot_check(study_robust_oracle ${CMAKE_CURRENT_BINARY_DIR}/robust.svg 1000 650
+  "robust gains, oracle|nominal gains, oracle|set samples|worst point|payload_kg" 20)
 flextune_add_cli_failure_test(study_malformed unit "malformed.json: malformed JSON"
   tune --study ${studies}/malformed.json)
 flextune_add_cli_failure_test(study_missing_file unit "cannot open .*no_such_study.json: no such file"
@@ -74,7 +81,7 @@ flextune_add_cli_test(study_model_mismatch_allowed unit
   tune --study ${studies}/other_plant_surrogate.json --model ${test_model} --allow-model-mismatch)
 list(APPEND study_tests study_unknown_key study_unknown_metric study_inverted_bounds
   study_zero_weight study_no_tuned_gain study_gain_beyond_cap study_zero_step study_wrong_type
-  study_robust study_malformed study_missing_file study_with_kp study_with_strategy
+  study_robust study_robust_oracle study_malformed study_missing_file study_with_kp study_with_strategy
   study_model_with_oracle study_bad_plot study_model_lacks_metric study_model_other_plant
   study_model_mismatch_allowed)
 

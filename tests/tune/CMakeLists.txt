@@ -120,3 +120,9 @@ flextune_add_test(test_surrogate_cache_key integration test_surrogate_cache_key.
 flextune_add_test(example_custom_objective integration
   ${PROJECT_SOURCE_DIR}/examples/custom_objective/custom_objective.cpp)
 set_property(TEST example_custom_objective APPEND PROPERTY LABELS study)
+
+# Robust tuning over an uncertainty set (issue 10): measures, sets, Brent, and the loop
+# against brute force on the simulator.
+flextune_add_test(test_robust integration test_robust.cpp)
+target_compile_definitions(test_robust PRIVATE
+  FLEXTUNE_TEST_MODEL="${CMAKE_SOURCE_DIR}/tests/surrogate/data/model.json")

@@ -72,7 +72,88 @@ void test_defaults() {
   CHECK(s.source_name == "s.json" && s.source == nlohmann::json::object());
 }
 
-// DESIGN §8's example, less the robust keys (issue 10).
+// The robust keys (DESIGN §8, §10): ranges, fractions, measures, sampling; each refusal.
+void test_robust_keys() {
+  const Study design = parse(R"({"task": {"theta_ref_deg": 20, "payload_kg": 0.4},
+    "uncertain": {"payload_kg": {"min": 0.25, "max": 0.5}}, "robust": "worst-case"})");
+  CHECK(design.uncertainty.parameters.size() == 1);
+  CHECK(design.uncertainty.parameters[0].name == "payload_kg");
+  CHECK(design.uncertainty.parameters[0].lower == 0.25 &&
+        design.uncertainty.parameters[0].upper == 0.5);
+  CHECK(design.robust.measure == tune::RobustMeasure::worst_case);
+  CHECK(design.uncertainty.sampling == tune::Sampling::grid && design.uncertainty.samples == 0);
+  // Without "robust" the measure is the worst case; plus_minus is a fraction of the
+  // nominal (EI 6.3 ± 20 %, the payload the task's 0.4 ± 10 %).
+  const Study fraction = parse(R"({"task": {"payload_kg": 0.4}, "strategy": "oracle",
+    "uncertain": {"EI": {"plus_minus": 0.2}, "payload_kg": {"plus_minus": 0.1}},
+    "uncertainty_sampling": {"method": "lhs", "samples": 7, "corners": true, "seed": 5}})");
+  const auto& p = fraction.uncertainty.parameters;
+  CHECK(p.size() == 2 && p[0].name == "EI" && p[1].name == "payload_kg");
+  CHECK_NEAR(p[0].lower, 6.3 * 0.8, 1e-15, 0);
+  CHECK_NEAR(p[0].upper, 6.3 * 1.2, 1e-15, 0);
+  CHECK_NEAR(p[1].lower, 0.36, 1e-15, 0);
+  CHECK_NEAR(p[1].upper, 0.44, 1e-15, 0);
+  CHECK(fraction.robust.measure == tune::RobustMeasure::worst_case);
+  CHECK(fraction.uncertainty.sampling == tune::Sampling::lhs);
+  CHECK(fraction.uncertainty.samples == 7 && fraction.uncertainty.corners);
+  CHECK(fraction.uncertainty.seed == 5);
+  const Study cvar = parse(R"({"uncertain": {"payload_kg": {"min": 0.3, "max": 0.5}},
+    "robust": "cvar:0.75"})");
+  CHECK(cvar.robust.measure == tune::RobustMeasure::cvar && cvar.robust.alpha == 0.75);
+  const Study spread = parse(R"({"uncertain": {"payload_kg": {"min": 0.3, "max": 0.5}},
+    "robust": "mean+1.5std"})");
+  CHECK(spread.robust.measure == tune::RobustMeasure::mean_plus_k_std && spread.robust.k == 1.5);
+
+  CHECK_REFUSED(R"({"robust": "worst-case"})",
+                "robust needs 'uncertain' (the set to be robust over)");
+  CHECK_REFUSED(R"({"uncertain": {}})", "uncertain is empty");
+  CHECK_REFUSED(R"({"uncertain": {"Mt": {"min": 0.2, "max": 0.3}}})",
+                "uncertain: unknown parameter 'Mt' (expected payload_kg, L, EI");
+  CHECK_REFUSED(R"({"uncertain": {"payload_kg": {"min": 0.5, "max": 0.25}}})",
+                "uncertain.payload_kg: min 0.5 must be below max 0.25");
+  CHECK_REFUSED(R"({"uncertain": {"payload_kg": {"min": 0.25}}})",
+                "uncertain.payload_kg: missing 'max'");
+  CHECK_REFUSED(R"({"uncertain": {"payload_kg": {"min": -0.1, "max": 0.3}}})",
+                "uncertain.payload_kg = -0.1: ");
+  CHECK_REFUSED(R"({"strategy": "oracle", "uncertain": {"EI": {"plus_minus": 1.5}}})",
+                "uncertain.EI.plus_minus = 1.5: a fraction of the nominal value in (0, 1)");
+  CHECK_REFUSED(R"({"strategy": "oracle", "uncertain": {"bv": {"plus_minus": 0.1}},
+    "plant": {"bv": 0}})",
+                "uncertain.bv.plus_minus: the nominal value is 0");
+  CHECK_REFUSED(R"({"uncertain": {"payload_kg": {"min": 0.3, "max": 0.4, "plus_minus": 0.1}}})",
+                "uncertain.payload_kg: give min and max, or plus_minus, not both");
+  CHECK_REFUSED(R"({"uncertain": {"EI": {"min": 5, "max": 7}}})",
+                "uncertain.EI: the network has no input for EI, so the 'surrogate-then-oracle' "
+                "strategy cannot tune over it");
+  CHECK_REFUSED(R"({"uncertain": {"payload_kg": {"min": 0.3, "max": 0.4}}, "robust": "cvar:1.2"})",
+                "robust 'cvar:1.2': alpha must be in (0, 1)");
+  CHECK_REFUSED(R"({"uncertain": {"payload_kg": {"min": 0.3, "max": 0.4}}, "robust": "mean+std"})",
+                "robust 'mean+std' is not a robust measure");
+  CHECK_REFUSED(R"({"uncertain": {"payload_kg": {"min": 0.3, "max": 0.4}}, "robust": "max"})",
+                "(accepted: worst-case, mean, mean+<k>std");
+  CHECK_REFUSED(R"({"uncertain": {"payload_kg": {"min": 0.3, "max": 0.4}},
+    "uncertainty_sampling": {"method": "halton"}})",
+                "uncertainty_sampling.method: sampling 'halton' is not one of grid, lhs, sobol");
+  CHECK_REFUSED(R"({"uncertain": {"payload_kg": {"min": 0.3, "max": 0.4}},
+    "uncertainty_sampling": {"samples": 0}})",
+                "uncertainty_sampling.samples must be an integer in 1..1000, not 0");
+  CHECK_REFUSED(R"({"uncertain": {"payload_kg": {"min": 0.3, "max": 0.4}},
+    "uncertainty_sampling": {"corners": "yes"}})",
+                "uncertainty_sampling.corners must be true or false");
+  CHECK_REFUSED(R"({"uncertainty_sampling": {"samples": 5}})",
+                "uncertainty_sampling needs 'uncertain'");
+  // A grid of 3 parameters at 1000 samples is 10^3 points; at 1001, 11^3 = 1331: refused.
+  CHECK(refusal(nlohmann::json::parse(R"({"strategy": "oracle", "uncertain": {
+    "payload_kg": {"min": 0.3, "max": 0.4}, "EI": {"plus_minus": 0.1},
+    "rho": {"plus_minus": 0.1}}, "uncertainty_sampling": {"samples": 1000, "corners": true}})")) ==
+        "<accepted>");
+  CHECK_REFUSED(R"({"strategy": "oracle", "uncertain": {"payload_kg": {"min": 0.3, "max": 0.4},
+    "EI": {"plus_minus": 0.1}, "rho": {"plus_minus": 0.1}, "Jh": {"plus_minus": 0.1}},
+    "uncertainty_sampling": {"samples": 1000}})",
+                "the set has more than 1000 points");
+}
+
+// DESIGN §8's example, less the robust keys (test_robust_keys has them).
 void test_design_example() {
   const Study s = parse(R"({
     "task":  {"theta_ref_deg": 20, "payload_kg": 0.4},
@@ -192,10 +273,6 @@ void test_refusals() {
                 "gains.kp: unknown key 'start' (expected min, max)");
   CHECK_REFUSED(R"({"gains": {"kvc": {"min": 0}}})",
                 "gains.kvc: missing 'max' (a tuned gain needs both min and max)");
-  // Robust tuning is issue 10: named as such, not as an unknown key.
-  CHECK_REFUSED(R"({"uncertain": {"payload_kg": {"min": 0.25, "max": 0.5}}})",
-                "'uncertain': robust tuning");
-  CHECK_REFUSED(R"({"robust": "worst-case"})", "not available in this version");
   // Unknown metrics, with the list of known ones.
   CHECK_REFUSED(R"({"requirements": {"settle_time": 2}})",
                 "requirements: unknown metric 'settle_time' (metrics: criterion, "
@@ -373,6 +450,7 @@ int main() {
   test_template_loads();
   test_load_study();
   test_refusals();
+  test_robust_keys();
   test_default_surrogate_options();
   test_plot();
   return flextune_test::report();

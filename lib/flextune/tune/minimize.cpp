@@ -27,7 +27,7 @@ constexpr OptimizerInfo kOptimizers[] = {
     {Optimizer::mlsl, "mlsl", false, false},         {Optimizer::isres, "isres", false, true},
     {Optimizer::bobyqa, "bobyqa", false, false},     {Optimizer::cobyla, "cobyla", false, true},
     {Optimizer::lbfgs, "lbfgs", true, false},        {Optimizer::ceres, "ceres", true, false},
-    {Optimizer::grid, "grid", false, false},
+    {Optimizer::grid, "grid", false, false},         {Optimizer::brent, "brent", false, false},
 };
 
 const OptimizerInfo& info(Optimizer o) {
@@ -394,6 +394,7 @@ nlopt::algorithm algorithm_of(Optimizer o) {
       return nlopt::LD_LBFGS;
     case Optimizer::ceres:
     case Optimizer::grid:
+    case Optimizer::brent:
       break;
   }
   throw std::logic_error("not an NLopt optimizer");
@@ -516,6 +517,67 @@ MinimizeResult run_grid(Search& search) {
   return search.result(Termination::grid_complete);
 }
 
+// Brent's method (R. P. Brent, Algorithms for Minimization without Derivatives, 1973, ch. 5;
+// the textbook "localmin"): a parabola through the three best points when it steps well
+// inside the bracket, a golden-section step otherwise. Written out (40 lines) rather than
+// taken from Boost.Math's brent_find_minima: Boost is not otherwise a dependency, and this
+// one starts from the caller's point (the worst sample of a robust set) and stops on the
+// evaluation budget.
+MinimizeResult run_brent(Search& search) {
+  if (search.dimension() != 1) {
+    throw std::invalid_argument("optimizer 'brent' minimises over one variable, not " +
+                                std::to_string(search.dimension()));
+  }
+  const double golden = 0.5 * (3.0 - std::sqrt(5.0));
+  const double tol = search.options().x_tolerance;
+  const int budget = search.options().max_evaluations;
+  double a = 0, b = 1;
+  double x = search.start()[0], w = x, v = x;
+  double fx = search.f(&x, nullptr), fw = fx, fv = fx;
+  double d = 0, e = 0;
+  int used = 1;
+  while (used < budget) {
+    const double m = 0.5 * (a + b);
+    const double t1 = tol, t2 = 2 * t1;  // tol: a fraction of the range, as s is
+    if (std::fabs(x - m) <= t2 - 0.5 * (b - a)) return search.result(Termination::x_tolerance);
+    bool parabolic = false;
+    if (std::fabs(e) > t1) {
+      double r = (x - w) * (fx - fv), q = (x - v) * (fx - fw), p = (x - v) * q - (x - w) * r;
+      q = 2 * (q - r);
+      if (q > 0) p = -p;
+      q = std::fabs(q);
+      const double previous = e;
+      if (std::fabs(p) < std::fabs(0.5 * q * previous) && p > q * (a - x) && p < q * (b - x)) {
+        e = d;
+        d = p / q;
+        parabolic = true;
+        const double u = x + d;
+        if (u - a < t2 || b - u < t2) d = x < m ? t1 : -t1;
+      }
+    }
+    if (!parabolic) {
+      e = (x < m ? b : a) - x;
+      d = golden * e;
+    }
+    double u = x + (std::fabs(d) >= t1 ? d : (d > 0 ? t1 : -t1));
+    u = std::clamp(u, 0.0, 1.0);
+    const double fu = search.f(&u, nullptr);
+    ++used;
+    if (fu <= fx) {
+      (u < x ? b : a) = x;
+      v = w, fv = fw, w = x, fw = fx, x = u, fx = fu;
+    } else {
+      (u < x ? a : b) = u;
+      if (fu <= fw || w == x) {
+        v = w, fv = fw, w = u, fw = fu;
+      } else if (fu <= fv || v == x || v == w) {
+        v = u, fv = fu;
+      }
+    }
+  }
+  return search.result(Termination::budget);
+}
+
 }  // namespace
 
 double requirement_violation(const std::vector<double>& values, const std::vector<double>& bounds) {
@@ -565,6 +627,7 @@ MinimizeResult minimize(const Objective& objective, const MinimizeOptions& optio
   }
   Search search(objective, options);
   if (options.optimizer == Optimizer::grid) return run_grid(search);
+  if (options.optimizer == Optimizer::brent) return run_brent(search);
   if (options.optimizer == Optimizer::ceres) return run_ceres(search);
   return run_nlopt(search,
                    gradient || (options.optimizer == Optimizer::mlsl && objective.has_gradient()));

@@ -25,8 +25,10 @@ namespace flextune::tune {
 
 /// The optimisers minimize() runs. cobyla and isres take the requirements as NLopt
 /// inequality constraints; every other one sees them through the penalty above.
-enum class Optimizer { direct_l, crs2, mlsl, isres, bobyqa, cobyla, lbfgs, ceres, grid };
-/// "direct-l", "crs2", "mlsl", "isres", "bobyqa", "cobyla", "lbfgs", "ceres", "grid".
+/// brent: one variable only, Brent's bounded minimisation (parabolic interpolation with
+/// golden-section steps) from `start` (robust tuning's 1-D worst-point search).
+enum class Optimizer { direct_l, crs2, mlsl, isres, bobyqa, cobyla, lbfgs, ceres, grid, brent };
+/// "direct-l", "crs2", "mlsl", "isres", "bobyqa", "cobyla", "lbfgs", "ceres", "grid", "brent".
 std::string_view optimizer_name(Optimizer optimizer);
 /// Throws std::invalid_argument naming the value and the accepted names.
 Optimizer parse_optimizer(std::string_view name);

@@ -22,31 +22,21 @@ MinimizeResult as_result(const std::vector<double>& x, const Evaluation& e,
   return r;
 }
 
-namespace {
-
-// The surrogate made to agree with the oracle at one point (zeroth-order model
-// management): J scaled by J_oracle/J_surrogate there, each requirement value shifted by
-// r_oracle − r_surrogate there.
-class CorrectedSurrogate final : public Objective {
- public:
-  CorrectedSurrogate(const Objective& surrogate, double scale, std::vector<double> shift)
-      : Objective(surrogate.gain_names(), surrogate.requirement_names()),
-        surrogate_(surrogate),
-        scale_(scale),
-        shift_(std::move(shift)) {}
-  Evaluation evaluate(const double* gains) const override {
-    count();
-    Evaluation e = surrogate_.evaluate(gains);
-    e.objective *= scale_;
-    for (std::size_t j = 0; j < shift_.size(); ++j) e.requirement_values[j] += shift_[j];
-    return e;
+MinimizeOptions base_search_options(const TuneRequest& request) {
+  MinimizeOptions o;
+  o.lower = request.lower;
+  o.upper = request.upper;
+  o.x_tolerance = request.x_tolerance;
+  for (const Requirement& r : request.requirements) o.requirement_bounds.push_back(r.upper_bound);
+  o.violation_penalty = request.violation_penalty;
+  o.log_offset.assign(request.gains.size(), 0.0);
+  for (std::size_t i = 0; i < request.gains.size(); ++i) {
+    if (request.gains[i] == "kvc") o.log_offset[i] = request.kvc_log_offset;
   }
+  return o;
+}
 
- private:
-  const Objective& surrogate_;
-  double scale_;
-  std::vector<double> shift_;
-};
+namespace {
 
 // The box of ±half_width of each gain's range around centre, inside the request's bounds.
 MinimizeOptions local_box(const RefinementSetting& setting, const std::vector<double>& centre) {

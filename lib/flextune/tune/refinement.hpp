@@ -21,6 +21,34 @@
 
 namespace flextune::tune {
 
+/// The surrogate made to agree with the oracle at one point (zeroth-order model
+/// management): J scaled by J_oracle/J_surrogate there, each requirement value shifted by
+/// r_oracle − r_surrogate there. Used by the refinement and by robust tuning (per sample).
+class CorrectedSurrogate final : public Objective {
+ public:
+  CorrectedSurrogate(const Objective& surrogate, double scale, std::vector<double> shift)
+      : Objective(surrogate.gain_names(), surrogate.requirement_names()),
+        surrogate_(surrogate),
+        scale_(scale),
+        shift_(std::move(shift)) {}
+  Evaluation evaluate(const double* gains) const override {
+    count();
+    Evaluation e = surrogate_.evaluate(gains);
+    e.objective *= scale_;
+    for (std::size_t j = 0; j < shift_.size(); ++j) e.requirement_values[j] += shift_[j];
+    return e;
+  }
+
+ private:
+  const Objective& surrogate_;
+  double scale_;
+  std::vector<double> shift_;
+};
+
+/// The search options every stage of a request shares: its bounds, x tolerance,
+/// requirement bounds and penalty, and Kvc in its logarithmic coordinate.
+MinimizeOptions base_search_options(const TuneRequest& request);
+
 /// An oracle evaluation as a search result (violation measured as minimize() does).
 MinimizeResult as_result(const std::vector<double>& x, const Evaluation& e,
                          const std::vector<double>& bounds);

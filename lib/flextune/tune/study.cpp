@@ -231,6 +231,90 @@ void read_plant(const Reader& in, const std::string& source, const nlohmann::jso
   io::apply_plant_json(v, source + ": plant", r.arm);
 }
 
+// uncertain: {name: {"min": ..., "max": ...} | {"plus_minus": fraction of the nominal}}.
+void read_uncertain(const Reader& in, const nlohmann::json& v, const TuneRequest& r,
+                    UncertaintySet& set) {
+  in.require_object(v, "uncertain");
+  if (v.empty()) in.refuse("uncertain is empty: give at least one parameter and its range");
+  const auto& names = uncertain_parameter_names();
+  const nlohmann::json nominal_plant = io::plant_json(r.arm);
+  for (const auto& [name, range] : v.items()) {
+    const std::string path = path_of("uncertain", name);
+    if (std::find(names.begin(), names.end(), name) == names.end()) {
+      in.refuse("uncertain: unknown parameter '" + name + "' (expected " + joined(names) + ")");
+    }
+    in.require_object(range, path);
+    in.only_keys(range, path, {"min", "max", "plus_minus"});
+    UncertainParameter p;
+    p.name = name;
+    if (range.contains("plus_minus")) {
+      if (range.contains("min") || range.contains("max")) {
+        in.refuse(path + ": give min and max, or plus_minus, not both");
+      }
+      const double f = in.number(range["plus_minus"], path + ".plus_minus");
+      if (!(f > 0 && f < 1)) {
+        in.refuse(path + ".plus_minus = " + number_text(f) +
+                  ": a fraction of the nominal value in (0, 1)");
+      }
+      const double nominal =
+          name == "payload_kg" ? r.task.payload_mass_kg : nominal_plant[name].get<double>();
+      if (!(nominal > 0)) {
+        in.refuse(path + ".plus_minus: the nominal value is " + number_text(nominal) +
+                  ", so a fraction of it is no range; give min and max");
+      }
+      p.lower = nominal * (1 - f);
+      p.upper = nominal * (1 + f);
+    } else {
+      for (const char* bound : {"min", "max"}) {
+        if (!range.contains(bound)) in.refuse(path + ": missing '" + bound + "'");
+      }
+      p.lower = in.number(range["min"], path + ".min");
+      p.upper = in.number(range["max"], path + ".max");
+      if (!(p.lower < p.upper)) {
+        in.refuse(path + ": min " + number_text(p.lower) + " must be below max " +
+                  number_text(p.upper));
+      }
+    }
+    // Every value of the range must be a plant the simulator takes: its ends bound it.
+    for (const double end : {p.lower, p.upper}) {
+      try {
+        (void)plant_at(r.arm, r.task.payload_mass_kg, {p}, {end});
+      } catch (const std::invalid_argument& e) {
+        in.refuse(path + " = " + number_text(end) + ": " + e.what());
+      }
+    }
+    set.parameters.push_back(p);
+  }
+}
+
+// uncertainty_sampling: {"method": grid|lhs|sobol, "samples": M, "corners": bool, "seed": n}.
+void read_sampling(const Reader& in, const nlohmann::json& v, UncertaintySet& set) {
+  in.require_object(v, "uncertainty_sampling");
+  in.only_keys(v, "uncertainty_sampling", {"method", "samples", "corners", "seed"});
+  if (v.contains("method")) {
+    const std::string name = in.text(v["method"], "uncertainty_sampling.method");
+    try {
+      set.sampling = parse_sampling(name);
+    } catch (const std::invalid_argument& e) {
+      in.refuse(std::string("uncertainty_sampling.method: ") + e.what());
+    }
+  }
+  if (v.contains("samples")) {
+    set.samples =
+        in.integer(v["samples"], "uncertainty_sampling.samples", 1, kMaxUncertaintySamples);
+  }
+  if (v.contains("corners")) {
+    if (!v["corners"].is_boolean()) {
+      in.refuse("uncertainty_sampling.corners must be true or false, not " + shown(v["corners"]));
+    }
+    set.corners = v["corners"].get<bool>();
+  }
+  if (v.contains("seed")) {
+    set.seed = static_cast<std::uint64_t>(
+        in.integer(v["seed"], "uncertainty_sampling.seed", 0, 2147483647));
+  }
+}
+
 // A key that tunes the search of some strategies only is refused with the others, as the
 // command line refuses an option without effect.
 void check_applies(const Reader& in, const nlohmann::json& j, const std::string& key,
@@ -252,7 +336,8 @@ const std::vector<std::string>& study_keys() {
                                                 "modes",         "strategy",
                                                 "optimizer",     "oracle_budget",
                                                 "refine_budget", "surrogate_budget",
-                                                "sweep_points"};
+                                                "sweep_points",  "uncertain",
+                                                "robust",        "uncertainty_sampling"};
   return keys;
 }
 
@@ -260,12 +345,6 @@ Study parse_study(const nlohmann::json& j, const std::string& source) {
   const Reader in(source);
   in.require_object(j, "");
   for (const auto& [key, value] : j.items()) {
-    if (key == "uncertain" || key == "robust") {
-      in.refuse("'" + key +
-                "': robust tuning (over an uncertainty set of payload or plant parameters) is "
-                "not available in this version of flextune; without 'uncertain' and 'robust' the "
-                "study tunes for the nominal plant");
-    }
     const auto& keys = study_keys();
     if (std::find(keys.begin(), keys.end(), key) == keys.end()) {
       in.refuse("unknown key '" + key + "' (study keys: " + joined(keys) + ")");
@@ -364,6 +443,43 @@ Study parse_study(const nlohmann::json& j, const std::string& source) {
     }
   }
 
+  if (j.contains("uncertain")) {
+    read_uncertain(in, j["uncertain"], r, study.uncertainty);
+  } else {
+    for (const char* key : {"robust", "uncertainty_sampling"}) {
+      if (j.contains(key)) {
+        in.refuse(std::string(key) + " needs 'uncertain' (the set to be robust over)");
+      }
+    }
+  }
+  if (j.contains("uncertainty_sampling")) {
+    read_sampling(in, j["uncertainty_sampling"], study.uncertainty);
+  }
+  if (j.contains("robust")) {
+    try {
+      study.robust = parse_robust_measure(in.text(j["robust"], "robust"));
+    } catch (const std::invalid_argument& e) {
+      in.refuse(e.what());
+    }
+  }
+  if (!study.uncertainty.empty()) {
+    try {
+      study.uncertainty.validate();
+    } catch (const std::invalid_argument& e) {
+      in.refuse(e.what());
+    }
+    if (uses_surrogate(r.strategy)) {
+      for (const UncertainParameter& p : study.uncertainty.parameters) {
+        if (p.name != "payload_kg") {
+          in.refuse("uncertain." + p.name + ": the network has no input for " + p.name +
+                    ", so the '" + std::string(strategy_name(r.strategy)) +
+                    "' strategy cannot tune over it: give \"strategy\": \"oracle\" or "
+                    "\"sweep\"");
+        }
+      }
+    }
+  }
+
   // The gains before tuning: a tuned one starts at its default, moved into its bounds.
   study.untuned_gains = r.task.gains;
   for (std::size_t i = 0; i < r.gains.size(); ++i) {
@@ -445,7 +561,17 @@ surrogate_budget  network evaluations of the global search (surrogate strategies
                else 2000).
 sweep_points   grid points per tuned gain (strategy sweep or optimizer grid), 2..10000,
                at most 100000 runs in all (default 40).
-"uncertain" and "robust" (robust tuning) are not available in this version.
+uncertain      robust tuning over a set: {name: {"min": ..., "max": ...} or
+               {"plus_minus": fraction of the nominal, in (0, 1)}} for payload_kg and the
+               plant symbols L, EI, rho, Jh, bv, ku, Jt, zeta. The surrogate strategies take
+               payload_kg only (the network's input); plant symbols need strategy oracle or
+               sweep. Every requirement and settling must hold at every point of the set.
+robust         the measure over the set's objectives J_i: "worst-case" (default), "mean",
+               "mean+<k>std" (e.g. "mean+2std"), "cvar:<alpha>" (mean of the worst
+               ceil((1 - alpha) M) values, 0 < alpha < 1).
+uncertainty_sampling  {"method": "grid" (default; ends included), "lhs" or "sobol",
+               "samples": M in 1..1000 (default 10 per parameter), "corners": add the 2^d
+               corners (default false), "seed": of lhs and sobol (default 1)}.
 )";
 }
 
@@ -574,6 +700,18 @@ void plot_study_response(const Study& study, const TuneSummary& summary,
                             number_text(util::rad_to_deg(r.task.theta_ref_rad)) + " deg, Mt " +
                             number_text(r.task.payload_mass_kg) + " kg";
   sim::plot_responses(runs, r.task.theta_ref_rad, bounds, output, title);
+}
+
+DefaultSurrogateOptions default_surrogate_options(const TuneRequest& request,
+                                                  const UncertaintySet& uncertainty) {
+  DefaultSurrogateOptions o = default_surrogate_options(request);
+  for (const UncertainParameter& p : uncertainty.parameters) {
+    if (p.name != "payload_kg") continue;
+    data::Variable& v = o.domain.variables[o.domain.index("payload_kg")];
+    v.lower = std::min(v.lower, p.lower);
+    v.upper = std::max(v.upper, p.upper);
+  }
+  return o;
 }
 
 DefaultSurrogateOptions default_surrogate_options(const TuneRequest& request) {

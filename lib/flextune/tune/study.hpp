@@ -8,6 +8,7 @@
 #include <flextune/control/law.hpp>
 #include <flextune/tune/default_surrogate.hpp>
 #include <flextune/tune/tune.hpp>
+#include <flextune/tune/uncertainty.hpp>
 
 #include <nlohmann/json.hpp>
 
@@ -24,6 +25,10 @@ struct Study {
   /// The gains before tuning, for comparison: the fixed ones as given and each tuned one
   /// at TuneRequest's default (Kp 600, Kd 400, Kvc 0) moved into its bounds.
   control::Gains untuned_gains;
+  /// "uncertain" (with "uncertainty_sampling"): the set of robust tuning; empty for a
+  /// nominal study. "robust": its measure (default worst case).
+  UncertaintySet uncertainty;
+  RobustObjectiveSpec robust;
   nlohmann::json source;    ///< the study as read
   std::string source_name;  ///< where it was read from (the path), leading every message
 };
@@ -67,5 +72,8 @@ void plot_study_response(const Study& study, const TuneSummary& summary,
 /// the request lies where the network's logarithmic inputs are undefined (θref ≤ 0,
 /// Kvc ≤ −2e4) or uses a custom oracle.
 DefaultSurrogateOptions default_surrogate_options(const TuneRequest& request);
+/// The same, its payload range widened to hold the uncertainty set's (robust tuning).
+DefaultSurrogateOptions default_surrogate_options(const TuneRequest& request,
+                                                  const UncertaintySet& uncertainty);
 
 }  // namespace flextune::tune

@@ -21,7 +21,8 @@ constexpr Named<Evaluator> kEvaluators[] = {{Evaluator::surrogate, "surrogate", 
 constexpr Named<Stage> kStages[] = {{Stage::search, "search", ""},
                                     {Stage::polish, "polish", ""},
                                     {Stage::corrected_steps, "corrected-steps", ""},
-                                    {Stage::refinement, "refinement", ""}};
+                                    {Stage::refinement, "refinement", ""},
+                                    {Stage::worst_search, "worst-point-search", ""}};
 constexpr Named<Fallback> kFallbacks[] = {
     {Fallback::none, "none", "no fallback"},
     {Fallback::no_stable_proposal, "no-stable-proposal",

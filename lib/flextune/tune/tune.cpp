@@ -131,15 +131,7 @@ class Tuning {
   }
 
   void make_options() {
-    base_.lower = request_.lower;
-    base_.upper = request_.upper;
-    base_.x_tolerance = request_.x_tolerance;
-    base_.requirement_bounds = bounds_;
-    base_.violation_penalty = request_.violation_penalty;
-    base_.log_offset.assign(request_.gains.size(), 0.0);
-    for (std::size_t i = 0; i < request_.gains.size(); ++i) {
-      if (request_.gains[i] == "kvc") base_.log_offset[i] = request_.kvc_log_offset;
-    }
+    base_ = base_search_options(request_);
     // The local method of every default: BOBYQA models the objective best, but knows no
     // constraints; with requirements, COBYLA takes them as constraints.
     local_method_ = bounds_.empty() ? Optimizer::bobyqa : Optimizer::cobyla;

@@ -170,8 +170,9 @@ enum class Stage {
   polish,           ///< the local method from the search's best point
   corrected_steps,  ///< surrogate-then-oracle: corrected-surrogate steps, one oracle run each
   refinement,       ///< surrogate-then-oracle: a round of the local method on the oracle
+  worst_search,     ///< robust tuning: the oracle's search of the set for its worst point
 };
-/// "search", "polish", "corrected-steps", "refinement".
+/// "search", "polish", "corrected-steps", "refinement", "worst-point-search".
 std::string_view stage_name(Stage stage);
 
 struct StageReport {

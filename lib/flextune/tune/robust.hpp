@@ -1,0 +1,148 @@
+// Robust tuning (DESIGN §10): gains that are good over an uncertainty set of payloads and
+// plant parameters, not at one point, verified on the simulator.
+//
+// The robust objective of gains K over the set's samples p_1..p_M folds the per-sample
+// objectives J(K; p_i) (worst case, mean, mean + k·std, CVaR_α: uncertainty.hpp); every
+// requirement holds at every sample, and so does settling (SDO's semantics).
+//
+// The loop (surrogate-then-oracle, the default):
+//   1. the network's robust optimum over the samples (DIRECT-L, then COBYLA with
+//      requirements or L-BFGS-free local polish) — the whole set costs M network
+//      evaluations per candidate;
+//   2. corrected steps: the oracle runs every sample at the candidate, each sample's
+//      network is scaled (J) and shifted (requirements) to agree with it there, and the
+//      corrected robust objective is re-optimised; repeated until the candidate stops
+//      moving (zeroth-order model management per sample, as tune()'s refinement);
+//   3. verification that does not trust the samples: the oracle searches the set for its
+//      worst point at the candidate — on one parameter a bracketing search (golden
+//      section) between the worst sample's neighbours, on several a local method (BOBYQA)
+//      from the worst samples; for the worst-case measure, a point worse than the set's
+//      worst by more than `worst_case_tolerance` is added to the set and the loop goes
+//      back to 1 (systune's robust loop); for the other measures (whose value is the
+//      set's, by definition) a point is added where settling or a requirement fails.
+//   The rounds end when nothing is added, or after max_rounds.
+// The `oracle` strategy runs the same loop with the oracle in step 1 (no steps 2); it is
+// the only one for uncertain plant parameters other than the payload, which the network
+// does not take as inputs. `sweep` is the chapter's grid over the robust objective.
+#pragma once
+
+#include <flextune/tune/tune.hpp>
+#include <flextune/tune/uncertainty.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+namespace flextune::tune {
+
+struct RobustRequest {
+  /// The problem at the nominal point (its task and plant), its gains, bounds, objective,
+  /// requirements, strategy, model and budgets. The model must have payload_kg as an input
+  /// covering the set's payload range.
+  TuneRequest nominal;
+  UncertaintySet uncertainty;
+  RobustObjectiveSpec robust;
+  /// Relative: a point of the set worse than the samples' worst by more than this is added.
+  double worst_case_tolerance = 1e-3;
+  int max_rounds = 4;  ///< of steps 1–3, ≥ 1
+  /// Corrected steps per round (each one oracle run per sample), ≥ 0.
+  int corrections = 3;
+  /// Oracle runs of one worst-point search: 1 parameter: golden-section steps; several:
+  /// BOBYQA evaluations from each of the two worst samples. 0: automatic (8, and 10 per
+  /// parameter).
+  int worst_search_budget = 0;
+  /// The measures other than the worst case are the set's by definition, and a set of M
+  /// samples estimates them coarsely (CVaR_0.8 of 10 samples is the mean of the worst 2):
+  /// the answer is verified on a denser set of this many points — a grid with the ends for
+  /// one parameter, a Latin hypercube (seed + 1) for several — which gives the reported
+  /// robust objective, and any of whose points that fails to settle or breaks a requirement
+  /// joins the set. 0: automatic, max(26, 2.5 M). (Measured on benchmarks/robust_tune
+  /// --seed 1, CVaR_0.8 reported on 26 grid points is within 0.05 % of a 101-point grid's;
+  /// on 28, which would hold a 10-point grid's samples and share their runs, 0.85 %: the
+  /// ⌈(1 − α)M⌉ share jumps with M.) Points that coincide with samples share their runs.
+  /// Not used by the worst case, whose verification is the worst-point search.
+  int verification_points = 0;
+  /// Also tune the nominal problem (tune()) and report both gains across the set.
+  bool compare_nominal = true;
+  /// Points of the curve across the first uncertain parameter (payload first) reported
+  /// for both gains (oracle and network); 0: none.
+  int curve_points = 26;
+
+  /// Throws std::invalid_argument naming the field (and the nominal request's rules).
+  void validate() const;
+};
+
+/// One point of the set with what the oracle said there at the robust gains.
+struct RobustSample {
+  std::vector<double> parameters;  ///< uncertainty.parameters order
+  double objective_oracle = 0;     ///< J there (+∞ unstable or unsettled)
+  double objective_surrogate = 0;  ///< the network's (NaN without)
+  bool settled = false;
+  std::vector<double> requirement_values;  ///< the oracle's, request order
+  bool added = false;                      ///< found by a worst-point search (not drawn)
+};
+
+/// J across the first uncertain parameter for one set of gains.
+struct RobustCurve {
+  std::string parameter;
+  std::vector<double> values;             ///< the parameter
+  std::vector<double> oracle, surrogate;  ///< J (+∞ unsettled; surrogate NaN without)
+};
+
+struct RobustRound {
+  std::vector<double> gains;
+  double robust_objective_oracle = 0;  ///< over the set as it was in this round
+  std::vector<double> worst_point;     ///< the worst point the search found
+  double worst_objective = 0;
+  bool added = false;           ///< the worst point joined the set
+  long oracle_evaluations = 0;  ///< by this round
+};
+
+struct RobustSummary {
+  /// The robust answer as tune() reports one: gains, objective_oracle (J at the nominal
+  /// task and plant at the robust gains), requirements (the worst over the set: bound,
+  /// oracle, margin, holds at every sample), feasible (settled and every requirement at
+  /// every sample), at_bound, evaluations (every oracle run of the robust tuning, not the
+  /// nominal comparison's), stages, notes.
+  TuneSummary tuned;
+  std::vector<std::string> parameter_names;
+  RobustObjectiveSpec robust;
+  /// The measure on the oracle: over the verification set (RobustRequest::
+  /// verification_points), or for the worst case over the final set and the searched points.
+  double robust_objective_oracle = 0;
+  double robust_objective_samples = 0;    ///< the measure over the final tuning set
+  double robust_objective_surrogate = 0;  ///< the network's measure over it (NaN without)
+  /// The worst point found (the set's worst sample or a searched point) and J there.
+  std::vector<double> worst_case_parameters;
+  double worst_case_objective = 0;
+  std::vector<RobustSample> samples;       ///< the final set at the robust gains
+  std::vector<RobustSample> verification;  ///< the verification set there (not worst case)
+  std::vector<RobustRound> rounds;
+  /// The nominal comparison (compare_nominal): tune() of the nominal problem, and its
+  /// gains' robust objective over the same final set.
+  bool has_nominal = false;
+  TuneSummary nominal;
+  double nominal_robust_objective_oracle = 0;
+  /// J at the nominal point: robust gains / nominal gains − 1 (the price of robustness).
+  double price_of_robustness = 0;
+  RobustCurve robust_curve, nominal_curve;  ///< across the first parameter
+
+  std::string full_report() const;
+  /// tune()'s JSON with `robust` (the measure), `uncertain` (names and ranges),
+  /// `robust_objective_oracle`, `robust_objective_surrogate`, `worst_case` ({parameters:
+  /// name → value, objective}), `samples`, `rounds`, and `nominal` ({gains,
+  /// objective_oracle, robust_objective_oracle, price_of_robustness}) when compared.
+  nlohmann::json to_json() const;
+};
+
+/// Thread-safe as tune(). The oracle runs of each candidate's samples run in parallel.
+RobustSummary tune_robust(const RobustRequest& request);
+
+/// Plots J against the first uncertain parameter for the robust and the nominal gains
+/// (oracle solid, network dashed), the set's samples and the worst point marked. PNG or
+/// SVG by the extension. Needs curve_points > 0.
+void plot_robust_curves(const RobustSummary& summary, const std::string& output,
+                        const std::string& title);
+
+}  // namespace flextune::tune
