@@ -72,9 +72,10 @@ int run_robust_study(const TuneStudyOptions& o, tune::Study& study) {
     std::printf("%s", summary.full_report().c_str());
   }
   if (!o.plot_path.empty() && !summary.tuned.gains.empty()) {
-    tune::plot_robust_curves(summary, o.plot_path,
-                             "robust (" + summary.robust.name() + ") and nominal gains across " +
-                                 summary.robust_curve.parameter);
+    std::string title = "robust (" + summary.robust.name() + ") and nominal gains across " +
+                        summary.robust_curve.parameter;
+    if (summary.parameter_names.size() > 1) title += " (the other parameters nominal)";
+    tune::plot_robust_curves(summary, o.plot_path, title);
   }
   return verdict_status(summary.tuned, " at every point of the set");
 }

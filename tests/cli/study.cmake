@@ -93,6 +93,9 @@ flextune_add_cli_success_test(study_keys unit "requirements +\\{metric: upper bo
 flextune_add_cli_success_test(study_check unit
   "tuned: kvc \\[0, 1000000\\]\nfixed: kp 600 kd 400\n.*strategy: oracle, oracle budget 8 \\(polish 3\\)"
   study --check ${studies}/oracle_small.json)
+flextune_add_cli_success_test(study_check_robust unit
+  "robust: worst-case over payload_kg \\[0.25, 0.5\\]; 4 samples \\(grid\\); requirements and settling at every sample"
+  study --check ${studies}/robust_oracle.json)
 flextune_add_cli_failure_test(study_check_refused unit "unknown key 'gian'"
   study --check ${studies}/unknown_key.json)
 # A key given twice in one object: nlohmann keeps the last; the reader refuses the file.
@@ -111,7 +114,7 @@ flextune_add_cli_failure_test(study_beyond_default_surrogate unit
   tune --study ${studies}/beyond_default_surrogate.json)
 set_tests_properties(study_beyond_default_surrogate PROPERTIES
   ENVIRONMENT "XDG_CACHE_HOME=${CMAKE_CURRENT_BINARY_DIR}/beyond-default-cache")
-list(APPEND study_tests study_no_action study_keys study_check study_check_refused
+list(APPEND study_tests study_no_action study_keys study_check study_check_robust study_check_refused
   study_check_beyond_default_surrogate study_beyond_default_surrogate)
 
 # --- Runs.

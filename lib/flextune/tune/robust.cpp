@@ -1,4 +1,5 @@
 // tune_robust(): the loop of robust.hpp's top comment.
+#include <flextune/io/plant_file.hpp>
 #include <flextune/surrogate/model_use.hpp>
 #include <flextune/tune/refinement.hpp>
 #include <flextune/tune/robust.hpp>
@@ -163,9 +164,8 @@ struct Anchor {
 // requirements shifted), or at two: the ratio and the shifts vary linearly along the line
 // through them and are constant across it — a secant, first-order correction along the
 // last step. Zeroth order alone cannot move a worst case held by one sample (scaling its
-// J does not move its minimum); the secant carries the oracle's slope. The line parameter
-// is clamped to [−1, 2] (no far extrapolation) and the ratio kept above a tenth of the
-// smaller anchor ratio.
+// J does not move its minimum); the secant carries the oracle's slope. The extrapolation
+// is limited (below) and the ratio kept above a tenth of the smaller anchor ratio.
 class SecantCorrected final : public Objective {
  public:
   SecantCorrected(const Objective& network, const MinimizeOptions& coordinates,
@@ -189,7 +189,12 @@ class SecantCorrected final : public Objective {
         along += (u - a->coordinate[i]) * step;
         length += step * step;
       }
-      t = std::clamp(along / length, -1.0, 2.0) - 1.0;  // 0 at b, −1 at a
+      // Linear up to a tenth of the coordinate range (or one anchor spacing) beyond the
+      // anchors, constant further out. Clamping at one spacing instead made the steps no
+      // longer than the last one: from anchors 1 % apart the loop crept (benchmarks/
+      // robust_tune --seed 2, the mean, task 1: 1.2 % regret after four steps).
+      const double reach = std::max(1.0, 0.1 / std::sqrt(length));
+      t = std::clamp(along / length, -reach, 1 + reach) - 1.0;  // 0 at b, −1 at a
     }
     const auto at = [&](double vb, double va) { return a ? vb + t * (vb - va) : vb; };
     const double floor = 0.1 * (a ? std::min(a->ratio, b.ratio) : b.ratio);
@@ -546,10 +551,21 @@ class RobustTuning {
       }
       correct_at(candidate.x, at);
       MinimizeResult next = propose();
-      if (!moved_from(next.x, candidate.x) && candidate.x.size() == 1 &&
-          samples_.front()->anchors.size() == 1 && step + 1 < request_.corrections) {
-        // No slope yet, and zeroth order does not move: one probe 2 % of the coordinate
-        // away (inwards at a bound) gives every sample its secant.
+      // No slope yet (one anchor): zeroth order may not move (a worst case held by one
+      // sample) or promise too little to go on (benchmarks/robust_tune --seed 2, the mean,
+      // task 1: stopped at 2.1 % regret). So the loop does not judge before every sample has
+      // its secant: a step that moves is taken (its point becomes the second anchor), and
+      // one that does not is replaced by a probe 2 % of the coordinate away (inwards at a
+      // bound).
+      const bool slope_unknown = candidate.x.size() == 1 &&
+                                 samples_.front()->anchors.size() == 1 &&
+                                 step + 1 < request_.corrections;
+      if (slope_unknown && moved_from(next.x, candidate.x)) {
+        candidate = next;
+        candidate_checked = false;
+        continue;
+      }
+      if (slope_unknown) {
         const double u = search_coordinate(base_, 0, candidate.x[0]);
         const std::vector<double> probe = {gain_at(0, u < 0.98 ? u + 0.02 : u - 0.02)};
         const auto [at_probe, here_probe] = check(probe);
@@ -864,6 +880,8 @@ RobustCurve curve_for(const RobustRequest& r, const std::vector<double>& gains) 
   RobustCurve c;
   const UncertainParameter& p = r.uncertainty.parameters.front();
   c.parameter = p.name;
+  c.nominal = p.name == "payload_kg" ? r.nominal.task.payload_mass_kg
+                                     : io::plant_json(r.nominal.arm)[p.name].get<double>();
   const int n = r.curve_points;
   c.values.resize(n);
   c.oracle.resize(n);

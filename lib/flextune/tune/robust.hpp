@@ -86,6 +86,7 @@ struct RobustSample {
 /// J across the first uncertain parameter for one set of gains.
 struct RobustCurve {
   std::string parameter;
+  double nominal = 0;                     ///< the parameter's nominal value
   std::vector<double> values;             ///< the parameter
   std::vector<double> oracle, surrogate;  ///< J (+∞ unsettled; surrogate NaN without)
 };

@@ -40,6 +40,7 @@ std::string point_text(const std::vector<std::string>& names, const std::vector<
 nlohmann::json curve_json(const RobustCurve& c) {
   nlohmann::json j;
   j["parameter"] = c.parameter;
+  j["nominal"] = c.nominal;
   j["values"] = c.values;
   nlohmann::json o = nlohmann::json::array(), s = nlohmann::json::array();
   for (double v : c.oracle) o.push_back(number_or_null(v));
@@ -157,7 +158,10 @@ void plot_robust_curves(const RobustSummary& summary, const std::string& output,
   s << "set title " << io::gnuplot_quote(title) << " noenhanced\n"
     << "set xlabel " << io::gnuplot_quote(rc.parameter) << " noenhanced\n"
     << "set ylabel 'J (oracle solid, network dashed)'\n"
-    << "set key outside bottom center horizontal\nset grid\n";
+    << "set key outside bottom center horizontal\nset grid\n"
+    << "set arrow from " << rc.nominal << ", graph 0 to " << rc.nominal
+    << ", graph 1 nohead dt 3 lc rgb 'gray40'\n"
+    << "set label 'nominal' at " << rc.nominal << ", graph 0.97 offset 0.5, 0 tc rgb 'gray40'\n";
   std::string plots = "plot $robust_oracle w l lw 2 lc rgb '#1f77b4' title 'robust gains, oracle'";
   if (!plot.data[1].rows.empty())
     plots += ", $robust_net w l lw 2 dt 2 lc rgb '#1f77b4' title 'robust gains, network'";

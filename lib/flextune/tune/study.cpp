@@ -635,11 +635,20 @@ std::string describe_study(const Study& study) {
       break;
   }
   out << "\n";
+  if (!study.uncertainty.empty()) {
+    const UncertaintySet& u = study.uncertainty;
+    out << "robust: " << study.robust.name() << " over";
+    for (const UncertainParameter& p : u.parameters) {
+      out << " " << p.name << " [" << number_text(p.lower) << ", " << number_text(p.upper) << "]";
+    }
+    out << "; " << sample_points(u).size() << " samples (" << sampling_name(u.sampling)
+        << (u.corners ? ", corners" : "") << "); requirements and settling at every sample\n";
+  }
   // Whether `tune --study` without --model can build the network it needs (a refusal here
   // is not the study's: a model of one's own may cover it).
   if (uses_surrogate(r.strategy)) {
     try {
-      const DefaultSurrogateOptions o = default_surrogate_options(r);
+      const DefaultSurrogateOptions o = default_surrogate_options(r, study.uncertainty);
       out << "default surrogate (without --model): outputs criterion";
       for (const std::string& name : o.outputs) out << ", " << name;
       out << "; domain";
