@@ -152,6 +152,14 @@ flextune_add_study_test(study_example_saturated integration ${example_studies}/s
   ARGS --plot ${CMAKE_CURRENT_BINARY_DIR}/saturated.svg)
 set_tests_properties(study_example_saturated PROPERTIES
   ENVIRONMENT "XDG_CACHE_HOME=${CMAKE_BINARY_DIR}/test-cache" RESOURCE_LOCK default_surrogate)
+# Robust over the payload, worst case: the end 0.5 kg holds it, so the robust Kvc is the
+# nominal optimum at 0.5 kg (the oracle strategy's 2.66e5 there; J 1.7307e-4), and the
+# reported worst case is J there; the nominal gains (tuned at 0.4 kg) are worse there.
+flextune_add_study_test(study_example_robust_payload integration ${example_studies}/robust_payload.json 0
+  "FEASIBLE: stable and settled\ngains:\n  kvc = 2[56][0-9][0-9][0-9][0-9].*robust objective \\(worst-case\\) over 10 points of the set: oracle 0\\.00017[23][0-9]*.*worst point found: payload_kg 0\\.5: J 0\\.00017[23]")
+set_tests_properties(study_example_robust_payload PROPERTIES
+  ENVIRONMENT "XDG_CACHE_HOME=${CMAKE_BINARY_DIR}/test-cache" RESOURCE_LOCK default_surrogate)
+list(APPEND study_tests study_example_robust_payload)
 flextune_add_plot_check(study_example_three_gains ${CMAKE_CURRENT_BINARY_DIR}/three_gains.png
   1000 1400 "" 0)
 flextune_add_plot_check(study_example_saturated ${CMAKE_CURRENT_BINARY_DIR}/saturated.svg

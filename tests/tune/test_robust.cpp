@@ -197,8 +197,8 @@ void test_worst_point_search() {
   CHECK(s.tuned.oracle_evaluations >= staged);
 }
 
-// Requirements at every sample: the reported value is the worst over the set, each
-// sample's own run meets the bound, and the worst equals the largest of them.
+// Requirements at every sample: the reported value is the worst over the set and the
+// verification set, each point's own run meets the bound, and the worst is the largest.
 void test_requirements_every_sample() {
   tune::RobustRequest r = problem(tune::Strategy::oracle);
   r.nominal.gains = {"kd", "kvc"};
@@ -209,8 +209,12 @@ void test_requirements_every_sample() {
   const tune::RobustSummary s = tune::tune_robust(r);
   CHECK(s.tuned.feasible);
   CHECK(s.tuned.requirements.size() == 1 && s.tuned.requirements[0].holds);
+  // The worst case checks requirements on the 26-point verification set as well.
+  CHECK(s.verification.size() == 26);
+  std::vector<tune::RobustSample> points = s.samples;
+  points.insert(points.end(), s.verification.begin(), s.verification.end());
   double worst = 0;
-  for (const auto& sample : s.samples) {
+  for (const auto& sample : points) {
     plant::ArmParams arm = r.nominal.arm;
     arm.payload_mass_kg = sample.parameters[0];
     tune::Task task = r.nominal.task;

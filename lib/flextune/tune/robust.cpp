@@ -277,7 +277,7 @@ class RobustTuning {
       report.added = should_add(worst, at, folded);
       std::vector<double> joining = worst_point;
       Evaluation joining_evaluation = worst;
-      if (!report.added && spec_.measure != RobustMeasure::worst_case) {
+      if (!report.added && uses_verification_set()) {
         // The verification set: its worst failing point, if any, joins the tuning set.
         const std::vector<Evaluation> check = verification_each(candidate.x);
         for (std::size_t i = 0; i < check.size(); ++i) {
@@ -314,6 +314,13 @@ class RobustTuning {
   }
 
  private:
+  // The measures other than the worst case are reported on the verification set; and
+  // with requirements every measure checks them there: the worst-point search maximises J,
+  // not a requirement's metric, which may peak between the samples elsewhere.
+  bool uses_verification_set() const {
+    return spec_.measure != RobustMeasure::worst_case || !requirement_names_.empty();
+  }
+
   // The verification set's objectives, made when first needed.
   std::vector<Evaluation> verification_each(const std::vector<double>& gains) {
     if (verification_.empty()) {
@@ -747,10 +754,11 @@ class RobustTuning {
     Evaluation folded = fold(spec_, at, requirement_names_.size());
     s.robust_objective_samples = folded.objective;
     s.robust_objective_oracle = folded.objective;
-    if (spec_.measure != RobustMeasure::worst_case) {
+    if (uses_verification_set()) {
       const std::vector<Evaluation> check = verification_each(best.x);
       const Evaluation verified = fold(spec_, check, requirement_names_.size());
-      s.robust_objective_oracle = verified.objective;
+      // The worst case is the worst seen (below); the other measures are the dense set's.
+      if (spec_.measure != RobustMeasure::worst_case) s.robust_objective_oracle = verified.objective;
       for (std::size_t i = 0; i < check.size(); ++i) {
         RobustSample r;
         r.parameters = verification_[i]->point;

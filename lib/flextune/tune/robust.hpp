@@ -61,7 +61,8 @@ struct RobustRequest {
   /// --seed 1, CVaR_0.8 reported on 26 grid points is within 0.05 % of a 101-point grid's;
   /// on 28, which would hold a 10-point grid's samples and share their runs, 0.85 %: the
   /// ⌈(1 − α)M⌉ share jumps with M.) Points that coincide with samples share their runs.
-  /// Not used by the worst case, whose verification is the worst-point search.
+  /// The worst case uses it only to check requirements (its verification is the
+  /// worst-point search, which maximises J, not a requirement's metric).
   int verification_points = 0;
   /// Also tune the nominal problem (tune()) and report both gains across the set.
   bool compare_nominal = true;
@@ -118,7 +119,7 @@ struct RobustSummary {
   std::vector<double> worst_case_parameters;
   double worst_case_objective = 0;
   std::vector<RobustSample> samples;       ///< the final set at the robust gains
-  std::vector<RobustSample> verification;  ///< the verification set there (not worst case)
+  std::vector<RobustSample> verification;  ///< the verification set there (if used)
   std::vector<RobustRound> rounds;
   /// The nominal comparison (compare_nominal): tune() of the nominal problem, and its
   /// gains' robust objective over the same final set.
