@@ -439,8 +439,58 @@ class RobustTuning {
   }
 
   // Each sample's network made to agree with the oracle at `gains` (where both settle).
+  void correct_at(const std::vector<double>& gains, const std::vector<Evaluation>& oracle,
+                  const std::vector<bool>& ran) {
+    for (std::size_t i = 0; i < samples_.size(); ++i) {
+      if (ran[i]) correct(*samples_[i], gains, oracle[i]);
+    }
+  }
   void correct_at(const std::vector<double>& gains, const std::vector<Evaluation>& oracle) {
-    for (std::size_t i = 0; i < samples_.size(); ++i) correct(*samples_[i], gains, oracle[i]);
+    correct_at(gains, oracle, std::vector<bool>(samples_.size(), true));
+  }
+
+  // The samples the measure depends on at `gains`, by the corrected networks: for the worst
+  // case those within 10 % of the largest predicted J, for CVaR those within 10 % of the
+  // k-th largest (k = ⌈(1 − α) M⌉); every sample for the mean and mean + k·std, and with
+  // requirements (any sample can break one).
+  std::vector<bool> active_samples(const std::vector<double>& gains) const {
+    const std::size_t m = samples_.size();
+    std::vector<bool> active(m, true);
+    const bool selective =
+        requirement_names_.empty() &&
+        (spec_.measure == RobustMeasure::worst_case || spec_.measure == RobustMeasure::cvar);
+    if (!selective) return active;
+    std::vector<double> predicted(m);
+    for (std::size_t i = 0; i < m; ++i) {
+      const SecantCorrected net(*samples_[i]->surrogate, base_, samples_[i]->anchors);
+      const Evaluation e = net.evaluate(gains.data());
+      predicted[i] = e.feasible ? e.objective : kInf;
+    }
+    std::vector<double> sorted = predicted;
+    std::sort(sorted.begin(), sorted.end(), std::greater<>());
+    std::size_t k = 1;
+    if (spec_.measure == RobustMeasure::cvar) {
+      k = std::clamp<std::size_t>(
+          static_cast<std::size_t>(std::ceil((1 - spec_.alpha) * m - 1e-9 * m)), 1, m);
+    }
+    const double threshold = 0.9 * sorted[k - 1];
+    for (std::size_t i = 0; i < m; ++i) active[i] = !(predicted[i] < threshold);
+    return active;
+  }
+
+  // The oracle at the active samples (in parallel), the corrected network at the others.
+  std::vector<Evaluation> mixed_each(const std::vector<double>& gains,
+                                     const std::vector<bool>& active) const {
+    std::vector<Evaluation> out(samples_.size());
+    util::parallel_for(samples_.size(), 0, [&](std::size_t i) {
+      if (active[i]) {
+        out[i] = samples_[i]->oracle->evaluate(gains.data());
+      } else {
+        out[i] = SecantCorrected(*samples_[i]->surrogate, base_, samples_[i]->anchors)
+                     .evaluate(gains.data());
+      }
+    });
+    return out;
   }
   void correct(Sample& s, const std::vector<double>& gains, const Evaluation& oracle) {
     const Evaluation predicted = s.surrogate->evaluate(gains.data());
@@ -532,13 +582,18 @@ class RobustTuning {
     const long before = oracle_runs();
     MinimizeResult best;
     bool evaluated = false;
-    // The oracle on the set at x, remembered as `best` when better.
-    const auto check = [&](const std::vector<double>& x) {
-      const std::vector<Evaluation> at = oracle_each(x);
+    // The oracle on the set at x (`partial`: on the samples the measure depends on, the
+    // corrected network for the others), remembered as `best` when complete and better.
+    std::vector<bool> active(samples_.size(), true);
+    const auto check = [&](const std::vector<double>& x, bool partial) {
+      active = partial ? active_samples(x) : std::vector<bool>(samples_.size(), true);
+      const std::vector<Evaluation> at = mixed_each(x, active);
       const Evaluation here = fold(spec_, at, requirement_names_.size());
-      const MinimizeResult r = as_result(x, here, base_.requirement_bounds);
-      if (!evaluated || better_result(r, best)) best = r;
-      evaluated = true;
+      if (!partial) {
+        const MinimizeResult r = as_result(x, here, base_.requirement_bounds);
+        if (!evaluated || better_result(r, best)) best = r;
+        evaluated = true;
+      }
       return std::make_pair(at, here);
     };
     const auto moved_from = [&](const std::vector<double>& a, const std::vector<double>& b) {
@@ -550,13 +605,17 @@ class RobustTuning {
     };
     bool candidate_checked = false;
     for (int step = 0; step < request_.corrections && std::isfinite(candidate.violation); ++step) {
-      const auto [at, here] = check(candidate.x);
-      candidate_checked = true;
+      // The first check runs every sample (each gets its first anchor); later ones only
+      // those the measure depends on, where it can tell (measured: benchmarks/robust_tune
+      // --seed 6, CVaR_0.8, task 1: 76 runs with every sample at every step).
+      const bool partial = step > 0;
+      const auto [at, here] = check(candidate.x, partial);
+      candidate_checked = !partial;
       if (!here.feasible) {
         steps.termination = Termination::unsettled_step;
         break;
       }
-      correct_at(candidate.x, at);
+      correct_at(candidate.x, at, active);
       MinimizeResult next = propose();
       // No slope yet (one anchor): zeroth order may not move (a worst case held by one
       // sample) or promise too little to go on (benchmarks/robust_tune --seed 2, the mean,
@@ -564,9 +623,10 @@ class RobustTuning {
       // its secant: a step that moves is taken (its point becomes the second anchor), and
       // one that does not is replaced by a probe 2 % of the coordinate away (inwards at a
       // bound).
-      const bool slope_unknown = candidate.x.size() == 1 &&
-                                 samples_.front()->anchors.size() == 1 &&
-                                 step + 1 < request_.corrections;
+      const bool slope_unknown =
+          candidate.x.size() == 1 && step + 1 < request_.corrections &&
+          std::none_of(samples_.begin(), samples_.end(),
+                       [](const std::unique_ptr<Sample>& q) { return q->anchors.size() >= 2; });
       if (slope_unknown && moved_from(next.x, candidate.x)) {
         candidate = next;
         candidate_checked = false;
@@ -575,8 +635,8 @@ class RobustTuning {
       if (slope_unknown) {
         const double u = search_coordinate(base_, 0, candidate.x[0]);
         const std::vector<double> probe = {gain_at(0, u < 0.98 ? u + 0.02 : u - 0.02)};
-        const auto [at_probe, here_probe] = check(probe);
-        if (here_probe.feasible) correct_at(probe, at_probe);
+        const auto [at_probe, here_probe] = check(probe, true);
+        if (here_probe.feasible) correct_at(probe, at_probe, active);
         next = propose();
       }
       // Against the best the oracle has seen: a step back towards an earlier point that
@@ -595,7 +655,7 @@ class RobustTuning {
       candidate = next;
       candidate_checked = false;
     }
-    if (!candidate_checked && std::isfinite(candidate.violation)) (void)check(candidate.x);
+    if (!candidate_checked && std::isfinite(candidate.violation)) (void)check(candidate.x, false);
     steps.evaluations = oracle_runs() - before;
     summary_.tuned.stages.push_back(steps);
     return evaluated ? best : candidate;
@@ -758,7 +818,8 @@ class RobustTuning {
       const std::vector<Evaluation> check = verification_each(best.x);
       const Evaluation verified = fold(spec_, check, requirement_names_.size());
       // The worst case is the worst seen (below); the other measures are the dense set's.
-      if (spec_.measure != RobustMeasure::worst_case) s.robust_objective_oracle = verified.objective;
+      if (spec_.measure != RobustMeasure::worst_case)
+        s.robust_objective_oracle = verified.objective;
       for (std::size_t i = 0; i < check.size(); ++i) {
         RobustSample r;
         r.parameters = verification_[i]->point;
