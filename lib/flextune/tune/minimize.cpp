@@ -1,4 +1,6 @@
 #include <flextune/tune/minimize.hpp>
+#include <flextune/util/joined.hpp>
+#include <flextune/util/named.hpp>
 
 #include <ceres/gradient_problem.h>
 #include <ceres/gradient_problem_solver.h>
@@ -17,7 +19,7 @@ namespace flextune::tune {
 namespace {
 
 struct OptimizerInfo {
-  Optimizer optimizer;
+  Optimizer value;
   std::string_view name;
   bool gradient, constraints;
 };
@@ -31,10 +33,7 @@ constexpr OptimizerInfo kOptimizers[] = {
 };
 
 const OptimizerInfo& info(Optimizer o) {
-  for (const auto& i : kOptimizers) {
-    if (i.optimizer == o) return i;
-  }
-  throw std::logic_error("unknown optimizer");
+  return util::entry_of(kOptimizers, o);
 }
 
 }  // namespace
@@ -44,29 +43,18 @@ std::string_view optimizer_name(Optimizer optimizer) {
 }
 
 std::vector<std::string> optimizer_names() {
-  std::vector<std::string> v;
-  for (const auto& i : kOptimizers) v.emplace_back(i.name);
-  return v;
+  return util::names_of(kOptimizers);
 }
 
 Optimizer parse_optimizer(std::string_view name) {
-  std::string list;
-  for (const auto& i : kOptimizers) {
-    if (i.name == name) return i.optimizer;
-    list += (list.empty() ? "" : ", ") + std::string(i.name);
-  }
-  throw std::invalid_argument("unknown optimizer '" + std::string(name) + "' (expected " + list +
-                              ")");
+  if (const OptimizerInfo* i = util::entry_named(kOptimizers, name)) return i->value;
+  throw std::invalid_argument("unknown optimizer '" + std::string(name) + "' (expected " +
+                              util::joined(optimizer_names()) + ")");
 }
 
 namespace {
 
-struct TerminationInfo {
-  Termination termination;
-  std::string_view name, description;
-};
-
-constexpr TerminationInfo kTerminations[] = {
+constexpr util::Named<Termination> kTerminations[] = {
     {Termination::converged, "converged", "the method's convergence test was met"},
     {Termination::x_tolerance, "x-tolerance", "a step moved every gain by less than x_tolerance"},
     {Termination::f_tolerance, "f-tolerance",
@@ -79,11 +67,8 @@ constexpr TerminationInfo kTerminations[] = {
     {Termination::failure, "failure", "the method reported a failure"},
 };
 
-const TerminationInfo& info(Termination t) {
-  for (const auto& i : kTerminations) {
-    if (i.termination == t) return i;
-  }
-  throw std::logic_error("unknown termination");
+const util::Named<Termination>& info(Termination t) {
+  return util::entry_of(kTerminations, t);
 }
 
 }  // namespace

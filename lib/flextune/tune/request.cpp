@@ -1,6 +1,7 @@
 // TuneRequest: the strategies' names, validation and the automatic budgets.
 #include <flextune/tune/tune.hpp>
 #include <flextune/util/joined.hpp>
+#include <flextune/util/named.hpp>
 #include <flextune/util/number_text.hpp>
 #include <flextune/util/units.hpp>
 
@@ -14,36 +15,26 @@ namespace flextune::tune {
 
 namespace {
 
-struct StrategyInfo {
-  Strategy strategy;
-  std::string_view name;
-};
-constexpr StrategyInfo kStrategies[] = {{Strategy::surrogate, "surrogate"},
-                                        {Strategy::surrogate_then_oracle, "surrogate-then-oracle"},
-                                        {Strategy::oracle, "oracle"},
-                                        {Strategy::sweep, "sweep"}};
+constexpr util::Named<Strategy> kStrategies[] = {
+    {Strategy::surrogate, "surrogate", ""},
+    {Strategy::surrogate_then_oracle, "surrogate-then-oracle", ""},
+    {Strategy::oracle, "oracle", ""},
+    {Strategy::sweep, "sweep", ""}};
 
 }  // namespace
 
 std::string_view strategy_name(Strategy strategy) {
-  for (const auto& s : kStrategies) {
-    if (s.strategy == strategy) return s.name;
-  }
-  throw std::logic_error("unknown strategy");
+  return util::entry_of(kStrategies, strategy).name;
 }
 
 Strategy parse_strategy(std::string_view name) {
-  for (const auto& s : kStrategies) {
-    if (s.name == name) return s.strategy;
-  }
+  if (const auto* s = util::entry_named(kStrategies, name)) return s->value;
   throw std::invalid_argument("unknown strategy '" + std::string(name) +
                               "' (expected surrogate, surrogate-then-oracle, oracle or sweep)");
 }
 
 std::vector<std::string> strategy_names() {
-  std::vector<std::string> v;
-  for (const auto& s : kStrategies) v.emplace_back(s.name);
-  return v;
+  return util::names_of(kStrategies);
 }
 
 bool uses_surrogate(Strategy strategy) {

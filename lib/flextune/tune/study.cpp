@@ -549,8 +549,9 @@ modes          retained flexible modes N, 1..5 (default 2; or plant.N, not both)
 law            "mpid" (default), "mpid-relay" or "pd".
 t_final_s      horizon of every simulator run in s, in [0.001, 700] (default 10).
 strategy       "surrogate-then-oracle" (default), "surrogate", "oracle" or "sweep".
-optimizer      "direct-l", "crs2", "mlsl", "isres", "bobyqa", "cobyla", "lbfgs", "ceres" or
-               "grid" (default: the strategy's measured choice; not with "sweep").
+optimizer      "direct-l", "crs2", "mlsl", "isres", "bobyqa", "cobyla", "lbfgs", "ceres",
+               "grid" or "brent" (one tuned gain only) (default: the strategy's measured
+               choice; not with "sweep").
 oracle_budget  simulator runs of the oracle strategy and of the fallback to it, 1..1000
                (default automatic: 16 for one gain without requirements, else 40 per
                tuned gain).

@@ -1,5 +1,6 @@
 // TuneSummary's reports: brief and full text for people, JSON for programs (DESIGN §8).
 #include <flextune/tune/tune.hpp>
+#include <flextune/util/named.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -10,11 +11,7 @@ namespace flextune::tune {
 
 namespace {
 
-template <class E>
-struct Named {
-  E value;
-  std::string_view name, description;
-};
+using util::Named;
 
 constexpr Named<Evaluator> kEvaluators[] = {{Evaluator::surrogate, "surrogate", ""},
                                             {Evaluator::oracle, "oracle", ""}};
@@ -35,14 +32,6 @@ constexpr Named<Fallback> kFallbacks[] = {
     {Fallback::no_feasible_refinement, "no-feasible-refinement",
      "no design near the surrogate's proposal meets every requirement on the oracle"},
 };
-
-template <class E, std::size_t N>
-const Named<E>& find(const Named<E> (&table)[N], E value) {
-  for (const auto& entry : table) {
-    if (entry.value == value) return entry;
-  }
-  throw std::logic_error("a value outside its enum");
-}
 
 nlohmann::json number_or_null(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
@@ -79,16 +68,16 @@ void cost_lines(const TuneSummary& s, std::ostringstream& out) {
 }  // namespace
 
 std::string_view evaluator_name(Evaluator evaluator) {
-  return find(kEvaluators, evaluator).name;
+  return util::entry_of(kEvaluators, evaluator).name;
 }
 std::string_view stage_name(Stage stage) {
-  return find(kStages, stage).name;
+  return util::entry_of(kStages, stage).name;
 }
 std::string_view fallback_name(Fallback fallback) {
-  return find(kFallbacks, fallback).name;
+  return util::entry_of(kFallbacks, fallback).name;
 }
 std::string_view fallback_description(Fallback fallback) {
-  return find(kFallbacks, fallback).description;
+  return util::entry_of(kFallbacks, fallback).description;
 }
 
 std::string TuneSummary::stages_text() const {

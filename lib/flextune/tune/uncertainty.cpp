@@ -2,6 +2,7 @@
 #include <flextune/io/plant_file.hpp>
 #include <flextune/tune/uncertainty.hpp>
 #include <flextune/util/joined.hpp>
+#include <flextune/util/named.hpp>
 #include <flextune/util/number_text.hpp>
 
 #include <algorithm>
@@ -19,24 +20,19 @@ const std::vector<std::string>& uncertain_parameter_names() {
   return names;
 }
 
+namespace {
+constexpr util::Named<Sampling> kSamplings[] = {
+    {Sampling::grid, "grid", ""}, {Sampling::lhs, "lhs", ""}, {Sampling::sobol, "sobol", ""}};
+}  // namespace
+
 std::string_view sampling_name(Sampling sampling) {
-  switch (sampling) {
-    case Sampling::grid:
-      return "grid";
-    case Sampling::lhs:
-      return "lhs";
-    case Sampling::sobol:
-      return "sobol";
-  }
-  return "?";
+  return util::entry_of(kSamplings, sampling).name;
 }
 
 Sampling parse_sampling(std::string_view name) {
-  for (Sampling s : {Sampling::grid, Sampling::lhs, Sampling::sobol}) {
-    if (name == sampling_name(s)) return s;
-  }
-  throw std::invalid_argument("sampling '" + std::string(name) +
-                              "' is not one of grid, lhs, sobol");
+  if (const auto* s = util::entry_named(kSamplings, name)) return s->value;
+  throw std::invalid_argument("sampling '" + std::string(name) + "' is not one of " +
+                              util::joined(util::names_of(kSamplings)));
 }
 
 void UncertaintySet::validate() const {
