@@ -164,10 +164,11 @@ void test_sweep_matches_brute_force() {
   CHECK(s.samples.size() == 5);
   // The nominal point's J at the answer, one run at Mt 0.375.
   CHECK_NEAR(s.tuned.objective_oracle, single_run(r, 0.375, best_kvc), 1e-12, 0);
-  // The verification set: 26 grid points, ends included; its measure is the reported one.
-  CHECK(s.verification.size() == 26);
+  // The verification set: for CVaR_0.75 the least N ≥ 26 with 0.25 (N − 1) whole, 29 grid
+  // points, ends included; its measure is the reported one.
+  CHECK(s.verification.size() == 29);
   std::vector<double> dense;
-  for (int i = 0; i < 26; ++i) dense.push_back(single_run(r, 0.25 + 0.01 * i, best_kvc));
+  for (int i = 0; i < 29; ++i) dense.push_back(single_run(r, 0.25 + 0.25 * i / 28, best_kvc));
   CHECK_NEAR(s.robust_objective_oracle, r.robust.aggregate(dense), 1e-9, 0);
 }
 

@@ -225,7 +225,11 @@ struct Sample {
 class RobustTuning {
  public:
   explicit RobustTuning(const RobustRequest& r)
-      : request_(r), nominal_(r.nominal), spec_(r.robust), base_(base_search_options(r.nominal)) {
+      : request_(r),
+        nominal_(r.nominal),
+        spec_(r.robust),
+        uncertainty_(with_automatic_samples(r.uncertainty, r.robust)),
+        base_(base_search_options(r.nominal)) {
     for (const Requirement& q : nominal_.requirements) {
       requirement_names_.push_back(q.metric);
       requirement_metrics_.push_back(sim::parse_metric(q.metric));
@@ -234,7 +238,7 @@ class RobustTuning {
     options_.max_abs_command_V = nominal_.u_max_V;
     uses_network_ = uses_surrogate(nominal_.strategy);
     local_method_ = requirement_names_.empty() ? Optimizer::bobyqa : Optimizer::cobyla;
-    for (const auto& p : sample_points(r.uncertainty)) add_sample(p, false);
+    for (const auto& p : sample_points(uncertainty_)) add_sample(p, false);
     summary_.tuned.strategy = nominal_.strategy;
     summary_.tuned.gain_names = nominal_.gains;
     summary_.robust = spec_;
@@ -344,13 +348,24 @@ class RobustTuning {
   }
 
   std::vector<std::vector<double>> verification_points() const {
-    UncertaintySet v = request_.uncertainty;
+    UncertaintySet v = uncertainty_;
     const int m = static_cast<int>(sample_points(v).size());
     v.corners = false;
     v.samples = request_.verification_points > 0 ? request_.verification_points
                                                  : std::max(26, (5 * m + 1) / 2);
     if (v.parameters.size() == 1) {
       v.sampling = Sampling::grid;
+      // CVaR on a grid: N with (1 − α)(N − 1) whole, so that the worst ⌈(1 − α)N⌉ span the
+      // top (1 − α) of the range (26 for α = 0.8): on 28 points CVaR_0.8 moved by 0.9 %.
+      if (request_.verification_points == 0 && spec_.measure == RobustMeasure::cvar) {
+        for (int n = v.samples; n < v.samples + 100; ++n) {
+          const double share = (1 - spec_.alpha) * (n - 1);
+          if (std::fabs(share - std::round(share)) < 1e-9) {
+            v.samples = n;
+            break;
+          }
+        }
+      }
     } else {
       v.sampling = Sampling::lhs;
       v.seed = request_.uncertainty.seed + 1;
@@ -932,6 +947,7 @@ class RobustTuning {
   const RobustRequest& request_;
   const TuneRequest& nominal_;
   RobustObjectiveSpec spec_;
+  UncertaintySet uncertainty_;  ///< the request's, its automatic sample count resolved
   MinimizeOptions base_;
   sim::SimulationOptions options_;
   std::vector<std::string> requirement_names_;

@@ -57,7 +57,9 @@ struct RobustRequest {
   /// the answer is verified on a denser set of this many points — a grid with the ends for
   /// one parameter, a Latin hypercube (seed + 1) for several — which gives the reported
   /// robust objective, and any of whose points that fails to settle or breaks a requirement
-  /// joins the set. 0: automatic, max(26, 2.5 M). (Measured on benchmarks/robust_tune
+  /// joins the set. 0: automatic, max(26, 2.5 M), for CVaR_α on one parameter raised to
+  /// the least N with (1 − α)(N − 1) whole (31 for α = 0.8 at its automatic M = 11).
+  /// (Measured on benchmarks/robust_tune
   /// --seed 1, CVaR_0.8 reported on 26 grid points is within 0.05 % of a 101-point grid's;
   /// on 28, which would hold a 10-point grid's samples and share their runs, 0.85 %: the
   /// ⌈(1 − α)M⌉ share jumps with M.) Points that coincide with samples share their runs.

@@ -642,8 +642,9 @@ std::string describe_study(const Study& study) {
     for (const UncertainParameter& p : u.parameters) {
       out << " " << p.name << " [" << number_text(p.lower) << ", " << number_text(p.upper) << "]";
     }
-    out << "; " << sample_points(u).size() << " samples (" << sampling_name(u.sampling)
-        << (u.corners ? ", corners" : "") << "); requirements and settling at every sample\n";
+    out << "; " << sample_points(with_automatic_samples(u, study.robust)).size() << " samples ("
+        << sampling_name(u.sampling) << (u.corners ? ", corners" : "")
+        << "); requirements and settling at every sample\n";
   }
   // Whether `tune --study` without --model can build the network it needs (a refusal here
   // is not the study's: a model of one's own may cover it).

@@ -74,6 +74,22 @@ void UncertaintySet::validate() const {
   }
 }
 
+UncertaintySet with_automatic_samples(UncertaintySet set, const RobustObjectiveSpec& spec) {
+  if (set.samples != 0) return set;
+  const int d = static_cast<int>(set.parameters.size());
+  set.samples = 10 * d;
+  if (spec.measure == RobustMeasure::cvar && d == 1 && set.sampling == Sampling::grid) {
+    for (int m = 10; m <= 20; ++m) {
+      const double share = (1 - spec.alpha) * (m - 1);
+      if (std::fabs(share - std::round(share)) < 1e-9) {
+        set.samples = m;
+        break;
+      }
+    }
+  }
+  return set;
+}
+
 std::vector<std::vector<double>> sample_points(const UncertaintySet& set) {
   const std::size_t d = set.parameters.size();
   if (d == 0) return {};
