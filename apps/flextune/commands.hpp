@@ -20,6 +20,7 @@ void add_adaptive_command(CLI::App& app);
 void add_check_command(CLI::App& app);
 void add_study_command(CLI::App& app);
 void add_merge_command(CLI::App& app);
+void add_schedule_command(CLI::App& app);
 
 /// `tune --study`: the options that go with a study file (the rest is the file's).
 struct TuneStudyOptions {

@@ -2,6 +2,7 @@
 #include <flextune/io/plant_file.hpp>
 #include <flextune/sim/metric.hpp>
 #include <flextune/sim/report.hpp>
+#include <flextune/tune/schedule.hpp>
 #include <flextune/tune/study.hpp>
 #include <flextune/util/joined.hpp>
 #include <flextune/util/number_text.hpp>
@@ -337,7 +338,8 @@ const std::vector<std::string>& study_keys() {
                                                 "optimizer",     "oracle_budget",
                                                 "refine_budget", "surrogate_budget",
                                                 "sweep_points",  "uncertain",
-                                                "robust",        "uncertainty_sampling"};
+                                                "robust",        "uncertainty_sampling",
+                                                "schedule"};
   return keys;
 }
 
@@ -432,6 +434,15 @@ Study parse_study(const nlohmann::json& j, const std::string& source) {
   if (j.contains("surrogate_budget")) {
     r.surrogate_budget =
         in.integer(j["surrogate_budget"], "surrogate_budget", 1, kMaxSurrogateBudget);
+  }
+  // The grid of `flextune schedule` (tune --study tunes the task alone): checked here, read
+  // by the schedule from the study's source.
+  if (j.contains("schedule")) {
+    try {
+      (void)parse_schedule_grid(j["schedule"], "schedule");
+    } catch (const std::invalid_argument& e) {
+      in.refuse(e.what());
+    }
   }
   if (j.contains("sweep_points")) {
     r.sweep_points = in.integer(j["sweep_points"], "sweep_points", 2, 10000);
@@ -573,6 +584,9 @@ robust         the measure over the set's objectives J_i: "worst-case" (default)
 uncertainty_sampling  {"method": "grid" (default; ends included), "lhs" or "sobol",
                "samples": M in 1..1000 (default 10 per parameter), "corners": add the 2^d
                corners (default false), "seed": of lhs and sobol (default 1)}.
+schedule       {"theta_ref_deg": "start:stop:step", "payload_kg": "start:stop:step"}: the
+               grid of flextune schedule (stop included, step > 0, at most 2500 points;
+               --grid is refused beside it). tune --study ignores it and tunes the task.
 )";
 }
 
