@@ -52,3 +52,11 @@ target_link_libraries(robust_tune PRIVATE flextune::flextune)
 # The dense reference is the one the regret tests and benchmarks share.
 target_include_directories(robust_tune PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_options(robust_tune PRIVATE -Wall -Wextra)
+
+# The gain schedule's goals (issue 10; docs/measurements.md): wall time of the 5 x 6 schedule
+# against the oracle strategy and the sweep per point, the interpolated Kvc's regret:
+#   ./build/benchmarks/schedule [--seed 23] [--tasks 50] [--repeat 3]
+add_executable(schedule schedule.cpp)
+target_link_libraries(schedule PRIVATE flextune::flextune)
+target_include_directories(schedule PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_options(schedule PRIVATE -Wall -Wextra)

@@ -126,3 +126,10 @@ set_property(TEST example_custom_objective APPEND PROPERTY LABELS study)
 flextune_add_test(test_robust integration test_robust.cpp)
 target_compile_definitions(test_robust PRIVATE
   FLEXTUNE_TEST_MODEL="${CMAKE_SOURCE_DIR}/tests/surrogate/data/model.json")
+
+# Gain schedules (issue 10): grids, the interpolation and the schedule file, without tuning;
+# then a small grid tuned, whose points are tune()'s at their tasks.
+flextune_add_test(test_schedule unit test_schedule.cpp)
+flextune_add_test(test_schedule_build integration test_schedule_build.cpp)
+target_compile_definitions(test_schedule_build PRIVATE
+  FLEXTUNE_TEST_MODEL="${CMAKE_SOURCE_DIR}/tests/surrogate/data/model.json")

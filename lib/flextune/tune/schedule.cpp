@@ -445,14 +445,15 @@ class FileReader {
   }
   void only_keys(const nlohmann::json& v, const std::string& path,
                  const std::vector<std::string>& keys) const {
+    const std::string at = path.empty() ? "" : path + ": ";
     if (!v.is_object()) refuse(path + " must be an object, not " + shown(v));
     for (const auto& [key, value] : v.items()) {
       if (std::find(keys.begin(), keys.end(), key) == keys.end()) {
-        refuse(path + ": unknown key '" + key + "' (expected " + joined(keys) + ")");
+        refuse(at + "unknown key '" + key + "' (expected " + joined(keys) + ")");
       }
     }
     for (const std::string& key : keys) {
-      if (!v.contains(key)) refuse(path + ": missing '" + key + "'");
+      if (!v.contains(key)) refuse(at + "missing '" + key + "'");
     }
   }
   static std::string at(const std::string& path, const std::string& key) {

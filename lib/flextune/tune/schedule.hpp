@@ -7,14 +7,25 @@
 // surrogate-then-oracle strategy the refinement on the oracle runs at every point
 // (Refinement::every_point, the default) or only where the `surrogate` strategy's verified
 // objective disagrees with its prediction (Refinement::where_disagree); the default was
-// chosen by measurement (benchmarks/schedule, docs/measurements.md): MEASURE-REFINEMENT
+// chosen by measurement (benchmarks/schedule --seed 5 and --seed 6, docs/measurements.md):
+// on the 5 x 6 grid θref 5:25:5 x Mt 0.25:0.5:0.05 at Kp 600, Kd 400, every_point spends 8
+// oracle runs a point for a regret at the grid points of 0.002 % mean, 0.045 % worst;
+// where_disagree (tolerance 5 %) 2.8 runs for 0.06 % mean, 0.49 % worst, and the Kvc it
+// interpolates off the grid has a mean regret of 0.19 % where every_point's has 0.12 %
+// (100 held-out tasks). Not equal regret, and the saving (25 ms of a 60 ms build) is small
+// beside the 5 s goal: every_point is the default.
 //
 // Interpolation. Bilinear in (θref, Mt) over the grid cell that holds the task, each gain
-// on its own; Kvc in the coordinate log(Kvc + 2e4) (KvcInterpolation::log_offset, the
-// default) or linearly: MEASURE-INTERPOLATION. At a grid point
-// the stored gains are returned exactly. A task outside the grid is refused, naming the
-// variable, its value and the grid's range; a grid point whose tuning is not feasible
-// stays in the schedule, marked, and an interpolation that would give it a non-zero
+// on its own, Kvc linearly (KvcInterpolation::linear, the default) or in the coordinate
+// log(Kvc + 2e4) (KvcInterpolation::log_offset, DESIGN §10's alternative). Measured on 100
+// held-out off-grid tasks (benchmarks/schedule --seed 5 and --seed 6, never the tasks the
+// figures are reported on), the regret of the interpolated Kvc against each task's dense
+// oracle optimum: linear 0.149 % and 0.098 % mean, 0.86 % and 0.97 % worst; log 0.155 % and
+// 0.083 % mean, 0.96 % and 1.12 % worst. The logarithm does not measure better (its mean
+// wins on one seed, loses on the other, its worst is higher on both), so the plain bilinear
+// table is the default. At a grid point the stored gains are returned exactly. A task outside the
+// grid is refused, naming the variable, its value and the grid's range; a grid point whose tuning
+// is not feasible stays in the schedule, marked, and an interpolation that would give it a non-zero
 // weight is refused, naming it.
 #pragma once
 
@@ -101,7 +112,7 @@ struct ScheduleOptions {
   /// where_disagree: a point is refined when |J_oracle − J_surrogate| / J_oracle at the
   /// `surrogate` strategy's answer exceeds this, or that answer is not feasible. In (0, 10].
   double disagreement_tolerance = 0.05;
-  KvcInterpolation kvc_interpolation = KvcInterpolation::log_offset;
+  KvcInterpolation kvc_interpolation = KvcInterpolation::linear;
   /// Called after each point (from the worker threads, one at a time): points done, total.
   std::function<void(std::size_t done, std::size_t total)> progress;
 
@@ -146,7 +157,7 @@ struct Schedule {
   ScheduleGrid grid;
   std::vector<std::string> gain_names = {"kp", "kd", "kvc"};
   std::vector<std::string> tuned_gains;  ///< the study's tuned gains (the others are fixed)
-  KvcInterpolation kvc_interpolation = KvcInterpolation::log_offset;
+  KvcInterpolation kvc_interpolation = KvcInterpolation::linear;
   std::vector<SchedulePoint> points;  ///< grid.size(), θref-major
   nlohmann::json study;               ///< the study the schedule was built from, as read
   std::string study_source;           ///< its path
