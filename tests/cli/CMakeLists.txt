@@ -58,3 +58,4 @@ flextune_add_plot_check(cli_simulate_plot ${CMAKE_CURRENT_BINARY_DIR}/responses.
 include(trust_io.cmake)
 include(trust_probe.cmake)
 include(study.cmake)
+include(schedule.cmake)

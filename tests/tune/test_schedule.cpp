@@ -78,6 +78,9 @@ int main() {
     CHECK(p.size() == 6);
     CHECK(p.front() == 0.25 && p.back() == 0.5);  // the last point is the stop itself
     CHECK_NEAR(p[3], 0.4, 1e-15, 0);
+    // 0 + 3 * 0.1 is 0.30000000000000004: the last point is set to the stop, not computed.
+    CHECK(0 + 3 * 0.1 != 0.3);
+    CHECK(GridAxis::parse("payload_kg", "0:0.3:0.1", "--grid").points().back() == 0.3);
     const GridAxis one = GridAxis::parse("theta_ref_deg", "20:20:1", "--grid");
     CHECK(one.points() == std::vector<double>{20});
     CHECK(GridAxis::parse("theta_ref_deg", "+5:25:5", "x").text() == "5:25:5");
@@ -149,6 +152,19 @@ int main() {
       const tune::ScheduleEvaluation e = s.evaluate(p.theta_ref_deg, p.payload_kg);
       CHECK(e.corners.size() == 1);
       for (std::size_t k = 0; k < 3; ++k) CHECK(e.gains[k] == p.gains[k]);
+    }
+    // The same with Kvc values of no special form (the ones above come from exp, which
+    // log and exp may happen to round-trip): seeded, uniform in [0, 1e6].
+    {
+      Schedule arbitrary = s;
+      std::mt19937 rng(7);
+      std::uniform_real_distribution<double> kvc(0, 1e6);
+      for (tune::SchedulePoint& p : arbitrary.points) p.gains[2] = kvc(rng);
+      int inexact = 0;
+      for (const tune::SchedulePoint& p : arbitrary.points) {
+        inexact += arbitrary.evaluate(p.theta_ref_deg, p.payload_kg).gain("kvc") != p.gains[2];
+      }
+      CHECK(inexact == 0);
     }
     // --- Exact for a bilinear function between them (to rounding), at seeded random tasks,
     // on cell edges and at the grid's far corner.
