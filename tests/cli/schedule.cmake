@@ -52,7 +52,11 @@ list(APPEND schedule_tests cli_schedule_study_key cli_schedule_grid_beside_key
 flextune_add_cli_failure_test_code(cli_schedule_infeasible_points integration 3
   "NOT FEASIBLE at theta_ref_deg 10, payload_kg 0.4: requirements violated settling_time_s.*2 of 2 grid points not feasible \\(kept, marked\\)"
   schedule --study ${studies}/infeasible.json --grid theta_ref_deg=10:20:10 payload_kg=0.4:0.4:0.1
-  --out ${schedule_dir}/schedule_infeasible.json)
+  --out ${schedule_dir}/schedule_infeasible.json --plot ${schedule_dir}/schedule_infeasible.svg)
+# Its heat map is drawn all the same, the points crossed out (said in the title).
+flextune_add_plot_check(cli_schedule_infeasible_points ${schedule_dir}/schedule_infeasible.svg
+  1400 600 "gain schedule (oracle): theta_ref_deg 10:20:10 x payload_kg 0.4:0.4:0.1, 0 of 2 points feasible (x: not feasible)"
+  0)
 list(APPEND schedule_tests cli_schedule_infeasible_points)
 
 # Refused: exit 2 (1 for an output that cannot be written), before any work.

@@ -906,20 +906,33 @@ void plot_schedule(const Schedule& schedule, const std::filesystem::path& output
                     ", $cells using 1:2:(sprintf('" + label_format + "', $" + column +
                     ")) with labels font ',9' notitle";
     if (!bad.rows.empty()) {
-      s += ", $infeasible using 1:2 with points pt 2 ps 5 lw 3 lc rgb 'black' "
-           "title 'not feasible'";
+      s += ", $infeasible using 1:2 with points pt 2 ps 4 lw 2 lc rgb 'black' notitle";
     }
     return s + "\n";
+  };
+  // Each axis spans its cells (a one-point axis: a small interval around its point).
+  const auto range = [](const GridAxis& a) {
+    const double half = a.size() > 1 ? a.step / 2 : std::max(0.05 * std::fabs(a.start), 1e-3);
+    std::string r = "[";  // (built in steps: GCC 12 warns, wrongly, on one long "[" + ...)
+    r += io::format_number(a.start - half);
+    r += ':';
+    r += io::format_number(a.stop + half);
+    r += ']';
+    return r;
   };
   const std::string grid_text = "theta_ref_deg " + schedule.grid.theta_ref_deg.text() +
                                 " x payload_kg " + schedule.grid.payload_kg.text();
   p.script = "set datafile missing 'nan'\nset multiplot layout 1,2 title " +
              io::gnuplot_quote("gain schedule (" + schedule.strategy + "): " + grid_text + ", " +
                                std::to_string(schedule.feasible_count()) + " of " +
-                               std::to_string(schedule.points.size()) + " points feasible") +
+                               std::to_string(schedule.points.size()) + " points feasible" +
+                               (bad.rows.empty() ? "" : " (x: not feasible)")) +
              "\nset xlabel 'theta_ref (deg)'\nset ylabel 'payload Mt (kg)'\n"
-             "set key outside bottom center\nset palette rgb 33,13,10\n"
-             "set xrange [*:*] noextend\nset yrange [*:*] noextend\n"
+             "unset key\nset palette rgb 33,13,10\n"
+             "set xrange " +
+             range(schedule.grid.theta_ref_deg) + "\nset yrange " +
+             range(schedule.grid.payload_kg) +
+             "\n"
              "set title 'tuned Kvc (V s/m^2)'\n" +
              layer("3", "%.3g") +
              "set title 'objective on the oracle (log scale)'\nset logscale cb\n"
