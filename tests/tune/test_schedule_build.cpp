@@ -157,6 +157,11 @@ int main() {
     CHECK_THROWS_WITH(
         tune::build_schedule(wide, heavy),
         "payload_kg = 0.3:0.6:0.1 reaches outside the surrogate's domain [0.25, 0.5]");
+    const tune::Study robust = tune::parse_study(
+        {{"strategy", "oracle"}, {"uncertain", {{"payload_kg", {{"min", 0.3}, {"max", 0.4}}}}}},
+        "robust study");
+    CHECK_THROWS_WITH(tune::build_schedule(robust, grid_2x2),
+                      "uncertain: a schedule tunes the nominal plant at every grid point");
     tune::ScheduleOptions o;
     o.threads = 1000;
     CHECK_THROWS_WITH(tune::build_schedule(wide, grid_2x2, o),

@@ -787,6 +787,12 @@ Schedule build_schedule(const Study& study, const ScheduleGrid& grid,
   const auto start = std::chrono::steady_clock::now();
   options.validate();
   grid.validate("schedule grid");
+  if (!study.uncertainty.empty()) {
+    throw std::invalid_argument(
+        "uncertain: a schedule tunes the nominal plant at every grid point; robust tuning over "
+        "an uncertainty set per grid point is not available (leave out 'uncertain' and "
+        "'robust', or tune one task with tune --study)");
+  }
   const TuneRequest& base = study.request;
   base.validate();
   for (double kg : {grid.payload_kg.start, grid.payload_kg.stop}) {

@@ -214,7 +214,8 @@ class ScheduleInfeasible : public std::runtime_error {
 /// Tunes the study at every grid point (top of this file). The study's request must carry
 /// a model for the surrogate strategies (tune() checks it was made for the study's oracle);
 /// every grid point is checked before any work: inside the model's θref and Mt domain, and
-/// a task the study's plant accepts (std::invalid_argument naming the point).
+/// a task the study's plant accepts (std::invalid_argument naming the point). A study with
+/// an uncertainty set (robust tuning) is refused: each point tunes the nominal plant.
 Schedule build_schedule(const Study& study, const ScheduleGrid& grid,
                         const ScheduleOptions& options = {});
 
