@@ -5,6 +5,7 @@
 #include <flextune/io/plot.hpp>
 #include <flextune/tune/schedule.hpp>
 #include <flextune/util/joined.hpp>
+#include <flextune/util/named.hpp>
 #include <flextune/util/number_text.hpp>
 #include <flextune/util/units.hpp>
 
@@ -199,12 +200,26 @@ ScheduleGrid parse_grid_items(const std::vector<std::string>& items, const std::
 
 // --- Names and options --------------------------------------------------------------------
 
+namespace {
+
+constexpr util::Named<KvcInterpolation> kKvcInterpolations[] = {
+    {KvcInterpolation::linear, "linear", "bilinear in Kvc"},
+    {KvcInterpolation::log_offset, "log(kvc + 20000)", "bilinear in log(Kvc + 2e4)"},
+};
+constexpr util::Named<Refinement> kRefinements[] = {
+    {Refinement::every_point, "every-point", "the strategy as it is at every point"},
+    {Refinement::where_disagree, "where-disagree",
+     "the surrogate strategy, refined where the oracle disagrees"},
+};
+
+}  // namespace
+
 std::string_view kvc_interpolation_name(KvcInterpolation mode) {
-  return mode == KvcInterpolation::linear ? "linear" : "log(kvc + 20000)";
+  return util::entry_of(kKvcInterpolations, mode).name;
 }
 
 std::string_view refinement_name(Refinement refinement) {
-  return refinement == Refinement::every_point ? "every-point" : "where-disagree";
+  return util::entry_of(kRefinements, refinement).name;
 }
 
 void ScheduleOptions::validate() const {
@@ -543,13 +558,15 @@ Schedule Schedule::from_json(const nlohmann::json& j, const std::string& source)
               ": must be \"bilinear\"");
   }
   const std::string kvc = in.text(j["interpolation"]["kvc"], "interpolation.kvc");
-  if (kvc == kvc_interpolation_name(KvcInterpolation::linear)) {
-    s.kvc_interpolation = KvcInterpolation::linear;
-  } else if (kvc == kvc_interpolation_name(KvcInterpolation::log_offset)) {
-    s.kvc_interpolation = KvcInterpolation::log_offset;
-  } else {
-    in.refuse("interpolation.kvc = \"" + kvc + "\": must be \"linear\" or \"log(kvc + 20000)\"");
+  const auto* mode = util::entry_named(kKvcInterpolations, kvc);
+  if (mode == nullptr) {
+    std::string names;
+    for (const std::string& n : util::names_of(kKvcInterpolations)) {
+      names += (names.empty() ? "\"" : " or \"") + n + "\"";
+    }
+    in.refuse("interpolation.kvc = \"" + kvc + "\": must be " + names);
   }
+  s.kvc_interpolation = mode->value;
   if (!j["study"].is_object()) in.refuse("study = " + shown(j["study"]) + ": must be an object");
   s.study = j["study"];
   s.study_source = in.text(j["study_source"], "study_source");
