@@ -282,6 +282,11 @@ void test_refusals() {
   CHECK_THROWS_WITH(r.validate(), "uncertain parameter 'payload_kg' is given twice");
   r = problem(tune::Strategy::surrogate);
   CHECK_THROWS_WITH(tune::tune_robust(r), "strategy 'surrogate' needs a surrogate model");
+  // A network made for another plant is refused, as tune() refuses it.
+  const surrogate::Model model = surrogate::Model::load(FLEXTUNE_TEST_MODEL);
+  r.nominal.model = &model;
+  r.nominal.arm.flexural_rigidity_N_m2 = 5;
+  CHECK_THROWS_WITH(tune::tune_robust(r), "was trained for plant EI = 6.3, this run uses EI = 5");
 }
 
 }  // namespace

@@ -237,6 +237,19 @@ class RobustTuning {
     options_.t_final_s = nominal_.t_final_s;
     options_.max_abs_command_V = nominal_.u_max_V;
     uses_network_ = uses_surrogate(nominal_.strategy);
+    if (uses_network_) {
+      // The network must have been made for this oracle (plant, law, horizon, actuator
+      // limit, integrator), as tune() checks: the uncertain payload is its input, the rest
+      // of the plant is the nominal one.
+      surrogate::ModelUse use;
+      use.arm = nominal_.arm;
+      use.law = nominal_.law;
+      use.t_final_s = nominal_.t_final_s;
+      use.max_abs_command_V = nominal_.u_max_V;
+      const std::string mismatch =
+          surrogate::check_model_use(*nominal_.model, use, nominal_.allow_model_mismatch);
+      if (!mismatch.empty()) summary_.tuned.notes.push_back(mismatch);
+    }
     local_method_ = requirement_names_.empty() ? Optimizer::bobyqa : Optimizer::cobyla;
     for (const auto& p : sample_points(uncertainty_)) add_sample(p, false);
     summary_.tuned.strategy = nominal_.strategy;
