@@ -613,10 +613,14 @@ class RobustTuning {
     // The oracle on the set at x (`partial`: on the samples the measure depends on, the
     // corrected network for the others), remembered as `best` when complete and better.
     std::vector<bool> active(samples_.size(), true);
+    std::vector<std::pair<double, double>> visited;  // one gain: (coordinate, R) checked
     const auto check = [&](const std::vector<double>& x, bool partial) {
       active = partial ? active_samples(x) : std::vector<bool>(samples_.size(), true);
       const std::vector<Evaluation> at = mixed_each(x, active);
       const Evaluation here = fold(spec_, at, requirement_names_.size());
+      if (here.feasible && x.size() == 1) {
+        visited.emplace_back(search_coordinate(base_, 0, x[0]), here.objective);
+      }
       if (!partial) {
         const MinimizeResult r = as_result(x, here, base_.requirement_bounds);
         if (!evaluated || better_result(r, best)) best = r;
@@ -682,6 +686,38 @@ class RobustTuning {
       }
       candidate = next;
       candidate_checked = false;
+    }
+    // One gain: the oracle's own values at the points the loop checked decide a last step.
+    // The loop stops when the corrected networks promise little, which they can do with the
+    // slope still wrong (benchmarks/robust_tune --seed 10: 1.3–1.5 % regret on 5 of 24
+    // loops); a parabola through the three best checked points, when convex with its
+    // vertex inside their span, is the oracle's own estimate of the optimum.
+    if (candidate.x.size() == 1 && visited.size() >= 3 && request_.corrections > 0) {
+      std::sort(visited.begin(), visited.end(),
+                [](const auto& a, const auto& b) { return a.second < b.second; });
+      const auto [u0, r0] = visited[0];
+      const auto [u1, r1] = visited[1];
+      const auto [u2, r2] = visited[2];
+      const double d1 = (r1 - r0) / (u1 - u0), d2 = (r2 - r0) / (u2 - u0);
+      const double c = (d2 - d1) / (u2 - u1);  // curvature / 2
+      if (c > 0 && std::isfinite(c)) {
+        const double b = d1 - c * (u1 - u0);  // slope at u0
+        const double vertex = u0 - b / (2 * c);
+        const double lo = std::min({u0, u1, u2}), hi = std::max({u0, u1, u2});
+        const double predicted = r0 + b * (vertex - u0) + c * (vertex - u0) * (vertex - u0);
+        const std::vector<double> x = {gain_at(0, std::clamp(vertex, 0.0, 1.0))};
+        if (vertex > lo && vertex < hi && predicted < r0 * (1 - 1e-3) &&
+            moved_from(x, candidate.x)) {
+          // Its active samples first; it replaces the candidate only if it is better there
+          // (then every sample runs at it below; else at the candidate).
+          const auto [at_vertex, here_vertex] = check(x, true);
+          if (here_vertex.feasible && here_vertex.objective < r0) {
+            if (!candidate_checked && !evaluated) (void)check(candidate.x, false);
+            candidate.x = x;
+            candidate_checked = false;
+          }
+        }
+      }
     }
     if (!candidate_checked && std::isfinite(candidate.violation)) (void)check(candidate.x, false);
     steps.evaluations = oracle_runs() - before;
