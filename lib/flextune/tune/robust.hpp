@@ -5,25 +5,30 @@
 // objectives J(K; p_i) (worst case, mean, mean + k·std, CVaR_α: uncertainty.hpp); every
 // requirement holds at every sample, and so does settling (SDO's semantics).
 //
-// The loop (surrogate-then-oracle, the default):
-//   1. the network's robust optimum over the samples (DIRECT-L, then COBYLA with
-//      requirements or L-BFGS-free local polish) — the whole set costs M network
-//      evaluations per candidate;
-//   2. corrected steps: the oracle runs every sample at the candidate, each sample's
-//      network is scaled (J) and shifted (requirements) to agree with it there, and the
-//      corrected robust objective is re-optimised; repeated until the candidate stops
-//      moving (zeroth-order model management per sample, as tune()'s refinement);
+// The loop (surrogate-then-oracle, the default; docs/tuning.md "Robust tuning" has the
+// measurements behind each choice):
+//   1. the network's robust optimum over the samples (DIRECT-L, then BOBYQA, or COBYLA
+//      with requirements) — the whole set costs M network evaluations per candidate;
+//   2. corrected steps: the oracle runs the samples at the candidate, each sample's
+//      network is made to agree with it there — zeroth order at one point (J scaled,
+//      requirements shifted), a secant along the last step at two — and step 1 runs on the
+//      corrected networks; after the first step only the samples the worst case or CVaR
+//      depends on run. The steps end when the candidate stops moving, the corrected
+//      networks promise < 0.1 %, or after `corrections`; on one gain a parabola through the
+//      best three points the oracle checked has the last word;
 //   3. verification that does not trust the samples: the oracle searches the set for its
-//      worst point at the candidate — on one parameter a bracketing search (golden
-//      section) between the worst sample's neighbours, on several a local method (BOBYQA)
-//      from the worst samples; for the worst-case measure, a point worse than the set's
-//      worst by more than `worst_case_tolerance` is added to the set and the loop goes
-//      back to 1 (systune's robust loop); for the other measures (whose value is the
-//      set's, by definition) a point is added where settling or a requirement fails.
-//   The rounds end when nothing is added, or after max_rounds.
-// The `oracle` strategy runs the same loop with the oracle in step 1 (no steps 2); it is
-// the only one for uncertain plant parameters other than the payload, which the network
-// does not take as inputs. `sweep` is the chapter's grid over the robust objective.
+//      worst point at the candidate — on one parameter Brent's method between the worst
+//      sample's neighbours (one run when it is an end of the range), on several BOBYQA
+//      from the two worst samples; for the worst case a point worse than the set's worst
+//      by more than `worst_case_tolerance` joins the set and the loop goes back to 1
+//      (systune's robust loop); a point that breaks settling or a requirement joins it for
+//      every measure. The mean, mean + k·std and CVaR are evaluated on a denser
+//      verification set (`verification_points`), which gives the reported figure and
+//      checks the requirements between the samples.
+//   The rounds end when nothing joins the set, or after max_rounds.
+// The `oracle` strategy runs the same rounds with the oracle in step 1 (no step 2); it is
+// the only one, with `sweep` (the chapter's grid over the robust objective), for uncertain
+// plant parameters other than the payload, which the network does not take as inputs.
 #pragma once
 
 #include <flextune/tune/tune.hpp>
