@@ -6,6 +6,7 @@
 #include <flextune/adaptive/arm_adaptive.hpp>
 #include <flextune/criterion/step_metrics.hpp>
 #include <flextune/io/atomic_file.hpp>
+#include <flextune/io/json_file.hpp>
 #include <flextune/io/plot.hpp>
 #include <flextune/sim/simulator.hpp>
 #include <flextune/tune/tune.hpp>
@@ -33,10 +34,6 @@ struct Row {
   criterion::StepMetrics metrics;
   std::vector<double> t, theta, delta, u;
 };
-
-nlohmann::json finite_or_null(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
-}
 
 Row simulate_fixed(const plant::ArmModel& m, const std::string& name,
                    const control::ControlLaw& law, double theta_ref_rad) {
@@ -100,7 +97,7 @@ int run_compare(const CompareOptions& o) {
     j["controllers"] = nlohmann::json::array();
     for (const Row& r : rows) {
       j["controllers"].push_back({{"name", r.name},
-                                  {"criterion", finite_or_null(r.criterion)},
+                                  {"criterion", io::json_number(r.criterion)},
                                   {"stable", r.stable},
                                   {"settling_time_s", r.metrics.settling_time_s},
                                   {"overshoot_percent", r.metrics.overshoot_percent},

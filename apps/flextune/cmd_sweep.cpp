@@ -4,6 +4,7 @@
 #include "commands.hpp"
 
 #include <flextune/io/atomic_file.hpp>
+#include <flextune/io/json_file.hpp>
 #include <flextune/io/plot.hpp>
 #include <flextune/tune/objective.hpp>
 #include <flextune/util/number_text.hpp>
@@ -96,8 +97,7 @@ int run_sweep(const SweepOptions& o) {
     nlohmann::json j;
     j["kvc_grid"] = grid;
     nlohmann::json co = nlohmann::json::array();
-    for (double c : c_oracle)
-      co.push_back(std::isfinite(c) ? nlohmann::json(c) : nlohmann::json(nullptr));
+    for (double c : c_oracle) co.push_back(io::json_number(c));
     j["criterion_oracle"] = co;
     j["criterion_surrogate"] = c_network;
     j["oracle_wall_time_s"] = oracle_s;

@@ -114,8 +114,7 @@ const std::vector<std::string>& recorded_metric_names() {
 
 nlohmann::json actuator_limit_provenance(double max_abs_command_V) {
   // null, not a JSON number: a sidecar read back must compare equal.
-  return std::isfinite(max_abs_command_V) ? nlohmann::json(max_abs_command_V)
-                                          : nlohmann::json(nullptr);
+  return io::json_number(max_abs_command_V);
 }
 
 // "integrator" records what the rows were computed with, so that a model trained on them
@@ -170,9 +169,9 @@ struct Row : PatternResult {
 // Compares the recorded provenance with this run's, naming the first differing field.
 void check_resumable(const nlohmann::json& recorded, const nlohmann::json& wanted,
                      const std::string& meta) {
-  for (const char* key : {"format_version", "design", "seed", "n", "input_names", "domain", "plant",
-                          "law", "t_final_s", "metrics", "u_max_V", "integrator", "adaptive",
-                          "shard"}) {
+  for (const char* key :
+       {"format_version", "design", "seed", "n", "input_names", "domain", "plant", "law",
+        "t_final_s", "metrics", "u_max_V", "integrator", "adaptive", "shard"}) {
     const nlohmann::json a = recorded.contains(key) ? recorded[key] : nlohmann::json();
     const nlohmann::json b = wanted.contains(key) ? wanted[key] : nlohmann::json();
     if (a != b) {

@@ -62,4 +62,8 @@ double require_number(const nlohmann::json& j, const std::string& key, const std
   return x;
 }
 
+nlohmann::json json_number(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+
 }  // namespace flextune::io

@@ -19,4 +19,8 @@ void write_json_file(const std::filesystem::path& path, const nlohmann::json& va
 /// `what` (e.g. the file) and the key when it is missing, not a number, or not finite.
 double require_number(const nlohmann::json& j, const std::string& key, const std::string& what);
 
+/// v as a JSON number, or null when it is not finite (∞ and NaN have no JSON form; the
+/// reports write an unstable run's criterion, a metric not reached, no limit as null).
+nlohmann::json json_number(double v);
+
 }  // namespace flextune::io

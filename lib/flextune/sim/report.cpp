@@ -1,5 +1,6 @@
 #include <flextune/io/atomic_file.hpp>
 #include <flextune/io/csv.hpp>
+#include <flextune/io/json_file.hpp>
 #include <flextune/io/plot.hpp>
 #include <flextune/sim/metric.hpp>
 #include <flextune/sim/report.hpp>
@@ -13,22 +14,18 @@ namespace {
 
 constexpr double kRadToDeg = util::kDegPerRad;
 
-nlohmann::json number_or_null(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
-}
-
 }  // namespace
 
 nlohmann::json criteria_json(const SimulationResult& r) {
   const Criteria& c = r.criteria;
   nlohmann::json j;
   for (Metric m : all_metrics())
-    j[std::string(metric_name(m))] = number_or_null(metric_value(c, m));
+    j[std::string(metric_name(m))] = io::json_number(metric_value(c, m));
   j["stable"] = r.stable;
   j["settled"] = r.settled;
   j["reason"] = r.reason;
   j["t_end_s"] = r.t_end_s;
-  j["peak_theta_deg"] = number_or_null(c.peak_theta_rad * kRadToDeg);
+  j["peak_theta_deg"] = io::json_number(c.peak_theta_rad * kRadToDeg);
   j["rhs_evaluations"] = r.rhs_evaluations;
   j["steps"] = r.steps;
   j["wall_time_s"] = r.wall_time_s;

@@ -76,8 +76,7 @@ std::string model_mismatch(const Model& model, const ModelUse& use) {
       {"t_final_s", use.t_final_s},
       {"criterion", data::kCriterionDescription},
       {"integrator", data::integrator_provenance(use.integrator)},
-      {"u_max_V", std::isfinite(use.max_abs_command_V) ? nlohmann::json(use.max_abs_command_V)
-                                                       : nlohmann::json(nullptr)}};
+      {"u_max_V", data::actuator_limit_provenance(use.max_abs_command_V)}};
   static const nlohmann::json none;
   const auto member = [](const nlohmann::json& j, const std::string& key) -> const nlohmann::json& {
     return j.is_object() && j.contains(key) ? j[key] : none;

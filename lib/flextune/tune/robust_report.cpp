@@ -1,4 +1,5 @@
 // RobustSummary's reports (text, JSON) and the plot of J across the set.
+#include <flextune/io/json_file.hpp>
 #include <flextune/io/plot.hpp>
 #include <flextune/tune/robust.hpp>
 #include <flextune/util/number_text.hpp>
@@ -9,10 +10,6 @@
 namespace flextune::tune {
 
 namespace {
-
-nlohmann::json number_or_null(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
-}
 
 nlohmann::json named(const std::vector<std::string>& names, const std::vector<double>& values) {
   nlohmann::json j = nlohmann::json::object();
@@ -43,8 +40,8 @@ nlohmann::json curve_json(const RobustCurve& c) {
   j["nominal"] = c.nominal;
   j["values"] = c.values;
   nlohmann::json o = nlohmann::json::array(), s = nlohmann::json::array();
-  for (double v : c.oracle) o.push_back(number_or_null(v));
-  for (double v : c.surrogate) s.push_back(number_or_null(v));
+  for (double v : c.oracle) o.push_back(io::json_number(v));
+  for (double v : c.surrogate) s.push_back(io::json_number(v));
   j["oracle"] = o;
   j["surrogate"] = s;
   return j;
@@ -86,15 +83,15 @@ nlohmann::json RobustSummary::to_json() const {
   nlohmann::json j = tuned.to_json();
   j["robust"] = robust.name();
   j["uncertain"] = parameter_names;
-  j["robust_objective_oracle"] = number_or_null(robust_objective_oracle);
-  j["robust_objective_surrogate"] = number_or_null(robust_objective_surrogate);
+  j["robust_objective_oracle"] = io::json_number(robust_objective_oracle);
+  j["robust_objective_surrogate"] = io::json_number(robust_objective_surrogate);
   j["worst_case"] = {{"parameters", named(parameter_names, worst_case_parameters)},
-                     {"objective", number_or_null(worst_case_objective)}};
+                     {"objective", io::json_number(worst_case_objective)}};
   nlohmann::json sample_list = nlohmann::json::array();
   for (const RobustSample& s : samples) {
     sample_list.push_back({{"parameters", named(parameter_names, s.parameters)},
-                           {"objective_oracle", number_or_null(s.objective_oracle)},
-                           {"objective_surrogate", number_or_null(s.objective_surrogate)},
+                           {"objective_oracle", io::json_number(s.objective_oracle)},
+                           {"objective_surrogate", io::json_number(s.objective_surrogate)},
                            {"settled", s.settled},
                            {"added", s.added}});
   }
@@ -102,18 +99,18 @@ nlohmann::json RobustSummary::to_json() const {
   nlohmann::json round_list = nlohmann::json::array();
   for (const RobustRound& r : rounds) {
     round_list.push_back({{"gains", named(tuned.gain_names, r.gains)},
-                          {"robust_objective_oracle", number_or_null(r.robust_objective_oracle)},
+                          {"robust_objective_oracle", io::json_number(r.robust_objective_oracle)},
                           {"worst_point", named(parameter_names, r.worst_point)},
-                          {"worst_objective", number_or_null(r.worst_objective)},
+                          {"worst_objective", io::json_number(r.worst_objective)},
                           {"added", r.added},
                           {"oracle_evaluations", r.oracle_evaluations}});
   }
   j["rounds"] = round_list;
   if (has_nominal) {
     j["nominal"] = {{"gains", named(nominal.gain_names, nominal.gains)},
-                    {"objective_oracle", number_or_null(nominal.objective_oracle)},
-                    {"robust_objective_oracle", number_or_null(nominal_robust_objective_oracle)},
-                    {"price_of_robustness", number_or_null(price_of_robustness)},
+                    {"objective_oracle", io::json_number(nominal.objective_oracle)},
+                    {"robust_objective_oracle", io::json_number(nominal_robust_objective_oracle)},
+                    {"price_of_robustness", io::json_number(price_of_robustness)},
                     {"oracle_evaluations", nominal.oracle_evaluations}};
   }
   if (!robust_curve.values.empty()) {

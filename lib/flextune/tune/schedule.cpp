@@ -42,10 +42,6 @@ std::optional<double> parse_number(const std::string& text) {
   return value;
 }
 
-nlohmann::json number_or_null(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
-}
-
 std::string shown(const nlohmann::json& v) {
   std::string text = v.dump();
   if (text.size() > 60) text = text.substr(0, 57) + "...";
@@ -405,16 +401,16 @@ nlohmann::json Schedule::to_json() const {
     nlohmann::json req = nlohmann::json::object();
     for (const RequirementCheck& r : p.requirements) {
       req[r.metric] = {{"bound", r.upper_bound},
-                       {"oracle", number_or_null(r.oracle)},
-                       {"surrogate", number_or_null(r.surrogate)},
-                       {"margin", number_or_null(r.margin)},
+                       {"oracle", io::json_number(r.oracle)},
+                       {"surrogate", io::json_number(r.surrogate)},
+                       {"margin", io::json_number(r.margin)},
                        {"holds", r.holds}};
     }
     list.push_back({{"theta_ref_deg", p.theta_ref_deg},
                     {"payload_kg", p.payload_kg},
                     {"gains", g},
-                    {"objective_oracle", number_or_null(p.objective_oracle)},
-                    {"objective_surrogate", number_or_null(p.objective_surrogate)},
+                    {"objective_oracle", io::json_number(p.objective_oracle)},
+                    {"objective_surrogate", io::json_number(p.objective_surrogate)},
                     {"feasible", p.feasible},
                     {"stable", p.stable},
                     {"settled", p.settled},

@@ -1,4 +1,5 @@
 // TuneSummary's reports: brief and full text for people, JSON for programs (DESIGN §8).
+#include <flextune/io/json_file.hpp>
 #include <flextune/tune/tune.hpp>
 #include <flextune/util/named.hpp>
 
@@ -32,10 +33,6 @@ constexpr Named<Fallback> kFallbacks[] = {
     {Fallback::no_feasible_refinement, "no-feasible-refinement",
      "no design near the surrogate's proposal meets every requirement on the oracle"},
 };
-
-nlohmann::json number_or_null(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
-}
 
 std::string shown(double v) {
   if (std::isnan(v)) return "-";
@@ -149,22 +146,22 @@ nlohmann::json TuneSummary::to_json() const {
   nlohmann::json g = nlohmann::json::object();
   for (std::size_t i = 0; i < gains.size(); ++i) g[gain_names[i]] = gains[i];
   j["gains"] = g;
-  j["objective_oracle"] = number_or_null(objective_oracle);
-  j["objective_surrogate"] = number_or_null(objective_surrogate);
+  j["objective_oracle"] = io::json_number(objective_oracle);
+  j["objective_surrogate"] = io::json_number(objective_surrogate);
   j["feasible"] = feasible;
   j["stable"] = stable;
   j["settled"] = settled;
   nlohmann::json req = nlohmann::json::object();
   for (const auto& r : requirements) {
     req[r.metric] = {{"bound", r.upper_bound},
-                     {"oracle", number_or_null(r.oracle)},
-                     {"surrogate", number_or_null(r.surrogate)},
-                     {"margin", number_or_null(r.margin)},
+                     {"oracle", io::json_number(r.oracle)},
+                     {"surrogate", io::json_number(r.surrogate)},
+                     {"margin", io::json_number(r.margin)},
                      {"holds", r.holds}};
   }
   j["requirements"] = req;
   nlohmann::json m = nlohmann::json::object();
-  for (const auto& [name, value] : metrics) m[name] = number_or_null(value);
+  for (const auto& [name, value] : metrics) m[name] = io::json_number(value);
   j["metrics"] = m;
   j["at_bound"] = at_bound;
   j["oracle_evaluations"] = oracle_evaluations;
