@@ -17,17 +17,7 @@ namespace flextune::cli {
 
 namespace {
 
-// The whole text as a double (from_chars: no locale, no leading space; a leading '+' is
-// accepted as people type it). Empty when it is not a number.
-std::optional<double> parse_double(const std::string& text) {
-  const char* begin = text.data();
-  const char* end = text.data() + text.size();
-  if (begin != end && *begin == '+') ++begin;
-  double value = 0;
-  const auto [ptr, ec] = std::from_chars(begin, end, value);
-  if (begin == end || ec != std::errc() || ptr != end) return std::nullopt;
-  return value;
-}
+using util::parse_double;
 
 std::string in_quotes(const std::string& text) {
   return "'" + text + "'";

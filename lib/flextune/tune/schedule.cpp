@@ -11,7 +11,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -30,17 +29,6 @@ using util::joined;
 using util::number_text;
 
 const std::vector<std::string> kGainNames = {"kp", "kd", "kvc"};
-
-// The whole text as a finite double (a leading '+' accepted), else empty.
-std::optional<double> parse_number(const std::string& text) {
-  const char* begin = text.data();
-  const char* end = text.data() + text.size();
-  if (begin != end && *begin == '+') ++begin;
-  double value = 0;
-  const auto [ptr, ec] = std::from_chars(begin, end, value);
-  if (begin == end || ec != std::errc() || ptr != end) return std::nullopt;
-  return value;
-}
 
 std::string shown(const nlohmann::json& v) {
   std::string text = v.dump();
@@ -98,7 +86,7 @@ GridAxis GridAxis::parse(const std::string& name, const std::string& text,
   if (!text.empty() && text.back() == ':') parts.emplace_back();
   std::vector<double> values;
   for (const std::string& part : parts) {
-    if (const std::optional<double> v = parse_number(part)) values.push_back(*v);
+    if (const std::optional<double> v = util::parse_double(part)) values.push_back(*v);
   }
   if (parts.size() != 3 || values.size() != 3) {
     throw std::invalid_argument(what + " " + name + " = '" + text +

@@ -216,15 +216,9 @@ RobustObjectiveSpec parse_robust_measure(std::string_view text) {
   };
   // A number that is the whole of `s` and finite, or refused.
   const auto number = [&](const std::string& s) {
-    std::size_t used = 0;
-    double v = 0;
-    try {
-      v = std::stod(s, &used);
-    } catch (const std::exception&) {
-      refuse(": '" + s + "' is not a number");
-    }
-    if (used != s.size() || !std::isfinite(v)) refuse(": '" + s + "' is not a number");
-    return v;
+    const std::optional<double> v = util::parse_double(s);
+    if (!v || !std::isfinite(*v)) refuse(": '" + s + "' is not a number");
+    return *v;
   };
   RobustObjectiveSpec spec;
   if (t == "worst-case") {
