@@ -232,21 +232,29 @@ bool stderr_is_terminal() {
   return isatty(STDERR_FILENO) == 1;
 }
 
+surrogate::Model load_model_file(const std::string& model_path) {
+  if (!std::filesystem::exists(model_path)) {
+    throw std::invalid_argument("model file " + model_path + " does not exist");
+  }
+  return surrogate::Model::load(model_path);
+}
+
+tune::DefaultSurrogate build_default_surrogate(tune::DefaultSurrogateOptions options) {
+  options.log = [terminal = stderr_is_terminal()](const std::string& message) {
+    if (terminal) std::fprintf(stderr, "flextune: %s\n", message.c_str());
+  };
+  return tune::default_surrogate(options);
+}
+
 surrogate::Model load_or_build_model(const std::string& model_path, const plant::ArmParams& arm,
                                      bool allow_mismatch) {
   surrogate::Model model;
   if (!model_path.empty()) {
-    if (!std::filesystem::exists(model_path)) {
-      throw std::invalid_argument("model file " + model_path + " does not exist");
-    }
-    model = surrogate::Model::load(model_path);
+    model = load_model_file(model_path);
   } else {
     tune::DefaultSurrogateOptions options;
     options.arm = arm;
-    options.log = [](const std::string& message) {
-      if (stderr_is_terminal()) std::fprintf(stderr, "flextune: %s\n", message.c_str());
-    };
-    model = std::move(tune::default_surrogate(options).model);
+    model = std::move(build_default_surrogate(options).model);
   }
   surrogate::ModelUse use;
   use.arm = arm;

@@ -92,8 +92,28 @@ std::vector<double> parse_number_list(const std::string& text, const std::string
 }  // namespace flextune::cli
 
 #include <flextune/surrogate/model.hpp>
+#include <flextune/tune/default_surrogate.hpp>
 
 namespace flextune::cli {
+
+/// work(), its std::invalid_argument prefixed with the study's path: a refusal that comes
+/// after the file was read (the default surrogate's domain, the request's own rules)
+/// still starts with the file's path, as the reader's refusals do.
+template <class Work>
+auto in_study_terms(const std::string& study_path, Work work) {
+  try {
+    return work();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(study_path + ": " + e.what());
+  }
+}
+
+/// The model in --model's file; std::invalid_argument when the file does not exist.
+surrogate::Model load_model_file(const std::string& model_path);
+
+/// The default surrogate `options` describe, built (or loaded from its cache) with its
+/// progress on stderr when that is a terminal.
+tune::DefaultSurrogate build_default_surrogate(tune::DefaultSurrogateOptions options);
 
 /// --model FILE, or the default surrogate (built and cached on first use, progress on
 /// stderr). The model must have been made for `arm` and the oracle of tune, sweep and

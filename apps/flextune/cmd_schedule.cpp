@@ -29,16 +29,6 @@ struct ScheduleCliOptions {
   bool allow_model_mismatch = false;
 };
 
-// A refusal after the study was read still starts with its path, as the reader's do.
-template <class Work>
-auto in_study_terms(const std::string& study_path, Work work) {
-  try {
-    return work();
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(study_path + ": " + e.what());
-  }
-}
-
 int run_build(const ScheduleCliOptions& o) {
   io::check_outputs({{"--out", o.out_path}, {"--csv", o.csv_path}, {"--plot", o.plot_path}},
                     {{"--study", o.study_path}, {"--model", o.model_path}});
@@ -73,18 +63,11 @@ int run_build(const ScheduleCliOptions& o) {
   std::optional<tune::DefaultSurrogate> built;
   if (needs_model) {
     if (!o.model_path.empty()) {
-      if (!std::filesystem::exists(o.model_path)) {
-        throw std::invalid_argument("model file " + o.model_path + " does not exist");
-      }
-      model = surrogate::Model::load(o.model_path);
+      model = load_model_file(o.model_path);
     } else {
       // The library says which network the schedule needs: the study's, over the grid.
       built = in_study_terms(o.study_path, [&] {
-        tune::DefaultSurrogateOptions options = tune::default_surrogate_options(request, grid);
-        options.log = [terminal](const std::string& message) {
-          if (terminal) std::fprintf(stderr, "flextune: %s\n", message.c_str());
-        };
-        return tune::default_surrogate(options);
+        return build_default_surrogate(tune::default_surrogate_options(request, grid));
       });
       model = std::move(built->model);
     }

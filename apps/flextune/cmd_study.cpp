@@ -20,21 +20,6 @@ namespace flextune::cli {
 
 namespace {
 
-// A refusal that comes after the file was read (the default surrogate's domain, the
-// request's own rules) still starts with the file's path, as the reader's refusals do.
-template <class Work>
-auto in_study_terms(const std::string& study_path, Work work) {
-  try {
-    return work();
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(study_path + ": " + e.what());
-  }
-}
-
-}  // namespace
-
-namespace {
-
 // The exit status of a tuning by its verdict (docs/interfaces.md): 0 feasible, 3 not; the
 // reason on stderr.
 int verdict_status(const tune::TuneSummary& summary, const std::string& where) {
@@ -103,19 +88,13 @@ int run_tune_study(const TuneStudyOptions& o) {
   surrogate::Model model;
   if (needs_model) {
     if (!o.model_path.empty()) {
-      if (!std::filesystem::exists(o.model_path)) {
-        throw std::invalid_argument("model file " + o.model_path + " does not exist");
-      }
-      model = surrogate::Model::load(o.model_path);
+      model = load_model_file(o.model_path);
     } else {
       // The library says which network the study needs (its metrics, domain and oracle).
       model = in_study_terms(o.study_path, [&] {
-        tune::DefaultSurrogateOptions options =
-            tune::default_surrogate_options(request, study.uncertainty);
-        options.log = [](const std::string& message) {
-          if (stderr_is_terminal()) std::fprintf(stderr, "flextune: %s\n", message.c_str());
-        };
-        return std::move(tune::default_surrogate(options).model);
+        return std::move(
+            build_default_surrogate(tune::default_surrogate_options(request, study.uncertainty))
+                .model);
       });
     }
     request.model = &model;  // tune() checks it was made for this study's oracle
