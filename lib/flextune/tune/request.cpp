@@ -246,11 +246,24 @@ void TuneRequest::validate() const {
   arm.validate();
   // The oracle's own rules (a horizon of at least one metrics interval, at most 700 s),
   // checked here so that a request is refused before any work rather than at its first run.
+  simulation_options().validate(plant::build_arm(arm));
+}
+
+sim::SimulationOptions TuneRequest::simulation_options() const {
   sim::SimulationOptions so;
   so.theta_ref_rad = task.theta_ref_rad;
   so.t_final_s = t_final_s;
   so.max_abs_command_V = u_max_V;
-  so.validate(plant::build_arm(arm));
+  return so;
+}
+
+surrogate::ModelUse TuneRequest::model_use() const {
+  surrogate::ModelUse use;
+  use.arm = arm;
+  use.law = law;
+  use.t_final_s = t_final_s;
+  use.max_abs_command_V = u_max_V;
+  return use;
 }
 
 }  // namespace flextune::tune

@@ -211,6 +211,29 @@ class SecantCorrected final : public Objective {
   const std::vector<Anchor>& anchors_;
 };
 
+// The nominal task with the payload of a point of the set.
+Task task_at(const TuneRequest& nominal, const std::vector<UncertainParameter>& parameters,
+             const std::vector<double>& point) {
+  Task task = nominal.task;
+  task.payload_mass_kg =
+      plant_at(nominal.arm, nominal.task.payload_mass_kg, parameters, point).payload_kg;
+  return task;
+}
+
+// The request's oracle at a point of the set (its payload and plant values), observing
+// the metrics of `requirements` (none: J alone).
+std::unique_ptr<OracleObjective> oracle_at_point(const TuneRequest& nominal,
+                                                 const std::vector<UncertainParameter>& parameters,
+                                                 const std::vector<double>& point,
+                                                 const std::vector<sim::Metric>& requirements) {
+  const PlantPoint plant = plant_at(nominal.arm, nominal.task.payload_mass_kg, parameters, point);
+  Task task = nominal.task;
+  task.payload_mass_kg = plant.payload_kg;
+  return std::make_unique<OracleObjective>(plant.arm, task, nominal.gains, nominal.law,
+                                           nominal.simulation_options(), nominal.objective,
+                                           requirements);
+}
+
 // One point of the set with its objectives.
 struct Sample {
   std::vector<double> point;
@@ -234,20 +257,13 @@ class RobustTuning {
       requirement_names_.push_back(q.metric);
       requirement_metrics_.push_back(sim::parse_metric(q.metric));
     }
-    options_.t_final_s = nominal_.t_final_s;
-    options_.max_abs_command_V = nominal_.u_max_V;
     uses_network_ = uses_surrogate(nominal_.strategy);
     if (uses_network_) {
       // The network must have been made for this oracle (plant, law, horizon, actuator
       // limit, integrator), as tune() checks: the uncertain payload is its input, the rest
       // of the plant is the nominal one.
-      surrogate::ModelUse use;
-      use.arm = nominal_.arm;
-      use.law = nominal_.law;
-      use.t_final_s = nominal_.t_final_s;
-      use.max_abs_command_V = nominal_.u_max_V;
-      const std::string mismatch =
-          surrogate::check_model_use(*nominal_.model, use, nominal_.allow_model_mismatch);
+      const std::string mismatch = surrogate::check_model_use(*nominal_.model, nominal_.model_use(),
+                                                              nominal_.allow_model_mismatch);
       if (!mismatch.empty()) summary_.tuned.notes.push_back(mismatch);
     }
     local_method_ = requirement_names_.empty() ? Optimizer::bobyqa : Optimizer::cobyla;
@@ -388,13 +404,8 @@ class RobustTuning {
   }
 
   std::unique_ptr<OnceObjective> oracle_at(const std::vector<double>& point) const {
-    const PlantPoint plant = plant_at(nominal_.arm, nominal_.task.payload_mass_kg,
-                                      request_.uncertainty.parameters, point);
-    Task task = nominal_.task;
-    task.payload_mass_kg = plant.payload_kg;
     return std::make_unique<OnceObjective>(
-        std::make_unique<OracleObjective>(plant.arm, task, nominal_.gains, nominal_.law, options_,
-                                          nominal_.objective, requirement_metrics_));
+        oracle_at_point(nominal_, request_.uncertainty.parameters, point, requirement_metrics_));
   }
 
   void add_sample(const std::vector<double>& point, bool added) {
@@ -403,10 +414,7 @@ class RobustTuning {
     s->added = added;
     s->oracle = oracle_at(point);
     if (uses_network_) {
-      Task task = nominal_.task;
-      task.payload_mass_kg = plant_at(nominal_.arm, nominal_.task.payload_mass_kg,
-                                      request_.uncertainty.parameters, point)
-                                 .payload_kg;
+      const Task task = task_at(nominal_, request_.uncertainty.parameters, point);
       s->surrogate = std::make_unique<SurrogateObjective>(*nominal_.model, task, nominal_.gains,
                                                           nominal_.objective, requirement_names_);
     }
@@ -752,13 +760,8 @@ class RobustTuning {
         summary_.parameter_names, [&](const std::vector<double>& point) {
           if (const auto it = known.find(point); it != known.end()) return it->second;
           ++runs;
-          const PlantPoint plant =
-              plant_at(nominal_.arm, nominal_.task.payload_mass_kg, set.parameters, point);
-          Task task = nominal_.task;
-          task.payload_mass_kg = plant.payload_kg;
-          const OracleObjective oracle(plant.arm, task, nominal_.gains, nominal_.law, options_,
-                                       nominal_.objective, requirement_metrics_);
-          return oracle.evaluate(gains.data());
+          return oracle_at_point(nominal_, set.parameters, point, requirement_metrics_)
+              ->evaluate(gains.data());
         });
     MinimizeOptions o;
     o.lower = range_of(set, false);
@@ -947,7 +950,8 @@ class RobustTuning {
     }
     // The nominal point at the robust gains (the study's own task and plant).
     const OracleObjective at_nominal(nominal_.arm, nominal_.task, nominal_.gains, nominal_.law,
-                                     options_, nominal_.objective, requirement_metrics_);
+                                     nominal_.simulation_options(), nominal_.objective,
+                                     requirement_metrics_);
     const Evaluation nominal = at_nominal.evaluate(best.x.data());
     ++nominal_point_runs_;
     t.objective_oracle = nominal.feasible ? nominal.objective : kInf;
@@ -998,7 +1002,6 @@ class RobustTuning {
   RobustObjectiveSpec spec_;
   UncertaintySet uncertainty_;  ///< the request's, its automatic sample count resolved
   MinimizeOptions base_;
-  sim::SimulationOptions options_;
   std::vector<std::string> requirement_names_;
   std::vector<sim::Metric> requirement_metrics_;
   bool uses_network_ = false, fell_back_ = false;
@@ -1021,22 +1024,14 @@ RobustCurve curve_for(const RobustRequest& r, const std::vector<double>& gains) 
   c.oracle.resize(n);
   c.surrogate.assign(n, kNaN);
   const TuneRequest& nominal = r.nominal;
-  std::vector<sim::Metric> metrics;
-  sim::SimulationOptions options;
-  options.t_final_s = nominal.t_final_s;
-  options.max_abs_command_V = nominal.u_max_V;
   util::parallel_for(static_cast<std::size_t>(n), 0, [&](std::size_t k) {
     const double value = n == 1 ? p.lower : p.lower + (p.upper - p.lower) * k / (n - 1);
     c.values[k] = value;
-    const PlantPoint plant = plant_at(nominal.arm, nominal.task.payload_mass_kg, {p}, {value});
-    Task task = nominal.task;
-    task.payload_mass_kg = plant.payload_kg;
-    const OracleObjective oracle(plant.arm, task, nominal.gains, nominal.law, options,
-                                 nominal.objective, metrics);
-    const Evaluation e = oracle.evaluate(gains.data());
+    const Evaluation e = oracle_at_point(nominal, {p}, {value}, {})->evaluate(gains.data());
     c.oracle[k] = e.feasible ? e.objective : kInf;
     if (nominal.model != nullptr && uses_surrogate(nominal.strategy)) {
-      const SurrogateObjective net(*nominal.model, task, nominal.gains, nominal.objective);
+      const SurrogateObjective net(*nominal.model, task_at(nominal, {p}, {value}), nominal.gains,
+                                   nominal.objective);
       const Evaluation s = net.evaluate(gains.data());
       c.surrogate[k] = s.feasible ? s.objective : kInf;
     }
@@ -1116,16 +1111,9 @@ RobustSummary tune_robust(const RobustRequest& request) {
     // The nominal gains over the same set (the samples of the final set).
     std::vector<Evaluation> each;
     for (const RobustSample& s : summary.samples) {
-      const PlantPoint plant = plant_at(request.nominal.arm, request.nominal.task.payload_mass_kg,
-                                        request.uncertainty.parameters, s.parameters);
-      Task task = request.nominal.task;
-      task.payload_mass_kg = plant.payload_kg;
-      sim::SimulationOptions options;
-      options.t_final_s = request.nominal.t_final_s;
-      options.max_abs_command_V = request.nominal.u_max_V;
-      const OracleObjective oracle(plant.arm, task, request.nominal.gains, request.nominal.law,
-                                   options, request.nominal.objective);
-      each.push_back(oracle.evaluate(summary.nominal.gains.data()));
+      each.push_back(
+          oracle_at_point(request.nominal, request.uncertainty.parameters, s.parameters, {})
+              ->evaluate(summary.nominal.gains.data()));
     }
     summary.nominal_robust_objective_oracle = fold(request.robust, each, 0).objective;
     summary.price_of_robustness =

@@ -696,10 +696,7 @@ void plot_study_response(const Study& study, const TuneSummary& summary,
   plant::ArmParams arm = r.arm;
   arm.payload_mass_kg = r.task.payload_mass_kg;
   const plant::ArmModel model = plant::build_arm(arm);
-  sim::SimulationOptions options;
-  options.theta_ref_rad = r.task.theta_ref_rad;
-  options.t_final_s = r.t_final_s;
-  options.max_abs_command_V = r.u_max_V;
+  sim::SimulationOptions options = r.simulation_options();
   options.sample_interval_s = 1e-3;
   control::Gains tuned = r.task.gains;
   for (std::size_t i = 0; i < summary.gain_names.size() && i < summary.gains.size(); ++i) {

@@ -101,11 +101,9 @@ class Tuning {
     if (request_.custom_oracle == nullptr) {
       std::vector<sim::Metric> metrics;
       for (const auto& r : request_.requirements) metrics.push_back(sim::parse_metric(r.metric));
-      sim::SimulationOptions so;
-      so.t_final_s = request_.t_final_s;
-      so.max_abs_command_V = request_.u_max_V;
       builtin_ = std::make_unique<OracleObjective>(request_.arm, request_.task, request_.gains,
-                                                   request_.law, so, request_.objective, metrics);
+                                                   request_.law, request_.simulation_options(),
+                                                   request_.objective, metrics);
     } else {
       custom_ = std::make_unique<RequirementView>(*request_.custom_oracle, requirement_names_);
     }
@@ -114,13 +112,8 @@ class Tuning {
     // The network only for the strategies that use it (an oracle run has no domain limit).
     if (!uses_surrogate(request_.strategy)) return;
     if (builtin_) {
-      surrogate::ModelUse use;
-      use.arm = request_.arm;
-      use.law = request_.law;
-      use.t_final_s = request_.t_final_s;
-      use.max_abs_command_V = request_.u_max_V;
-      const std::string mismatch =
-          surrogate::check_model_use(*request_.model, use, request_.allow_model_mismatch);
+      const std::string mismatch = surrogate::check_model_use(*request_.model, request_.model_use(),
+                                                              request_.allow_model_mismatch);
       if (!mismatch.empty()) summary_.notes.push_back(mismatch);
     }
     surrogate_ = std::make_unique<SurrogateObjective>(

@@ -15,6 +15,7 @@
 
 #include <flextune/plant/arm.hpp>
 #include <flextune/surrogate/model.hpp>
+#include <flextune/surrogate/model_use.hpp>
 #include <flextune/tune/minimize.hpp>
 #include <flextune/tune/objective.hpp>
 
@@ -141,6 +142,12 @@ struct TuneRequest {
   /// Throws std::invalid_argument naming the field and its value (everything but the
   /// model, which tune() requires for the surrogate strategies).
   void validate() const;
+
+  /// The options of the oracle's runs: the task's θref, the horizon, the actuator limit.
+  sim::SimulationOptions simulation_options() const;
+  /// The oracle a surrogate must have been made for (surrogate::check_model_use): the
+  /// plant, law, horizon and actuator limit.
+  surrogate::ModelUse model_use() const;
 };
 
 /// The budgets a request runs with, its automatic ones (0, or −1 for the polish) resolved.
