@@ -6,23 +6,7 @@ set(args --n 37 --seed 4 --design sobol)
 file(REMOVE_RECURSE ${WORKDIR})
 file(MAKE_DIRECTORY ${WORKDIR})
 
-function(run)
-  execute_process(COMMAND ${ARGN} WORKING_DIRECTORY ${WORKDIR}
-    RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 120)
-  message("${ARGN}\nexit: ${rc}\nstdout: ${out}\nstderr: ${err}")
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "failed: ${ARGN}")
-  endif()
-  set(last_out "${out}" PARENT_SCOPE)
-endfunction()
-
-function(same a b)
-  execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${WORKDIR}/${a} ${WORKDIR}/${b}
-    RESULT_VARIABLE rc)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "${a} and ${b} differ")
-  endif()
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/scale_out_steps.cmake)
 
 run(${CLI} dataset ${args} --threads 2 --out whole.csv)
 run(${CMAKE_COMMAND} -E env FLEXTUNE=${CLI} JOBS=2 bash ${SCRIPT} 4 merged.csv ${args})

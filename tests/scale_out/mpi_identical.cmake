@@ -9,15 +9,7 @@ file(MAKE_DIRECTORY ${WORKDIR})
 set(mpirun ${CMAKE_COMMAND} -E env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
     ${MPIEXEC} --oversubscribe -np 3)
 
-function(run)
-  execute_process(COMMAND ${ARGN} WORKING_DIRECTORY ${WORKDIR}
-    RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 120)
-  message("${ARGN}\nexit: ${rc}\nstdout: ${out}\nstderr: ${err}")
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "failed: ${ARGN}")
-  endif()
-  set(last_out "${out}" PARENT_SCOPE)
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/scale_out_steps.cmake)
 
 run(${CLI} dataset ${args} --threads 1 --out threaded.csv)
 run(${mpirun} ${CLI} dataset ${args} --out mpi.csv --json)
@@ -40,11 +32,7 @@ if(NOT sum EQUAL n)
   message(FATAL_ERROR "patterns_per_rank sums to ${sum}, not n = ${n}")
 endif()
 foreach(f .csv .csv.meta.json)
-  execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${WORKDIR}/threaded${f}
-    ${WORKDIR}/mpi${f} RESULT_VARIABLE rc)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "threaded${f} and mpi${f} differ")
-  endif()
+  same(threaded${f} mpi${f})
 endforeach()
 
 # A bad option under mpirun: refused once, by rank 0, with the documented exit code.
