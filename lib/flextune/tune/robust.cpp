@@ -387,13 +387,7 @@ class RobustTuning {
       // CVaR on a grid: N with (1 − α)(N − 1) whole, so that the worst ⌈(1 − α)N⌉ span the
       // top (1 − α) of the range (26 for α = 0.8): on 28 points CVaR_0.8 moved by 0.9 %.
       if (request_.verification_points == 0 && spec_.measure == RobustMeasure::cvar) {
-        for (int n = v.samples; n < v.samples + 100; ++n) {
-          const double share = (1 - spec_.alpha) * (n - 1);
-          if (std::fabs(share - std::round(share)) < 1e-9) {
-            v.samples = n;
-            break;
-          }
-        }
+        v.samples = spec_.cvar_grid_count(v.samples, v.samples + 99, v.samples);
       }
     } else {
       v.sampling = Sampling::lhs;
@@ -504,11 +498,7 @@ class RobustTuning {
     }
     std::vector<double> sorted = predicted;
     std::sort(sorted.begin(), sorted.end(), std::greater<>());
-    std::size_t k = 1;
-    if (spec_.measure == RobustMeasure::cvar) {
-      k = std::clamp<std::size_t>(
-          static_cast<std::size_t>(std::ceil((1 - spec_.alpha) * m - 1e-9 * m)), 1, m);
-    }
+    const std::size_t k = spec_.measure == RobustMeasure::cvar ? spec_.cvar_count(m) : 1;
     const double threshold = 0.9 * sorted[k - 1];
     for (std::size_t i = 0; i < m; ++i) active[i] = !(predicted[i] < threshold);
     return active;

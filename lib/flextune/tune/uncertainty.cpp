@@ -79,13 +79,7 @@ UncertaintySet with_automatic_samples(UncertaintySet set, const RobustObjectiveS
   const int d = static_cast<int>(set.parameters.size());
   set.samples = 10 * d;
   if (spec.measure == RobustMeasure::cvar && d == 1 && set.sampling == Sampling::grid) {
-    for (int m = 10; m <= 20; ++m) {
-      const double share = (1 - spec.alpha) * (m - 1);
-      if (std::fabs(share - std::round(share)) < 1e-9) {
-        set.samples = m;
-        break;
-      }
-    }
+    set.samples = spec.cvar_grid_count(10, 20, set.samples);
   }
   return set;
 }
@@ -178,10 +172,7 @@ double RobustObjectiveSpec::aggregate(const std::vector<double>& values) const {
       return mean + k * std::sqrt(ss / m);
     }
     case RobustMeasure::cvar: {
-      // ⌈(1 − α) M⌉, with (1 − α) M computed so that 0.2 · 10 is 2, not 3 after rounding.
-      const double share = (1 - alpha) * m;
-      std::size_t worst = static_cast<std::size_t>(std::ceil(share - 1e-9 * m));
-      worst = std::clamp<std::size_t>(worst, 1, values.size());
+      const std::size_t worst = cvar_count(values.size());
       std::vector<double> sorted = values;
       std::partial_sort(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(worst),
                         sorted.end(), std::greater<>());
@@ -191,6 +182,21 @@ double RobustObjectiveSpec::aggregate(const std::vector<double>& values) const {
     }
   }
   return mean;
+}
+
+std::size_t RobustObjectiveSpec::cvar_count(std::size_t m) const {
+  // ⌈(1 − α) m⌉, with (1 − α) m computed so that 0.2 · 10 is 2, not 3 after rounding.
+  const double share = (1 - alpha) * static_cast<double>(m);
+  const auto worst = static_cast<std::size_t>(std::ceil(share - 1e-9 * static_cast<double>(m)));
+  return std::clamp<std::size_t>(worst, 1, m);
+}
+
+int RobustObjectiveSpec::cvar_grid_count(int from, int to, int fallback) const {
+  for (int n = from; n <= to; ++n) {
+    const double share = (1 - alpha) * (n - 1);
+    if (std::fabs(share - std::round(share)) < 1e-9) return n;
+  }
+  return fallback;
 }
 
 std::string RobustObjectiveSpec::name() const {

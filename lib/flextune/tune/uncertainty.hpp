@@ -5,6 +5,7 @@
 
 #include <flextune/plant/arm.hpp>
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -92,6 +93,11 @@ struct RobustObjectiveSpec {
 
   /// Folds the values (each finite); throws std::invalid_argument for none.
   double aggregate(const std::vector<double>& values) const;
+  /// CVaR's share of m values, ⌈(1 − α) m⌉ in 1..m.
+  std::size_t cvar_count(std::size_t m) const;
+  /// The least count in [from, to] whose worst ⌈(1 − α)N⌉ grid points span exactly the top
+  /// (1 − α) of the range — (1 − α)(N − 1) whole — or `fallback` when none is.
+  int cvar_grid_count(int from, int to, int fallback) const;
   /// "worst-case", "mean", "mean+2std", "cvar:0.8" (the study file's spelling).
   std::string name() const;
 };
