@@ -35,6 +35,34 @@ Sampling parse_sampling(std::string_view name) {
                               util::joined(util::names_of(kSamplings)));
 }
 
+namespace {
+
+// M: the samples asked for, or 10 per parameter.
+std::size_t resolved_samples(const UncertaintySet& set) {
+  return set.samples > 0 ? static_cast<std::size_t>(set.samples) : 10 * set.parameters.size();
+}
+
+// A grid's points per axis: the least n ≥ 2 with n^d ≥ m.
+std::size_t grid_axis_points(std::size_t d, std::size_t m) {
+  std::size_t n = 1;
+  while (std::pow(static_cast<double>(n), static_cast<double>(d)) < static_cast<double>(m)) ++n;
+  return std::max<std::size_t>(n, 2);
+}
+
+// n^d, or kMaxUncertaintySamples + 1 once it is beyond the cap (no overflow).
+std::size_t grid_size(std::size_t d, std::size_t m) {
+  const std::size_t n = grid_axis_points(d, m);
+  const auto cap = static_cast<std::size_t>(kMaxUncertaintySamples);
+  std::size_t total = 1;
+  for (std::size_t k = 0; k < d; ++k) {
+    total *= n;
+    if (total > cap) return cap + 1;
+  }
+  return total;
+}
+
+}  // namespace
+
 void UncertaintySet::validate() const {
   const auto& names = uncertain_parameter_names();
   for (std::size_t i = 0; i < parameters.size(); ++i) {
@@ -68,7 +96,13 @@ void UncertaintySet::validate() const {
     throw std::invalid_argument("corners of " + std::to_string(parameters.size()) +
                                 " parameters are too many (2^d, d ≤ 10)");
   }
-  if (sample_points(*this).size() > static_cast<std::size_t>(kMaxUncertaintySamples)) {
+  // A grid's size is known before it is built; the others' with their corners once built.
+  const bool too_many =
+      sampling == Sampling::grid
+          ? grid_size(parameters.size(), resolved_samples(*this)) >
+                static_cast<std::size_t>(kMaxUncertaintySamples)
+          : sample_points(*this).size() > static_cast<std::size_t>(kMaxUncertaintySamples);
+  if (too_many) {
     throw std::invalid_argument("the set has more than " + std::to_string(kMaxUncertaintySamples) +
                                 " points (a grid of d parameters has ⌈M^(1/d)⌉^d; corners 2^d)");
   }
@@ -87,19 +121,15 @@ UncertaintySet with_automatic_samples(UncertaintySet set, const RobustObjectiveS
 std::vector<std::vector<double>> sample_points(const UncertaintySet& set) {
   const std::size_t d = set.parameters.size();
   if (d == 0) return {};
-  const std::size_t m = set.samples > 0 ? static_cast<std::size_t>(set.samples) : 10 * d;
+  const std::size_t m = resolved_samples(set);
   std::vector<std::vector<double>> unit;
   if (set.sampling == Sampling::grid) {
     // n per axis, n^d ≥ m; the first axis varies slowest.
-    std::size_t n = 1;
-    while (std::pow(static_cast<double>(n), static_cast<double>(d)) < static_cast<double>(m)) ++n;
-    n = std::max<std::size_t>(n, 2);
-    std::size_t total = 1;
-    for (std::size_t k = 0; k < d && total <= static_cast<std::size_t>(kMaxUncertaintySamples); ++k)
-      total *= n;
+    const std::size_t n = grid_axis_points(d, m);
+    const std::size_t total = grid_size(d, m);
     if (total > static_cast<std::size_t>(kMaxUncertaintySamples)) {
-      // validate() refuses this; a grid this large is not built.
-      return std::vector<std::vector<double>>(total, std::vector<double>(d, 0.0));
+      throw std::invalid_argument("a grid of " + std::to_string(total) + " points (at most " +
+                                  std::to_string(kMaxUncertaintySamples) + ")");
     }
     for (std::size_t index = 0; index < total; ++index) {
       std::vector<double> u(d);
