@@ -6,12 +6,13 @@
 #include <flextune/surrogate/scg.hpp>
 #include <flextune/util/fnv1a.hpp>
 #include <flextune/util/number_text.hpp>
+#include <flextune/util/parallel_for.hpp>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
@@ -41,31 +42,6 @@ unsigned long long mix(unsigned long long x) {
   x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
   x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
   return x ^ (x >> 31);
-}
-
-// Runs job(i) for i in [0, count) on up to `threads` threads; results are placed by index,
-// so they do not depend on the thread count. The first exception is rethrown.
-template <class Job>
-void parallel_for(int count, unsigned threads, const Job& job) {
-  std::atomic<int> next{0};
-  std::exception_ptr failure;
-  std::mutex m;
-  const auto worker = [&] {
-    for (int i = next++; i < count; i = next++) {
-      try {
-        job(i);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(m);
-        if (!failure) failure = std::current_exception();
-      }
-    }
-  };
-  const unsigned n = std::max(1U, std::min<unsigned>(threads, static_cast<unsigned>(count)));
-  std::vector<std::thread> pool;
-  for (unsigned t = 1; t < n; ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
-  if (failure) std::rethrow_exception(failure);
 }
 
 // The patterns one committee member learns from: fitting (U, t) and early stopping
@@ -644,7 +620,9 @@ TrainSummary train(const data::Dataset& d, const TrainOptions& o) {
   std::vector<unsigned long long> output_key(n_out, 0);
   for (std::size_t k = 1; k < n_out; ++k) output_key[k] = util::fnv1a_64(targets[k].name);
   std::vector<RestartResult> results(static_cast<std::size_t>(regressor_fits));
-  parallel_for(regressor_fits, threads, [&](int job) {
+  // Results are placed by index, so they do not depend on the thread count.
+  util::parallel_for(static_cast<std::size_t>(regressor_fits), threads, [&](std::size_t index) {
+    const int job = static_cast<int>(index);
     const int k = job / per_output, m = (job % per_output) / o.restarts, r = job % o.restarts;
     const MemberData& md = member_data[static_cast<std::size_t>(k * K + m)];
     results[static_cast<std::size_t>(job)] =
@@ -698,12 +676,14 @@ TrainSummary train(const data::Dataset& d, const TrainOptions& o) {
       cw[static_cast<Eigen::Index>(k)] = n_all / (2.0 * (s ? n_s : n_u));
     }
     std::vector<RestartResult> cres(static_cast<std::size_t>(o.classifier_restarts));
-    parallel_for(o.classifier_restarts, threads, [&](int r) {
-      cres[static_cast<std::size_t>(r)] = fit_classifier(
-          cls_sizes, mix(o.seed * 7919ULL + 0xC1A55ULL + static_cast<unsigned long long>(r)), o, Uc,
-          y, cw);
-      fitted();
-    });
+    util::parallel_for(
+        static_cast<std::size_t>(o.classifier_restarts), threads, [&](std::size_t index) {
+          const int r = static_cast<int>(index);
+          cres[static_cast<std::size_t>(r)] = fit_classifier(
+              cls_sizes, mix(o.seed * 7919ULL + 0xC1A55ULL + static_cast<unsigned long long>(r)), o,
+              Uc, y, cw);
+          fitted();
+        });
     int cbest = 0;
     for (int r = 1; r < o.classifier_restarts; ++r) {
       if (cres[r].selection_error < cres[cbest].selection_error) cbest = r;

@@ -7,13 +7,12 @@
 #include <flextune/util/joined.hpp>
 #include <flextune/util/named.hpp>
 #include <flextune/util/number_text.hpp>
+#include <flextune/util/parallel_for.hpp>
 #include <flextune/util/units.hpp>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <exception>
 #include <limits>
 #include <mutex>
 #include <optional>
@@ -837,31 +836,14 @@ Schedule build_schedule(const Study& study, const ScheduleGrid& grid,
   threads = static_cast<unsigned>(std::clamp<std::size_t>(threads, 1, n));
   s.threads = threads;
 
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> failed{false};
-  std::mutex mutex;  // guards first_error, done and the progress callback
-  std::exception_ptr first_error;
+  std::mutex mutex;  // guards done and the progress callback
   std::size_t done = 0;
-  const auto work = [&] {
-    for (std::size_t k; !failed && (k = next++) < n;) {
-      try {
-        s.points[k] = tune_point(base, options, th[k / mt.size()], mt[k % mt.size()]);
-      } catch (...) {
-        const std::lock_guard<std::mutex> lock(mutex);
-        if (!first_error) first_error = std::current_exception();
-        failed = true;
-        return;
-      }
-      const std::lock_guard<std::mutex> lock(mutex);
-      ++done;
-      if (options.progress) options.progress(done, n);
-    }
-  };
-  std::vector<std::thread> pool;
-  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
-  if (first_error) std::rethrow_exception(first_error);
+  util::parallel_for(n, threads, [&](std::size_t k) {
+    s.points[k] = tune_point(base, options, th[k / mt.size()], mt[k % mt.size()]);
+    const std::lock_guard<std::mutex> lock(mutex);
+    ++done;
+    if (options.progress) options.progress(done, n);
+  });
 
   for (const SchedulePoint& p : s.points) {
     s.oracle_evaluations += p.oracle_evaluations;
