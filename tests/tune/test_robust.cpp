@@ -272,6 +272,13 @@ void test_refusals() {
   r.uncertainty.parameters = {{"EI", 5, 7}};
   CHECK_THROWS_WITH(r.validate(), "uncertain.EI: the network has no input for EI");
   r = problem(tune::Strategy::oracle);
+  r.robust.measure = tune::RobustMeasure::cvar;
+  r.robust.alpha = std::nan("");
+  CHECK_THROWS_WITH(r.validate(), "alpha must be in (0, 1)");
+  r.robust.measure = tune::RobustMeasure::mean_plus_k_std;
+  r.robust.k = -1;
+  CHECK_THROWS_WITH(r.validate(), "robust 'mean+-1std': k must be in (0, 100]");
+  r = problem(tune::Strategy::oracle);
   r.curve_points = 1;
   CHECK_THROWS_WITH(r.validate(), "curve_points = 1: must be 0 (none) or in 2..1000");
   r = problem(tune::Strategy::oracle);

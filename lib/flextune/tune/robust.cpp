@@ -1034,6 +1034,7 @@ RobustCurve curve_for(const RobustRequest& r, const std::vector<double>& gains) 
 void RobustRequest::validate() const {
   nominal.validate();
   uncertainty.validate();
+  robust.validate();
   if (nominal.custom_oracle != nullptr) {
     throw std::invalid_argument(
         "uncertain: robust tuning varies the built-in simulator's plant; a custom oracle has "

@@ -229,6 +229,15 @@ int RobustObjectiveSpec::cvar_grid_count(int from, int to, int fallback) const {
   return fallback;
 }
 
+void RobustObjectiveSpec::validate() const {
+  if (measure == RobustMeasure::mean_plus_k_std && !(k > 0 && k <= 100)) {
+    throw std::invalid_argument("robust '" + name() + "': k must be in (0, 100]");
+  }
+  if (measure == RobustMeasure::cvar && !(alpha > 0 && alpha < 1)) {
+    throw std::invalid_argument("robust '" + name() + "': alpha must be in (0, 1)");
+  }
+}
+
 std::string RobustObjectiveSpec::name() const {
   switch (measure) {
     case RobustMeasure::worst_case:

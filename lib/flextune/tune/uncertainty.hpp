@@ -100,6 +100,9 @@ struct RobustObjectiveSpec {
   int cvar_grid_count(int from, int to, int fallback) const;
   /// "worst-case", "mean", "mean+2std", "cvar:0.8" (the study file's spelling).
   std::string name() const;
+  /// Throws std::invalid_argument when k (mean + k·std) is outside (0, 100] or α (CVaR)
+  /// outside (0, 1), NaN included.
+  void validate() const;
 };
 /// Parses "worst-case", "mean", "mean+<k>std" (k > 0) or "cvar:<α>" (0 < α < 1); throws
 /// std::invalid_argument naming the text and the accepted forms.
