@@ -11,6 +11,7 @@
 // timed loop. CPU is the benchmark thread's CPU time (robust to load on a shared machine).
 #include <flextune/control/law.hpp>
 #include <flextune/plant/arm.hpp>
+#include <flextune/sim/batch_oracle.hpp>
 #include <flextune/sim/simulator.hpp>
 
 #include "sim/oracle_reference.hpp"
@@ -18,6 +19,8 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <memory>
+#include <vector>
 
 using namespace flextune;
 
@@ -62,6 +65,74 @@ void BM_Dop853_AllCriteria_Kvc2e5(benchmark::State& s) {
   run(s, ode::Method::dop853, true, 2e5);
 }
 
+// The batch oracle (sim/batch_oracle.hpp): range(1) runs of the default task at Kvc evenly
+// over [0, 1e6] (a sweep's grid: each lane its own crossings and step sizes), N =
+// range(0). "per_run" is CPU per run (the benchmark thread's; with threads, the process's
+// CPU over all of them); compare it with BM_Dop853_CriterionOnly_Kvc2e5 and with
+// BM_Dop853_Sweep (the same grid run one by one).
+std::vector<sim::SimulationTask> sweep_tasks(const plant::ArmModel& model, int count,
+                                             std::vector<std::unique_ptr<control::MpidLaw>>& laws) {
+  sim::SimulationOptions o;
+  o.secondary_criteria = false;
+  std::vector<sim::SimulationTask> tasks;
+  for (int i = 0; i < count; ++i) {
+    laws.push_back(std::make_unique<control::MpidLaw>(
+        control::Gains{600, 400, count > 1 ? 1e6 * i / (count - 1) : 2e5}));
+    tasks.push_back({&model, laws.back().get(), o});
+  }
+  return tasks;
+}
+
+void batch(benchmark::State& state, unsigned threads, sim::BatchIsa isa = sim::BatchIsa::best) {
+  plant::ArmParams p;
+  p.modes = static_cast<int>(state.range(0));
+  const plant::ArmModel model = plant::build_arm(p);
+  std::vector<std::unique_ptr<control::MpidLaw>> laws;
+  const auto tasks = sweep_tasks(model, static_cast<int>(state.range(1)), laws);
+  std::vector<sim::SimulationResult> r;
+  for (auto _ : state) {
+    r = sim::simulate_batch(tasks, sim::BatchOptions{threads, isa});
+    benchmark::DoNotOptimize(r);
+  }
+  long rhs = 0;
+  for (const auto& x : r) rhs += x.rhs_evaluations;
+  state.counters["per_run"] = benchmark::Counter(
+      static_cast<double>(tasks.size()),
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["rhs_per_run"] = static_cast<double>(rhs) / static_cast<double>(tasks.size());
+}
+void BM_Batch(benchmark::State& s) {
+  batch(s, 1);
+}
+void BM_Batch_2Threads(benchmark::State& s) {
+  batch(s, 2);
+}
+// The instruction sets the build carries (sim::BatchIsa), on this processor.
+void BM_Batch_Baseline(benchmark::State& s) {
+  batch(s, 1, sim::BatchIsa::baseline);
+}
+void BM_Batch_Avx2(benchmark::State& s) {
+  batch(s, 1, sim::BatchIsa::avx2);
+}
+
+// The same grid, one simulate() after another.
+void BM_Dop853_Sweep(benchmark::State& state) {
+  plant::ArmParams p;
+  p.modes = static_cast<int>(state.range(0));
+  const plant::ArmModel model = plant::build_arm(p);
+  std::vector<std::unique_ptr<control::MpidLaw>> laws;
+  const auto tasks = sweep_tasks(model, static_cast<int>(state.range(1)), laws);
+  for (auto _ : state) {
+    for (const auto& t : tasks) {
+      sim::SimulationResult r = sim::simulate(*t.model, *t.law, t.options);
+      benchmark::DoNotOptimize(r);
+    }
+  }
+  state.counters["per_run"] = benchmark::Counter(
+      static_cast<double>(tasks.size()),
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
 // ARKODE Cash–Karp at 1e-8 (the default before dop853).
 void BM_CriterionOnly_Kvc2e5(benchmark::State& s) {
   run(s, ode::Method::arkode_erk, false, 2e5);
@@ -94,6 +165,21 @@ BENCHMARK(BM_Dop853_CriterionOnly_Kvc0)->Arg(2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Dop853_CriterionOnly_Kvc8e5)->Arg(2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Dop853_CriterionAndMetrics_Kvc2e5)->DenseRange(1, 5)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Dop853_AllCriteria_Kvc2e5)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Batch)
+    ->ArgsProduct({{1, 2, 3, 4, 5}, {40}})
+    ->Args({2, 8})
+    ->Args({2, 16})
+    ->Args({2, 400})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Batch_Baseline)->Args({2, 40})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Batch_Avx2)->Args({2, 40})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Batch_2Threads)
+    ->Args({2, 40})
+    ->Args({2, 400})
+    ->MeasureProcessCPUTime()
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Dop853_Sweep)->ArgsProduct({{1, 2, 3, 4, 5}, {40}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CriterionOnly_Kvc2e5)->DenseRange(1, 5)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CriterionOnly_Kvc0)->Arg(2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CriterionOnly_Kvc8e5)->Arg(2)->Unit(benchmark::kMillisecond);

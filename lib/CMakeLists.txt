@@ -20,6 +20,21 @@ target_link_libraries(flextune
   PRIVATE SUNDIALS::cvodes SUNDIALS::arkode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense
           SUNDIALS::sunlinsoldense ${NLOPT_LIBRARIES} Ceres::ceres)
 set_target_properties(flextune PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The fast oracle and its batch (util/lanes.hpp says why): no contraction of a·b + c into
+# an FMA, so that a lane of the batch rounds as the single run does whatever the target
+# (AVX-512 has FMA, the default x86-64 target has not); errno is never read, so √ and the
+# comparisons vectorise.
+set(flextune_lane_sources
+  ${CMAKE_CURRENT_SOURCE_DIR}/flextune/sim/batch_oracle.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/flextune/sim/batch_kernel_baseline.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/flextune/sim/batch_kernel_avx2.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/flextune/sim/batch_kernel_avx512.cpp)
+set_source_files_properties(
+  ${CMAKE_CURRENT_SOURCE_DIR}/flextune/sim/fast_oracle.cpp ${flextune_lane_sources}
+  PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno")
+# Packs of 8 doubles pass by value only between functions inlined into one another, so the
+# ABI note GCC gives for them (it differs with and without AVX-512) never applies.
+set_property(SOURCE ${flextune_lane_sources} APPEND PROPERTY COMPILE_OPTIONS -Wno-psabi)
 
 # The MPI evaluation farm, a library of its own so that the core library (and everything
 # built against the installed package) needs no MPI.

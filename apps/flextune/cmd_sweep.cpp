@@ -26,6 +26,7 @@ struct SweepOptions {
   double kvc_min = 0, kvc_max = 1e6;
   bool json = false;
   bool allow_model_mismatch = false;
+  std::string integrator = "dop853";
 };
 
 int run_sweep(const SweepOptions& o) {
@@ -56,7 +57,9 @@ int run_sweep(const SweepOptions& o) {
     }
   }
   const tune::SurrogateObjective network(model, task, {"kvc"});
-  const tune::OracleObjective oracle(arm, task, {"kvc"});
+  sim::SimulationOptions simulation;
+  simulation.integrator = sim::IntegratorSettings::defaults_for(ode::parse_method(o.integrator));
+  const tune::OracleObjective oracle(arm, task, {"kvc"}, "mpid", simulation);
 
   std::vector<double> grid(o.points), c_oracle(o.points), c_network(o.points);
   for (int i = 0; i < o.points; ++i) {
@@ -70,7 +73,11 @@ int run_sweep(const SweepOptions& o) {
   for (int i = 0; i < o.points; ++i) c_network[i] = network.evaluate(&grid[i]).objective;
   const double network_s = std::chrono::duration<double>(clock::now() - t0).count();
   t0 = clock::now();
-  for (int i = 0; i < o.points; ++i) c_oracle[i] = oracle.evaluate(&grid[i]).objective;
+  // The whole grid at once: the batch oracle's lanes, on every core.
+  std::vector<std::vector<double>> points;
+  for (double k : grid) points.push_back({k});
+  const std::vector<tune::Evaluation> runs = oracle.evaluate_all(points);
+  for (int i = 0; i < o.points; ++i) c_oracle[i] = runs[i].objective;
   const double oracle_s = std::chrono::duration<double>(clock::now() - t0).count();
 
   if (!o.plot_path.empty()) {
@@ -131,6 +138,11 @@ void add_sweep_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--kvc-max", o->kvc_max, "upper end")
       ->check(finite_number())
+      ->capture_default_str();
+  cmd->add_option("--integrator", o->integrator,
+                  "the oracle's: dop853 (default; the grid in the batch oracle's lanes), "
+                  "arkode-erk, cvode-adams or cvode-bdf (one run at a time)")
+      ->check(CLI::IsMember({"dop853", "arkode-erk", "cvode-adams", "cvode-bdf"}))
       ->capture_default_str();
   cmd->add_option("--plot", o->plot_path, "plot (chapter Fig. 16), .png or .svg");
   cmd->add_flag("--json", o->json, "print one JSON object");

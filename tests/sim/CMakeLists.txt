@@ -23,3 +23,4 @@ flextune_add_cli_failure_test(cli_simulate_zero_step unit
 flextune_add_test(test_time_domain_metrics integration test_time_domain_metrics.cpp)
 flextune_add_test(test_fast_oracle integration test_fast_oracle.cpp)
 flextune_add_test(test_fast_metrics integration test_fast_metrics.cpp)
+flextune_add_test(test_batch_oracle integration test_batch_oracle.cpp)

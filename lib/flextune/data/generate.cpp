@@ -3,6 +3,7 @@
 #include <flextune/control/law.hpp>
 #include <flextune/io/atomic_file.hpp>
 #include <flextune/io/json_file.hpp>
+#include <flextune/sim/batch_oracle.hpp>
 #include <flextune/sim/simulator.hpp>
 #include <flextune/util/number_text.hpp>
 
@@ -12,6 +13,7 @@
 #include <condition_variable>
 #include <exception>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
@@ -214,23 +216,37 @@ Dataset generate(const GenerateOptions& o, const ProgressCallback& progress,
   return evaluate_points(o, design_points(o), generation_provenance(o), false, progress, summary);
 }
 
+// The chunk's runs go to the batch oracle together (sim/batch_oracle.hpp: several runs per
+// core, each lane bit for bit the single run, so the rows do not depend on who computed
+// them nor with what others); with the metrics recorded it runs them one by one.
 std::vector<PatternResult> evaluate_chunk(const GenerateOptions& o,
                                           const std::vector<std::vector<double>>& points) {
-  std::vector<PatternResult> results;
-  results.reserve(points.size());
+  std::vector<plant::ArmModel> models;
+  std::vector<std::unique_ptr<control::ControlLaw>> laws;
+  std::vector<sim::SimulationTask> tasks;
+  models.reserve(points.size());
+  laws.reserve(points.size());
+  tasks.reserve(points.size());
   for (const auto& x : points) {
-    PatternResult row;
     plant::ArmParams params = o.plant;
     params.payload_mass_kg = x[1];
-    const plant::ArmModel model = plant::build_arm(params);
-    const auto law = control::make_law(o.law, control::Gains{x[2], x[3], x[4]});
+    models.push_back(plant::build_arm(params));
+    laws.push_back(control::make_law(o.law, control::Gains{x[2], x[3], x[4]}));
     sim::SimulationOptions so;
     so.theta_ref_rad = x[0] * kPi / 180.0;
     so.t_final_s = o.t_final_s;
     so.max_abs_command_V = o.max_abs_command_V;
     so.secondary_criteria = false;
     if (o.record_metrics) sim::enable_metrics(so, sim::all_metrics());
-    const sim::SimulationResult r = sim::simulate(model, *law, so);
+    tasks.push_back({nullptr, laws.back().get(), so});
+  }
+  for (std::size_t i = 0; i < tasks.size(); ++i) tasks[i].model = &models[i];
+  // One thread: the generator's threads (and ranks) each evaluate their own chunk.
+  const std::vector<sim::SimulationResult> runs = sim::simulate_batch(tasks);
+  std::vector<PatternResult> results;
+  results.reserve(points.size());
+  for (const sim::SimulationResult& r : runs) {
+    PatternResult row;
     row.stable = r.stable && std::isfinite(r.criteria.criterion);
     row.criterion = row.stable ? r.criteria.criterion : std::numeric_limits<double>::infinity();
     if (!row.stable) row.reason = r.stable ? "non-finite criterion" : r.reason;
@@ -285,7 +301,10 @@ std::size_t guided_chunk_size(std::size_t remaining, std::size_t workers, std::s
 namespace {
 
 // A chunk taken by this process's threads: small, so that a stop or a checkpoint finds
-// few patterns in flight (a chunk's rows arrive together).
+// few patterns in flight (a chunk's rows arrive together), and one pack of the batch
+// oracle's 8 lanes. Larger chunks let lanes refill as runs end (bench_simulation:
+// BM_Batch/2/8 costs ~7 % more per run than /2/40), but deliver rows in fewer, later
+// pieces (progress and stops are per chunk).
 constexpr std::size_t kMaxThreadChunk = 8;
 
 // The indices of one run, handed out in chunks, and the rows delivered back; the

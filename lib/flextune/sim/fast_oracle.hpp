@@ -43,6 +43,7 @@
 namespace flextune::sim {
 
 struct SimulationOptions;
+struct SimulationResult;
 
 namespace fast {
 
@@ -105,6 +106,11 @@ struct Outcome {
 Outcome run(const plant::ArmModel& model, const control::Gains& gains,
             const SimulationOptions& options, const std::vector<double>& initial_state,
             const Observation* observation);
+
+/// What simulate() returns for a run without observation (criterion only) from its
+/// outcome: stable, settled, reason, t_end_s, the criterion, final_error_rad, counts
+/// (wall_time_s 0). simulate() and the batch oracle both report through it.
+SimulationResult criterion_result(Outcome out, const SimulationOptions& options);
 
 }  // namespace fast
 }  // namespace flextune::sim

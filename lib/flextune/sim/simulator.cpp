@@ -316,6 +316,33 @@ void run_sundials(ArmDynamics& dynamics, const IntegratorSettings& settings,
 
 }  // namespace
 
+SimulationResult fast::criterion_result(Outcome out, const SimulationOptions& options) {
+  SimulationResult result;
+  result.stable = out.stable;
+  result.reason = "completed";
+  if (!out.stable) {
+    result.reason = out.solver_failure ? "solver failure (" + out.stop_reason + ")"
+                                       : describe_divergence(out.stop_reason.c_str(), out.t_end_s);
+  }
+  result.rhs_evaluations = out.rhs_evaluations;
+  result.steps = out.steps;
+  Criteria& c = result.criteria;
+  c.criterion =
+      result.stable ? out.integrals[kWeightedDeltaSq] : std::numeric_limits<double>::infinity();
+  if (out.integrals.size() == static_cast<std::size_t>(kIntegralCount)) {
+    c.integral_delta_sq = out.integrals[kDeltaSq];
+    c.integral_t_delta_sq = out.integrals[kTimeDeltaSq];
+    c.ise_error = out.integrals[kErrorSq];
+    c.itae_error = out.integrals[kTimeAbsError];
+  }
+  result.t_end_s = out.t_end_s;
+  const double final_error = std::fabs(options.theta_ref_rad - out.state[0]);
+  c.final_error_rad = final_error;
+  result.settled = result.stable && options.theta_ref_rad != 0 &&
+                   final_error <= options.settling_band_fraction * std::fabs(options.theta_ref_rad);
+  return result;
+}
+
 SimulationResult simulate(const plant::ArmModel& model, const control::ControlLaw& law,
                           const SimulationOptions& options) {
   options.validate(model);
@@ -368,6 +395,13 @@ SimulationResult simulate(const plant::ArmModel& model, const control::ControlLa
   std::vector<double> integrals;
   const std::optional<control::Gains> fast_gains =
       options.integrator.method == ode::Method::dop853 ? fast::supported_gains(law) : std::nullopt;
+  if (fast_gains && !metrics && !store) {
+    // Criterion only: reported as the batch oracle reports its lanes.
+    SimulationResult r =
+        fast::criterion_result(fast::run(model, *fast_gains, options, y0, nullptr), options);
+    r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return r;
+  }
   if (fast_gains) {
     bool final_observed = false;
     fast::Observation observation{[&] {

@@ -1,3 +1,4 @@
+#include <flextune/sim/batch_oracle.hpp>
 #include <flextune/tune/objective.hpp>
 #include <flextune/util/joined.hpp>
 #include <flextune/util/units.hpp>
@@ -5,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 
@@ -81,10 +83,43 @@ control::Gains OracleObjective::gains_at(const double* gains) const {
   return g;
 }
 
+std::vector<Evaluation> Objective::evaluate_all(
+    const std::vector<std::vector<double>>& points) const {
+  std::vector<Evaluation> out;
+  out.reserve(points.size());
+  for (const auto& x : points) out.push_back(evaluate(x.data()));
+  return out;
+}
+
 Evaluation OracleObjective::evaluate(const double* gains) const {
   count();
   const auto law = control::make_law(law_, gains_at(gains));
-  const sim::SimulationResult r = sim::simulate(model_, *law, options_);
+  return evaluation_of(sim::simulate(model_, *law, options_));
+}
+
+std::vector<Evaluation> OracleObjective::evaluate_all(
+    const std::vector<std::vector<double>>& points) const {
+  std::vector<std::unique_ptr<control::ControlLaw>> laws;
+  std::vector<sim::SimulationTask> tasks;
+  for (const auto& x : points) {
+    if (x.size() != dimension()) {
+      throw std::invalid_argument("evaluate_all: a point has " + std::to_string(x.size()) +
+                                  " gains, the objective takes " + std::to_string(dimension()));
+    }
+    laws.push_back(control::make_law(law_, gains_at(x.data())));
+    tasks.push_back({&model_, laws.back().get(), options_});
+  }
+  const std::vector<sim::SimulationResult> runs = sim::simulate_batch(tasks, sim::BatchOptions{0});
+  std::vector<Evaluation> out;
+  out.reserve(runs.size());
+  for (const auto& r : runs) {
+    count();
+    out.push_back(evaluation_of(r));
+  }
+  return out;
+}
+
+Evaluation OracleObjective::evaluation_of(const sim::SimulationResult& r) const {
   Evaluation e;
   if (!r.stable) {
     e.reason = r.reason;

@@ -62,6 +62,11 @@ class Objective {
   /// Whether evaluate_with_gradient gives dJ/dgain.
   virtual bool has_gradient() const { return false; }
   virtual Evaluation evaluate_with_gradient(const double* gains, double* dJ_dgain) const;
+  /// J at each of several points (each in gain_names() order), as evaluate() gives it at
+  /// each; the default calls evaluate() in turn. The oracle runs them together (the batch
+  /// oracle, on every core).
+  virtual std::vector<Evaluation> evaluate_all(
+      const std::vector<std::vector<double>>& points) const;
   long evaluations() const { return evaluations_.load(); }
 
  protected:
@@ -91,11 +96,15 @@ class OracleObjective final : public Objective {
                   std::vector<ObjectiveTerm> objective = {{sim::Metric::criterion, 1.0}},
                   std::vector<sim::Metric> requirement_metrics = {});
   Evaluation evaluate(const double* gains) const override;
+  /// The same runs as evaluate() at each point, bit for bit, through sim::simulate_batch.
+  std::vector<Evaluation> evaluate_all(
+      const std::vector<std::vector<double>>& points) const override;
   /// One run at the gains with every DESIGN §9 metric observed (for the report).
   sim::SimulationResult simulate_all_metrics(const double* gains) const;
 
  private:
   control::Gains gains_at(const double* gains) const;
+  Evaluation evaluation_of(const sim::SimulationResult& r) const;
   plant::ArmModel model_;
   Task task_;
   std::string law_;

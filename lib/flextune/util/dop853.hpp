@@ -12,6 +12,8 @@
 // observation, stopping) is the caller's, see sim/fast_oracle.cpp.
 #pragma once
 
+#include <flextune/util/lanes.hpp>
+
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -187,12 +189,16 @@ inline constexpr double d716 = -0.14972683625798562581422125276e+03;
 template <std::size_t S>
 using Vec = std::array<double, S>;
 
+// The stepping arithmetic is templated on the element type T: a double (one system) or a
+// pack of doubles (util/lanes.hpp: one system per lane, each with its own t and h). The
+// same expressions then give every lane the bits of the scalar code.
+
 /// Stage derivatives of one step. k[0] = f(t, y) on entry (first same as last: the
 /// previous step's k[12]); step() fills k[1..11], the caller k[12] = f(t + h, y_new), and
 /// dense() k[13..15].
-template <std::size_t S>
+template <std::size_t S, class T = double>
 struct Stages {
-  Vec<S> k[16];
+  std::array<T, S> k[16];
 };
 
 /// The 7th-order interpolant of one step: y(t + θh) = r0 + θ(r1 + θ'(r2 + θ(r3 + θ'(r4 +
@@ -210,13 +216,17 @@ struct Dense {
   }
 };
 
+/// Evaluations of f in one step().
+inline constexpr long kStepEvaluations = 11;
+
 /// One step from (t, y) of size h: 11 evaluations f(t, y, y_dot). Writes the 8th-order
 /// solution to y_new and the two error estimates (per unit h) to err5 and err3.
-template <std::size_t S, class F>
-void step(F& f, double t, double h, const Vec<S>& y, Stages<S>& st, Vec<S>& y_new, Vec<S>& err5,
-          Vec<S>& err3) {
-  Vec<S>* k = st.k;
-  Vec<S> z;
+template <std::size_t S, class F, class T>
+[[gnu::always_inline]] inline void step(F& f, const T& t, const T& h, const std::array<T, S>& y,
+                                        Stages<S, T>& st, std::array<T, S>& y_new,
+                                        std::array<T, S>& err5, std::array<T, S>& err3) {
+  std::array<T, S>* k = st.k;
+  std::array<T, S> z;
   for (std::size_t i = 0; i < S; ++i) z[i] = y[i] + h * a21 * k[0][i];
   f(t + c2 * h, z, k[1]);
   for (std::size_t i = 0; i < S; ++i) z[i] = y[i] + h * (a31 * k[0][i] + a32 * k[1][i]);
@@ -260,8 +270,8 @@ void step(F& f, double t, double h, const Vec<S>& y, Stages<S>& st, Vec<S>& y_ne
   }
   f(t + h, z, k[11]);
   for (std::size_t i = 0; i < S; ++i) {
-    const double slope = b1 * k[0][i] + b6 * k[5][i] + b7 * k[6][i] + b8 * k[7][i] + b9 * k[8][i] +
-                         b10 * k[9][i] + b11 * k[10][i] + b12 * k[11][i];
+    const T slope = b1 * k[0][i] + b6 * k[5][i] + b7 * k[6][i] + b8 * k[7][i] + b9 * k[8][i] +
+                    b10 * k[9][i] + b11 * k[10][i] + b12 * k[11][i];
     y_new[i] = y[i] + h * slope;
     err3[i] = slope - bhh1 * k[0][i] - bhh2 * k[8][i] - bhh3 * k[11][i];
     err5[i] = er1 * k[0][i] + er6 * k[5][i] + er7 * k[6][i] + er8 * k[7][i] + er9 * k[8][i] +
@@ -272,43 +282,56 @@ void step(F& f, double t, double h, const Vec<S>& y, Stages<S>& st, Vec<S>& y_ne
 /// dop853.f's error measure over the first `m` components (the rest, quadratures, are
 /// left out): ≤ 1 means the step is accepted. atol per component times atol_scale, one
 /// rtol.
-template <std::size_t S>
-double error_norm(double h, int m, const Vec<S>& y, const Vec<S>& y_new, const Vec<S>& err5,
-                  const Vec<S>& err3, const double* atol, double atol_scale, double rtol) {
-  double e5 = 0, e3 = 0;
+template <std::size_t S, class T>
+[[gnu::always_inline]] inline T error_norm(const T& h, int m, const std::array<T, S>& y,
+                                           const std::array<T, S>& y_new,
+                                           const std::array<T, S>& err5,
+                                           const std::array<T, S>& err3, const T* atol,
+                                           const T& atol_scale, const T& rtol) {
+  T e5{}, e3{};
   for (std::size_t i = 0; i < static_cast<std::size_t>(m); ++i) {
-    const double sk = atol[i] * atol_scale + rtol * std::fmax(std::fabs(y[i]), std::fabs(y_new[i]));
-    const double a = err5[i] / sk, b = err3[i] / sk;
+    const T sk =
+        atol[i] * atol_scale + rtol * lanes::max_of(lanes::abs(y[i]), lanes::abs(y_new[i]));
+    const T a = err5[i] / sk, b = err3[i] / sk;
     e5 += a * a;
     e3 += b * b;
   }
-  double deno = e5 + 0.01 * e3;
-  if (deno <= 0) deno = 1;
-  return std::fabs(h) * e5 / std::sqrt(m * deno);
+  T deno = e5 + 0.01 * e3;
+  deno = lanes::select(deno <= 0.0, T{} + 1.0, deno);
+  return lanes::abs(h) * e5 / lanes::sqrt(static_cast<double>(m) * deno);
 }
 
 /// dop853.f's step-size controller (its BETA > 0: Gustafsson's PI form, which it
 /// recommends when steps are limited by stability rather than accuracy, as here: the
-/// fastest mode's |λ|h sits near the stability boundary).
+/// fastest mode's |λ|h sits near the stability boundary). Its powers err^−(1/8 − 0.2β) ·
+/// err_old^β are taken as exp of a sum of logs, by util/lanes.hpp's polynomials (the C
+/// library's pow cost more than a batch step's arithmetic; ~1e-12 relative from pow's).
+template <class T = double>
 struct Controller {
   double beta = 0.0;
-  double err_old = 1e-4;
+  T err_old = T{} + 1e-4;
   /// Factor for the next step after an accepted step with error `err` (≤ 1), in [1/3, 6];
   /// at most 1 right after a rejection.
-  double accepted(double err, bool after_rejection) {
-    double factor = 6.0;
-    if (err > 0) {
-      factor = 0.9 * std::pow(err, -(0.125 - 0.2 * beta)) * std::pow(err_old, beta);
-      factor = factor < 1.0 / 3.0 ? 1.0 / 3.0 : (factor > 6.0 ? 6.0 : factor);
-    }
-    err_old = err > 1e-4 ? err : 1e-4;
-    return after_rejection && factor > 1.0 ? 1.0 : factor;
+  template <class B>
+  [[gnu::always_inline]] T accepted(const T& err, const B& after_rejection) {
+    const auto positive = err > 0.0;
+    const T x = lanes::select(positive, err, T{} + 1.0);
+    T factor = 0.9 * lanes::fast_exp(-(0.125 - 0.2 * beta) * lanes::fast_log(x) +
+                                     beta * lanes::fast_log(err_old));
+    factor = lanes::select(factor < 1.0 / 3.0, T{} + 1.0 / 3.0,
+                           lanes::select(factor > 6.0, T{} + 6.0, factor));
+    factor = lanes::select(positive, factor, T{} + 6.0);
+    err_old = lanes::select(err > 1e-4, err, T{} + 1e-4);
+    return lanes::select(after_rejection & (factor > 1.0), T{} + 1.0, factor);
   }
   /// Factor for the retry after a rejected step (err > 1, or NaN: 1/3).
-  static double rejected(double err) {
-    if (!(err > 1)) return 1.0 / 3.0;
-    const double factor = 0.9 * std::pow(err, -(0.125 - 0.2 * 0.0));
-    return factor < 1.0 / 3.0 ? 1.0 / 3.0 : (factor > 1.0 ? 1.0 : factor);
+  [[gnu::always_inline]] static T rejected(const T& err) {
+    const auto over = err > 1.0;
+    const T x = lanes::select(over, err, T{} + 1.0);
+    T factor = 0.9 * lanes::fast_exp(-0.125 * lanes::fast_log(x));
+    factor = lanes::select(factor < 1.0 / 3.0, T{} + 1.0 / 3.0,
+                           lanes::select(factor > 1.0, T{} + 1.0, factor));
+    return lanes::select(over, factor, T{} + 1.0 / 3.0);
   }
 };
 
