@@ -60,3 +60,10 @@ add_executable(schedule schedule.cpp)
 target_link_libraries(schedule PRIVATE flextune::flextune)
 target_include_directories(schedule PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_options(schedule PRIVATE -Wall -Wextra)
+
+# The default surrogate's 400-pattern data set: the batch oracle against single dop853
+# runs and the ARKODE oracle of before (docs/performance.md):
+#   ./build/benchmarks/dataset_timing [threads] [repetitions]
+add_executable(dataset_timing dataset_timing.cpp)
+target_link_libraries(dataset_timing PRIVATE flextune::flextune)
+target_compile_options(dataset_timing PRIVATE -Wall -Wextra)

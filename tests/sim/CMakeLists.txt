@@ -24,3 +24,7 @@ flextune_add_test(test_time_domain_metrics integration test_time_domain_metrics.
 flextune_add_test(test_fast_oracle integration test_fast_oracle.cpp)
 flextune_add_test(test_fast_metrics integration test_fast_metrics.cpp)
 flextune_add_test(test_batch_oracle integration test_batch_oracle.cpp)
+# The sweep's oracle names its integrator; an unknown one is refused before any run.
+flextune_add_cli_failure_test(cli_sweep_bad_integrator unit
+  "--integrator: bogus not in \\{dop853,arkode-erk,cvode-adams,cvode-bdf\\}"
+  sweep --integrator bogus)

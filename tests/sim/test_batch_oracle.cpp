@@ -14,6 +14,7 @@
 #include <flextune/plant/arm.hpp>
 #include <flextune/sim/batch_oracle.hpp>
 #include <flextune/sim/simulator.hpp>
+#include <flextune/tune/objective.hpp>
 
 #include "check.hpp"
 #include "sim/oracle_reference.hpp"
@@ -198,6 +199,27 @@ int main() {
           !sim::batchable(b.tasks[15]) && !sim::batchable(b.tasks[16]));
     CHECK(sim::batchable(b.tasks[0]));
     CHECK(compare_with_single(b, 2, "mixed") == 0);
+  }
+  {
+    // The oracle objective's evaluate_all (the sweep's grid) gives evaluate()'s answers,
+    // counted as as many evaluations; a point of the wrong size is refused.
+    tune::Task task;
+    task.gains = {600, 400, 0};
+    const tune::OracleObjective oracle(plant::ArmParams{}, task, {"kvc"});
+    std::vector<std::vector<double>> grid;
+    for (int i = 0; i < 12; ++i) grid.push_back({5e6 * i / 11});  // the last ones diverge
+    const auto all = oracle.evaluate_all(grid);
+    CHECK(oracle.evaluations() == 12);
+    int unstable = 0;
+    for (std::size_t i = 0; i < grid.size(); ++i) {
+      const tune::Evaluation one = oracle.evaluate(grid[i].data());
+      CHECK(all[i].objective == one.objective);
+      CHECK(all[i].feasible == one.feasible && all[i].reason == one.reason);
+      unstable += one.stable() ? 0 : 1;
+    }
+    std::printf("evaluate_all: 12 Kvc, %d unstable, equal to evaluate()\n", unstable);
+    CHECK(unstable > 0);
+    CHECK_THROWS_WITH(oracle.evaluate_all({{1.0, 2.0}}), "a point has 2 gains");
   }
   check_accuracy(5, 110);
   {
