@@ -160,16 +160,20 @@ void worker_failure_then_save_failure(const fs::path& dir) {
 }
 
 // A progress callback that throws stops the run like one that returns false: workers
-// joined, the rows finished so far saved, the callback's exception passed on.
+// joined, the rows finished so far saved, the callback's exception passed on. It throws
+// at its first call, which comes after the first chunk's rows and whatever else finished
+// before the coordinating loop woke (how many is up to the threads' timing, so only "at
+// least one" is checked: the batch oracle finishes this 40-row run in a few chunks).
 void progress_callback_throws(const fs::path& dir) {
   GenerateOptions o = small_run(dir / "p.csv");
-  std::size_t calls = 0;
-  const auto progress = [&](const Progress&) -> bool {
-    if (++calls == 3) throw std::runtime_error("stopped by the caller");
-    return true;
+  std::size_t rows_reported = 0;
+  const auto progress = [&](const Progress& p) -> bool {
+    rows_reported = p.done;
+    throw std::runtime_error("stopped by the caller");
   };
   CHECK_THROWS_WITH((void)generate(o, progress), "stopped by the caller");
-  CHECK(rows_in(o.out) >= 3);
+  CHECK(rows_reported >= 1);
+  CHECK(rows_in(o.out) >= rows_reported);
 }
 
 // Another run holds the data set's lock: the default refuses at once, naming the file,
