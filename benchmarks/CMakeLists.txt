@@ -67,3 +67,12 @@ target_compile_options(schedule PRIVATE -Wall -Wextra)
 add_executable(dataset_timing dataset_timing.cpp)
 target_link_libraries(dataset_timing PRIVATE flextune::flextune)
 target_compile_options(dataset_timing PRIVATE -Wall -Wextra)
+
+add_executable(learn_loop learn_loop.cpp)
+target_link_libraries(learn_loop PRIVATE flextune::flextune)
+target_include_directories(learn_loop PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_options(learn_loop PRIVATE -Wall -Wextra)
+
+add_executable(learn_analytic learn_analytic.cpp)
+target_link_libraries(learn_analytic PRIVATE flextune::flextune)
+target_compile_options(learn_analytic PRIVATE -Wall -Wextra)

@@ -24,6 +24,8 @@ struct TuneCliOptions {
   int points = 40;
   int oracle_budget = tune::TuneRequest{}.oracle_budget;
   int refine_budget = tune::TuneRequest{}.refine_budget;
+  int learn_batch = tune::TuneRequest{}.learn_batch;
+  unsigned long long learn_seed = tune::TuneRequest{}.learn_seed;
   std::string plot_path;
   bool json = false;
   bool allow_model_mismatch = false;
@@ -50,6 +52,8 @@ constexpr StudyKeyOfOption kStudyKeyOfOption[] = {
     {"--points", "sweep_points"},
     {"--oracle-budget", "oracle_budget"},
     {"--refine-budget", "refine_budget"},
+    {"--learn-batch", "learn_batch"},
+    {"--learn-seed", "learn_seed"},
 };
 
 int run_tune(const TuneCliOptions& o) {
@@ -83,6 +87,8 @@ int run_tune(const TuneCliOptions& o) {
   request.sweep_points = o.points;
   request.oracle_budget = o.oracle_budget;
   request.refine_budget = o.refine_budget;
+  request.learn_batch = o.learn_batch;
+  request.learn_seed = o.learn_seed;
   request.allow_model_mismatch = o.allow_model_mismatch;
   request.validate();  // before the (possibly long) model build
   surrogate::Model model;
@@ -136,7 +142,9 @@ void add_tune_command(CLI::App& app) {
       cmd->add_option("--model", o->model_path,
                       "surrogate model JSON file (default: build and cache the default surrogate)");
   add_allow_model_mismatch_flag(*cmd, o->allow_model_mismatch);
-  cmd->add_option("--strategy", o->strategy, "surrogate, surrogate-then-oracle, oracle or sweep")
+  cmd->add_option("--strategy", o->strategy,
+                  "surrogate, surrogate-then-oracle, oracle, sweep or learn (the learning loop: "
+                  "no surrogate beforehand)")
       ->check(CLI::IsMember(tune::strategy_names()))
       ->capture_default_str();
   cmd->add_option("--optimizer", o->optimizer,
@@ -154,15 +162,25 @@ void add_tune_command(CLI::App& app) {
                             ->capture_default_str();
   CLI::Option* optimizer = cmd->get_option("--optimizer");
   CLI::Option* oracle_budget =
-      cmd->add_option("--oracle-budget", o->oracle_budget,
-                      "oracle evaluations of the oracle strategy (and of the fallback to it); "
-                      "default: automatic (16 for one gain)")
+      cmd->add_option(
+             "--oracle-budget", o->oracle_budget,
+             "oracle evaluations of the oracle strategy (and of the fallback to it), the "
+             "cap of the learn strategy's; default: automatic (16 for one gain; learn: 30)")
           ->check(integer_in(1, tune::kMaxOracleBudget));
   CLI::Option* refine_budget =
       cmd->add_option("--refine-budget", o->refine_budget,
                       "oracle evaluations of the surrogate-then-oracle refinement; default: "
                       "automatic (6 for one gain)")
           ->check(integer_in(1, tune::kMaxOracleBudget));
+  CLI::Option* learn_batch =
+      cmd->add_option("--learn-batch", o->learn_batch,
+                      "the learn strategy's points per iteration, run together")
+          ->check(integer_in(1, 64))
+          ->capture_default_str();
+  CLI::Option* learn_seed =
+      cmd->add_option("--learn-seed", o->learn_seed,
+                      "the learn strategy's seed (initial design and committee)")
+          ->capture_default_str();
   cmd->add_option("--plot", o->plot_path,
                   "responses with Kvc = 0, tuned and too large; with --study, tuned and untuned "
                   "with the requirement bounds");
@@ -170,7 +188,8 @@ void add_tune_command(CLI::App& app) {
   CLI::Option* study = cmd->add_option(
       "--study", o->study_path,
       "a study file (JSON: gains, objective, requirements, ...; flextune study --template)");
-  cmd->callback([o, cmd, study, points, optimizer, model, oracle_budget, refine_budget] {
+  cmd->callback([o, cmd, study, points, optimizer, model, oracle_budget, refine_budget, learn_batch,
+                 learn_seed] {
     if (study->count() > 0) {
       for (const StudyKeyOfOption& k : kStudyKeyOfOption) {
         if (cmd->get_option(k.option)->count() > 0) {
@@ -184,7 +203,17 @@ void add_tune_command(CLI::App& app) {
       if (code != 0) throw CLI::RuntimeError(code);
       return;
     }
-    if (model->count() > 0 && (o->strategy == "oracle" || o->strategy == "sweep")) {
+    if ((learn_batch->count() > 0 || learn_seed->count() > 0) && o->strategy != "learn") {
+      throw std::invalid_argument(
+          std::string(learn_batch->count() > 0 ? "--learn-batch" : "--learn-seed") +
+          " applies to --strategy learn only");
+    }
+    if (o->strategy == "learn" && optimizer->count() > 0) {
+      throw std::invalid_argument("--optimizer " + o->optimizer +
+                                  ": the learn strategy chooses its points itself");
+    }
+    if (model->count() > 0 &&
+        (o->strategy == "oracle" || o->strategy == "sweep" || o->strategy == "learn")) {
       throw std::invalid_argument("--model: the " + o->strategy +
                                   " strategy uses the simulator only, no model");
     }

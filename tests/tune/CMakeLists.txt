@@ -133,3 +133,6 @@ flextune_add_test(test_schedule unit test_schedule.cpp)
 flextune_add_test(test_schedule_build integration test_schedule_build.cpp)
 target_compile_definitions(test_schedule_build PRIVATE
   FLEXTUNE_TEST_MODEL="${CMAKE_SOURCE_DIR}/tests/surrogate/data/model.json")
+# The learning loop: analytic objectives, the cliff, a requirement, budget, seed, the arm.
+flextune_add_test(test_learn unit test_learn.cpp)
+target_include_directories(test_learn PRIVATE ${PROJECT_SOURCE_DIR}/tests)

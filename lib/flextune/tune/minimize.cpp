@@ -154,53 +154,21 @@ constexpr double kConstraintMargin = 1e-3;
 /// J = 0 (a zero overshoot objective, say) is as good as it gets; its log is capped.
 constexpr double kSmallestObjective = 1e-300;
 
-// (v − b)/|b| (|b| → 1 for b = 0), capped at kMaxViolationTerm; 1 for a NaN value.
-double requirement_excess(double value, double bound) {
-  const double scale = bound != 0 ? std::fabs(bound) : 1.0;
-  const double r = (value - bound) / scale;
-  if (std::isnan(r)) return 1.0;
-  return std::min(r, kMaxViolationTerm);
-}
-
 // Works in s ∈ [0, 1]ⁿ (each gain scaled by its range, or its log coordinate by that
 // coordinate's range), on f = log J with the penalties.
 class Search {
  public:
   Search(const Objective& objective, const MinimizeOptions& options)
-      : objective_(objective), options_(options), n_(objective.dimension()), log_span_(n_, 0.0) {
-    for (std::size_t i = 0; i < n_ && !options.log_offset.empty(); ++i) {
-      const double c = options.log_offset[i];
-      if (c > 0) log_span_[i] = std::log1p((options.upper[i] - options.lower[i]) / c);
-    }
-  }
+      : objective_(objective),
+        options_(options),
+        n_(objective.dimension()),
+        coordinates_(options.lower, options.upper, options.log_offset) {}
 
-  double gain_of(std::size_t i, double s) const {
-    const double si = std::clamp(s, 0.0, 1.0);
-    const double lo = options_.lower[i], hi = options_.upper[i];
-    if (log_span_[i] > 0) {
-      // g − lower + c = c·e^(s·span): s = 0 and 1 give the bounds (clamped against rounding).
-      return std::min(hi, lo + options_.log_offset[i] * std::expm1(si * log_span_[i]));
-    }
-    // At s = 1 the sum can round one ulp above upper; the network's domain check is exact
-    // and a bound equal to the domain's edge is allowed, so cap it.
-    return std::min(hi, lo + si * (hi - lo));
-  }
-  double coordinate_of(std::size_t i, double g) const {
-    const double lo = options_.lower[i], hi = options_.upper[i];
-    if (log_span_[i] > 0) return std::log1p((g - lo) / options_.log_offset[i]) / log_span_[i];
-    return (g - lo) / (hi - lo);
-  }
+  double gain_of(std::size_t i, double s) const { return coordinates_.gain_of(i, s); }
+  double coordinate_of(std::size_t i, double g) const { return coordinates_.coordinate_of(i, g); }
   /// dg/ds.
-  double slope(std::size_t i, double g) const {
-    if (log_span_[i] > 0) return (g - options_.lower[i] + options_.log_offset[i]) * log_span_[i];
-    return options_.upper[i] - options_.lower[i];
-  }
-
-  std::vector<double> to_gains(const double* s) const {
-    std::vector<double> g(n_);
-    for (std::size_t i = 0; i < n_; ++i) g[i] = gain_of(i, s[i]);
-    return g;
-  }
+  double slope(std::size_t i, double g) const { return coordinates_.slope(i, g); }
+  std::vector<double> to_gains(const double* s) const { return coordinates_.to_gains(s); }
 
   std::size_t requirement_count() const { return options_.requirement_bounds.size(); }
 
@@ -318,7 +286,7 @@ class Search {
   const Objective& objective_;
   const MinimizeOptions& options_;
   std::size_t n_;
-  std::vector<double> log_span_;  ///< log(1 + range/offset) per gain; 0: linear
+  SearchCoordinates coordinates_;
   long evaluations_ = 0;
   double best_value_ = std::numeric_limits<double>::infinity();
   double worst_feasible_ = -std::numeric_limits<double>::infinity();
@@ -580,6 +548,54 @@ bool better_result(const MinimizeResult& a, const MinimizeResult& b) {
   if (a.feasible != b.feasible) return a.feasible;
   if (a.feasible) return a.objective < b.objective;
   return a.violation < b.violation;
+}
+
+double requirement_excess(double value, double bound) {
+  const double scale = bound != 0 ? std::fabs(bound) : 1.0;
+  const double r = (value - bound) / scale;
+  if (std::isnan(r)) return 1.0;
+  return std::min(r, kMaxViolationTerm);
+}
+
+SearchCoordinates::SearchCoordinates(std::vector<double> lower, std::vector<double> upper,
+                                     std::vector<double> log_offset)
+    : lower_(std::move(lower)),
+      upper_(std::move(upper)),
+      log_offset_(std::move(log_offset)),
+      log_span_(lower_.size(), 0.0) {
+  for (std::size_t i = 0; i < lower_.size() && !log_offset_.empty(); ++i) {
+    const double c = log_offset_[i];
+    if (c > 0) log_span_[i] = std::log1p((upper_[i] - lower_[i]) / c);
+  }
+}
+
+double SearchCoordinates::gain_of(std::size_t i, double s) const {
+  const double si = std::clamp(s, 0.0, 1.0);
+  const double lo = lower_[i], hi = upper_[i];
+  if (log_span_[i] > 0) {
+    // g − lower + c = c·e^(s·span): s = 0 and 1 give the bounds (clamped against rounding).
+    return std::min(hi, lo + log_offset_[i] * std::expm1(si * log_span_[i]));
+  }
+  // At s = 1 the sum can round one ulp above upper; the network's domain check is exact
+  // and a bound equal to the domain's edge is allowed, so cap it.
+  return std::min(hi, lo + si * (hi - lo));
+}
+
+double SearchCoordinates::coordinate_of(std::size_t i, double g) const {
+  const double lo = lower_[i], hi = upper_[i];
+  if (log_span_[i] > 0) return std::log1p((g - lo) / log_offset_[i]) / log_span_[i];
+  return (g - lo) / (hi - lo);
+}
+
+double SearchCoordinates::slope(std::size_t i, double g) const {
+  if (log_span_[i] > 0) return (g - lower_[i] + log_offset_[i]) * log_span_[i];
+  return upper_[i] - lower_[i];
+}
+
+std::vector<double> SearchCoordinates::to_gains(const double* s) const {
+  std::vector<double> g(lower_.size());
+  for (std::size_t i = 0; i < g.size(); ++i) g[i] = gain_of(i, s[i]);
+  return g;
 }
 
 double search_coordinate(const MinimizeOptions& o, std::size_t i, double g) {

@@ -107,6 +107,29 @@ double requirement_violation(const std::vector<double>& values, const std::vecto
 /// objective among accepted ones, the smaller violation among the rest.
 bool better_result(const MinimizeResult& a, const MinimizeResult& b);
 
+/// requirement_violation()'s term for one requirement: the relative excess
+/// (v − b)/|b| (|b| → 1 for b = 0; ≤ 0 when it holds), capped at 10, 1 for a NaN value.
+double requirement_excess(double value, double bound);
+
+/// The unit cube the searches work in: s_i ∈ [0, 1] maps onto [lower_i, upper_i] linearly,
+/// or, with log_offset_i > 0, through g − lower + c = c·e^(s·log(1 + range/c)).
+class SearchCoordinates {
+ public:
+  SearchCoordinates(std::vector<double> lower, std::vector<double> upper,
+                    std::vector<double> log_offset);
+  std::size_t dimension() const { return lower_.size(); }
+  /// The gain at s (clamped to [0, 1]; never beyond the bounds, even by rounding).
+  double gain_of(std::size_t i, double s) const;
+  double coordinate_of(std::size_t i, double gain) const;
+  /// dg/ds at the gain.
+  double slope(std::size_t i, double gain) const;
+  std::vector<double> to_gains(const double* s) const;
+
+ private:
+  std::vector<double> lower_, upper_, log_offset_;
+  std::vector<double> log_span_;  ///< log(1 + range/offset) per gain; 0: linear
+};
+
 /// Where gain i lies in the coordinate the search uses, 0 at its lower bound and 1 at its
 /// upper bound (linear, or logarithmic with options.log_offset).
 double search_coordinate(const MinimizeOptions& options, std::size_t i, double gain);

@@ -19,7 +19,8 @@ constexpr util::Named<Strategy> kStrategies[] = {
     {Strategy::surrogate, "surrogate", ""},
     {Strategy::surrogate_then_oracle, "surrogate-then-oracle", ""},
     {Strategy::oracle, "oracle", ""},
-    {Strategy::sweep, "sweep", ""}};
+    {Strategy::sweep, "sweep", ""},
+    {Strategy::learn, "learn", ""}};
 
 }  // namespace
 
@@ -64,8 +65,9 @@ Budgets resolve_budgets(const TuneRequest& r) {
   const bool one_gain_plain = r.gains.size() == 1 && r.requirements.empty();
   Budgets b;
   b.surrogate_budget = r.surrogate_budget > 0 ? r.surrogate_budget : one_gain_plain ? 200 : 2000;
+  const int one_gain_budget = r.strategy == Strategy::learn ? 30 : 16;
   b.oracle_budget = r.oracle_budget > 0 ? r.oracle_budget
-                    : one_gain_plain    ? 16
+                    : one_gain_plain    ? one_gain_budget
                                         : 40 * static_cast<int>(r.gains.size());
   if (r.oracle_polish_budget >= 0) {
     b.oracle_polish_budget = r.oracle_polish_budget;
@@ -185,6 +187,13 @@ void TuneRequest::validate() const {
     throw std::invalid_argument("optimizer '" + std::string(optimizer_name(*optimizer)) +
                                 "' needs a gradient, which the oracle lacks (strategy " +
                                 std::string(strategy_name(strategy)) + ")");
+  }
+  if (strategy == Strategy::learn) {
+    if (optimizer) {
+      throw std::invalid_argument("optimizer '" + std::string(optimizer_name(*optimizer)) +
+                                  "': the learn strategy chooses its points itself (no optimizer)");
+    }
+    require_budget("learn_batch", learn_batch, 1, 64, "points run together per iteration");
   }
   // 0 (−1 for the polish) is automatic; see resolve_budgets.
   require_budget("surrogate_budget", surrogate_budget, 0, kMaxSurrogateBudget,

@@ -554,6 +554,8 @@ class RobustTuning {
         return propose_and_correct();
       case Strategy::oracle:
         return oracle_search(round, previous);
+      case Strategy::learn:
+        break;  // refused by RobustRequest::validate()
       case Strategy::sweep: {
         MinimizeOptions grid = base_;
         grid.optimizer = Optimizer::grid;
@@ -1035,6 +1037,11 @@ void RobustRequest::validate() const {
   nominal.validate();
   uncertainty.validate();
   robust.validate();
+  if (nominal.strategy == Strategy::learn) {
+    throw std::invalid_argument(
+        "strategy 'learn' tunes one plant; robust tuning over an uncertainty set takes "
+        "surrogate-then-oracle, surrogate, oracle or sweep");
+  }
   if (nominal.custom_oracle != nullptr) {
     throw std::invalid_argument(
         "uncertain: robust tuning varies the built-in simulator's plant; a custom oracle has "

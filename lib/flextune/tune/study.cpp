@@ -339,7 +339,8 @@ const std::vector<std::string>& study_keys() {
                                                 "refine_budget", "surrogate_budget",
                                                 "sweep_points",  "uncertain",
                                                 "robust",        "uncertainty_sampling",
-                                                "schedule"};
+                                                "schedule",      "learn_batch",
+                                                "learn_seed"};
   return keys;
 }
 
@@ -414,8 +415,15 @@ Study parse_study(const nlohmann::json& j, const std::string& source) {
     }
   }
   const Strategy s = r.strategy;
-  check_applies(in, j, "oracle_budget", s, {Strategy::oracle, Strategy::surrogate_then_oracle},
-                "strategy oracle and surrogate-then-oracle (its fallback)");
+  check_applies(in, j, "oracle_budget", s,
+                {Strategy::oracle, Strategy::surrogate_then_oracle, Strategy::learn},
+                "strategy oracle, surrogate-then-oracle (its fallback) and learn");
+  check_applies(in, j, "learn_batch", s, {Strategy::learn}, "strategy learn");
+  check_applies(in, j, "learn_seed", s, {Strategy::learn}, "strategy learn");
+  if (s == Strategy::learn && r.optimizer) {
+    in.refuse("optimizer '" + std::string(optimizer_name(*r.optimizer)) +
+              "': the learn strategy chooses its points itself");
+  }
   check_applies(in, j, "refine_budget", s, {Strategy::surrogate_then_oracle},
                 "strategy surrogate-then-oracle");
   check_applies(in, j, "surrogate_budget", s,
@@ -427,6 +435,11 @@ Study parse_study(const nlohmann::json& j, const std::string& source) {
   if (j.contains("oracle_budget")) {
     // The polish stays automatic: its share of the budget is the tuner's rule.
     r.oracle_budget = in.integer(j["oracle_budget"], "oracle_budget", 1, kMaxOracleBudget);
+  }
+  if (j.contains("learn_batch")) r.learn_batch = in.integer(j["learn_batch"], "learn_batch", 1, 64);
+  if (j.contains("learn_seed")) {
+    r.learn_seed =
+        static_cast<unsigned long long>(in.integer(j["learn_seed"], "learn_seed", 0, 2147483647));
   }
   if (j.contains("refine_budget")) {
     r.refine_budget = in.integer(j["refine_budget"], "refine_budget", 1, kMaxOracleBudget);
@@ -559,13 +572,16 @@ plant          {symbol: value} for L, EI, rho, Jh, bv, ku, Jt, zeta, N (as a --p
 modes          retained flexible modes N, 1..5 (default 2; or plant.N, not both).
 law            "mpid" (default), "mpid-relay" or "pd".
 t_final_s      horizon of every simulator run in s, in [0.001, 700] (default 10).
-strategy       "surrogate-then-oracle" (default), "surrogate", "oracle" or "sweep".
+strategy       "surrogate-then-oracle" (default), "surrogate", "oracle", "sweep" or
+               "learn" (the learning loop: no surrogate built beforehand).
 optimizer      "direct-l", "crs2", "mlsl", "isres", "bobyqa", "cobyla", "lbfgs", "ceres",
                "grid" or "brent" (one tuned gain only) (default: the strategy's measured
                choice; not with "sweep").
-oracle_budget  simulator runs of the oracle strategy and of the fallback to it, 1..1000
-               (default automatic: 16 for one gain without requirements, else 40 per
-               tuned gain).
+oracle_budget  simulator runs of the oracle strategy and of the fallback to it, the cap
+               of learn's, 1..1000 (default automatic: 16 for one gain without
+               requirements (learn: 30), else 40 per tuned gain).
+learn_batch    learn: points per iteration, run together, 1..64 (default 1).
+learn_seed     learn: seed of the initial design and the committee (default 1).
 refine_budget  simulator runs refining the network's proposal (surrogate-then-oracle),
                1..1000 (default automatic: 6 for one gain without requirements, else 24).
 surrogate_budget  network evaluations of the global search (surrogate strategies),
@@ -647,6 +663,9 @@ std::string describe_study(const Study& study) {
       break;
     case Strategy::sweep:
       out << ", " << r.sweep_points << " points per gain";
+      break;
+    case Strategy::learn:
+      out << ", oracle budget " << b.oracle_budget << ", batch " << r.learn_batch;
       break;
   }
   out << "\n";

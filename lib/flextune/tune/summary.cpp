@@ -20,7 +20,8 @@ constexpr Named<Stage> kStages[] = {{Stage::search, "search", ""},
                                     {Stage::polish, "polish", ""},
                                     {Stage::corrected_steps, "corrected-steps", ""},
                                     {Stage::refinement, "refinement", ""},
-                                    {Stage::worst_search, "worst-point-search", ""}};
+                                    {Stage::worst_search, "worst-point-search", ""},
+                                    {Stage::learning_loop, "learning-loop", ""}};
 constexpr Named<Fallback> kFallbacks[] = {
     {Fallback::none, "none", "no fallback"},
     {Fallback::no_stable_proposal, "no-stable-proposal",
@@ -82,9 +83,14 @@ std::string TuneSummary::stages_text() const {
   for (const StageReport& r : stages) {
     if (!text.empty()) text += " > ";
     text += std::string(evaluator_name(r.evaluator)) + " ";
-    if (r.stage != Stage::search && r.stage != Stage::polish)
-      text += std::string(stage_name(r.stage)) + "/";
-    text += std::string(optimizer_name(r.optimizer)) + " " + std::to_string(r.evaluations) + " (" +
+    if (r.stage == Stage::learning_loop) {
+      text += std::string(stage_name(r.stage));  // the loop has no optimizer of its own
+    } else {
+      if (r.stage != Stage::search && r.stage != Stage::polish)
+        text += std::string(stage_name(r.stage)) + "/";
+      text += std::string(optimizer_name(r.optimizer));
+    }
+    text += " " + std::to_string(r.evaluations) + " (" +
             std::string(termination_name(r.termination)) + ")";
   }
   return text;
@@ -170,15 +176,27 @@ nlohmann::json TuneSummary::to_json() const {
   j["strategy"] = std::string(strategy_name(strategy));
   nlohmann::json stage_list = nlohmann::json::array();
   for (const StageReport& r : stages) {
-    stage_list.push_back({{"stage", std::string(stage_name(r.stage))},
-                          {"evaluator", std::string(evaluator_name(r.evaluator))},
-                          {"optimizer", std::string(optimizer_name(r.optimizer))},
-                          {"evaluations", r.evaluations},
-                          {"termination", std::string(termination_name(r.termination))}});
+    stage_list.push_back(
+        {{"stage", std::string(stage_name(r.stage))},
+         {"evaluator", std::string(evaluator_name(r.evaluator))},
+         {"optimizer", r.stage == Stage::learning_loop
+                           ? nlohmann::json(nullptr)
+                           : nlohmann::json(std::string(optimizer_name(r.optimizer)))},
+         {"evaluations", r.evaluations},
+         {"termination", std::string(termination_name(r.termination))}});
   }
   j["stages"] = stage_list;
   j["termination"] = std::string(termination_name(termination));
   j["fallback"] = std::string(fallback_name(fallback));
+  if (learn) {
+    j["learn"] = {{"stop", std::string(learn_stop_name(learn->stop))},
+                  {"initial_points", learn->initial_points},
+                  {"iterations", learn->iterations},
+                  {"global_steps", learn->global_steps},
+                  {"local_steps", learn->local_steps},
+                  {"last_expected_improvement", learn->last_expected_improvement},
+                  {"trust_radius", learn->trust_radius}};
+  }
   j["notes"] = notes;
   return j;
 }

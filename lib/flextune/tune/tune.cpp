@@ -85,6 +85,9 @@ class Tuning {
       case Strategy::surrogate_then_oracle:
         best = propose_then_refine();
         break;
+      case Strategy::learn:
+        best = run_learn();
+        break;
     }
     if (!summary_.stages.empty()) summary_.termination = summary_.stages.back().termination;
     report(best);
@@ -161,6 +164,41 @@ class Tuning {
     p.start = global.x;
     MinimizeResult local = run_stage(Stage::polish, Evaluator::oracle, p);
     return better_result(local, global) ? local : global;
+  }
+
+  // The learning loop on the oracle (tune/learn.hpp), in the search's coordinates.
+  MinimizeResult run_learn() {
+    LearnOptions o;
+    o.lower = base_.lower;
+    o.upper = base_.upper;
+    o.log_offset = base_.log_offset;
+    o.requirement_bounds = bounds_;
+    o.budget = budgets_.oracle_budget;
+    o.batch = request_.learn_batch;
+    o.seed = request_.learn_seed;
+    o.committee.seed = request_.learn_seed;
+    const LearnResult r = learn_minimize(*oracle_, o);
+    const Termination t = r.stop == LearnStop::converged     ? Termination::converged
+                          : r.stop == LearnStop::radius      ? Termination::x_tolerance
+                          : r.stop == LearnStop::no_progress ? Termination::f_tolerance
+                                                             : Termination::budget;
+    summary_.stages.push_back(
+        {Stage::learning_loop, Evaluator::oracle, Optimizer::direct_l, r.best.evaluations, t});
+    LearnReport report;
+    report.stop = r.stop;
+    report.initial_points = o.initial_points > 0
+                                ? o.initial_points
+                                : std::min(initial_design_size(base_.lower.size()), o.budget);
+    report.iterations = r.iterations;
+    report.global_steps = r.global_steps;
+    report.local_steps = r.local_steps;
+    report.last_expected_improvement = r.last_expected_improvement;
+    report.trust_radius = r.radius;
+    summary_.learn = report;
+    summary_.notes.push_back(
+        "the learning loop stopped: " + std::string(learn_stop_description(r.stop)) + " (" +
+        std::to_string(r.best.evaluations) + " oracle runs)");
+    return r.best;
   }
 
   // Global search on the surrogate, then a local polish from its best point: L-BFGS on the

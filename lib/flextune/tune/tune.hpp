@@ -9,6 +9,10 @@
 //                          network and the simulator disagree beyond the tolerance
 //   oracle                 optimise on the simulator directly
 //   sweep                  the chapter's method: a grid of `points` Kvc on the oracle
+//   learn                  the learning loop (tune/learn.hpp): no surrogate beforehand; a
+//                          committee fitted on the oracle runs so far chooses the next ones,
+//                          and the loop stops when it expects no improvement (oracle_budget
+//                          caps its runs)
 // Settling is a constraint (DESIGN §9): an unstable gain, or a stable one whose joint never
 // settles, is infeasible, never "good".
 #pragma once
@@ -16,6 +20,7 @@
 #include <flextune/plant/arm.hpp>
 #include <flextune/surrogate/model.hpp>
 #include <flextune/surrogate/model_use.hpp>
+#include <flextune/tune/learn.hpp>
 #include <flextune/tune/minimize.hpp>
 #include <flextune/tune/objective.hpp>
 
@@ -55,8 +60,8 @@ inline constexpr int kMaxSurrogateBudget = 100000;
 inline constexpr long kMaxSweepEvaluations = 100000;
 
 /// How tune() searches (see the top of this file).
-enum class Strategy { surrogate, surrogate_then_oracle, oracle, sweep };
-/// "surrogate", "surrogate-then-oracle", "oracle", "sweep".
+enum class Strategy { surrogate, surrogate_then_oracle, oracle, sweep, learn };
+/// "surrogate", "surrogate-then-oracle", "oracle", "sweep", "learn".
 std::string_view strategy_name(Strategy strategy);
 /// Throws std::invalid_argument naming the value and the accepted names.
 Strategy parse_strategy(std::string_view name);
@@ -97,7 +102,9 @@ struct TuneRequest {
   /// Oracle evaluations of the `oracle` strategy (global search and polish), ≤ 1000.
   /// 0: automatic — 16 for one gain without requirements (measured: benchmarks/tune_regret),
   /// else 40 per tuned gain (benchmarks/tune_requirements: 120 for three gains reach 0.02 %
-  /// mean regret where 60 leave some problems without a feasible design).
+  /// mean regret where 60 leave some problems without a feasible design). The `learn`
+  /// strategy's cap on its runs, initial design included (0: automatic — 30 for one gain,
+  /// whose 72 measured tasks stopped after at most 19; else 40 per tuned gain).
   int oracle_budget = 0;
   /// Of oracle_budget, the evaluations of the default's local polish (0: none; −1:
   /// automatic — 6 of the one-gain default 16, three eighths of a smaller one, a third
@@ -120,6 +127,10 @@ struct TuneRequest {
   double x_tolerance = 1e-4;  ///< fraction of each gain's range
   /// The penalty per unit of relative requirement violation (MinimizeOptions).
   double violation_penalty = MinimizeOptions{}.violation_penalty;
+  /// `learn`: points per batch (q ≥ 1, run together) and the seed of its initial design
+  /// and committee; the answer depends on nothing else.
+  int learn_batch = 1;
+  unsigned long long learn_seed = 1;
   /// surrogate-then-oracle: relative |J_oracle − J_surrogate| / J_oracle above which the
   /// network is not trusted and the oracle takes over.
   double disagreement_tolerance = 0.5;
@@ -178,8 +189,9 @@ enum class Stage {
   corrected_steps,  ///< surrogate-then-oracle: corrected-surrogate steps, one oracle run each
   refinement,       ///< surrogate-then-oracle: a round of the local method on the oracle
   worst_search,     ///< robust tuning: the oracle's search of the set for its worst point
+  learning_loop,    ///< `learn`: the loop on the oracle (its optimizer field is unused)
 };
-/// "search", "polish", "corrected-steps", "refinement", "worst-point-search".
+/// "search", "polish", "corrected-steps", "refinement", "worst-point-search", "learning-loop".
 std::string_view stage_name(Stage stage);
 
 struct StageReport {
@@ -205,6 +217,15 @@ enum class Fallback {
 std::string_view fallback_name(Fallback fallback);
 /// A phrase for reports, e.g. "the surrogate's proposal is unstable on the oracle".
 std::string_view fallback_description(Fallback fallback);
+
+/// The `learn` strategy's loop: why it stopped and how it spent its runs.
+struct LearnReport {
+  LearnStop stop = LearnStop::budget;
+  int initial_points = 0;  ///< the initial design's runs
+  int iterations = 0, global_steps = 0, local_steps = 0;
+  double last_expected_improvement = 0;  ///< in log J, at the last iteration
+  double trust_radius = 0;               ///< at the end, in the unit cube
+};
 
 struct TuneSummary {
   std::vector<std::string> gain_names;
@@ -237,6 +258,7 @@ struct TuneSummary {
   std::vector<StageReport> stages;
   Termination termination = Termination::failure;  ///< the last stage's
   Fallback fallback = Fallback::none;
+  std::optional<LearnReport> learn;  ///< the `learn` strategy only
   std::vector<std::string> notes;
 
   /// The stages in one line, e.g. "surrogate direct-l 2000 (budget) > surrogate cobyla 131

@@ -1,0 +1,653 @@
+#include <flextune/tune/learn.hpp>
+#include <flextune/util/named.hpp>
+#include <flextune/util/number_text.hpp>
+
+#include <nlopt.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+namespace flextune::tune {
+
+namespace {
+
+constexpr util::Named<LearnStop> kStops[] = {
+    {LearnStop::converged, "converged",
+     "the committee expects no step to improve the objective by the tolerance"},
+    {LearnStop::radius, "trust-region-minimum", "the trust region fell below its minimum"},
+    {LearnStop::no_progress, "no-progress",
+     "several trust-region steps in a row did not improve the objective by the tolerance"},
+    {LearnStop::budget, "budget", "the oracle budget was spent"},
+};
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+/// The committee's spread is floored here (log J): an exact observation has spread ~0,
+/// and EI's z must stay finite.
+constexpr double kMinSpread = 1e-9;
+/// Two points closer than this in the unit cube (per coordinate) are one point: the loop
+/// never asks the oracle for a point it has run (nothing is evaluated twice).
+constexpr double kSamePoint = 1e-9;
+/// The global step keeps this far (max-norm, unit cube) from every run.
+constexpr double kExplorationGap = 0.02;
+/// J = 0 is as good as it gets; its log is capped (as minimize() does).
+constexpr double kSmallestObjective = 1e-300;
+/// The penalty per unit of predicted relative violation in the trust-region step (the
+/// exact penalty of minimize(), MinimizeOptions::violation_penalty).
+constexpr double kViolationPenalty = 3.0;
+
+double normal_cdf(double z) {
+  return 0.5 * std::erfc(-z / std::sqrt(2.0));
+}
+double normal_pdf(double z) {
+  return std::exp(-0.5 * z * z) / std::sqrt(2.0 * M_PI);
+}
+
+struct Run {
+  std::vector<double> s;  ///< unit cube
+  Evaluation e;
+  bool settled = false;        ///< feasible with a finite J
+  double f = 0;                ///< log J (settled only)
+  std::vector<double> excess;  ///< per requirement (settled only)
+  bool accepted = false;       ///< settled and every requirement holds
+  double violation = kInf;     ///< Σ max(0, excess) (settled only)
+};
+
+class Loop {
+ public:
+  Loop(const Objective& objective, const LearnOptions& o)
+      : objective_(objective),
+        o_(o),
+        n_(objective.dimension()),
+        m_(o.requirement_bounds.size()),
+        coordinates_(o.lower, o.upper, o.log_offset),
+        radius_(o.initial_radius),
+        requirement_models_(m_) {}
+
+  LearnResult run() {
+    const int initial = o_.initial_points > 0 ? o_.initial_points : initial_design_size(n_);
+    evaluate(latin_hypercube(std::min(initial, o_.budget)));
+    LearnResult result;
+    int without_progress = 0;
+    while (true) {
+      if (spent() >= static_cast<std::size_t>(o_.budget)) {
+        result.stop = LearnStop::budget;
+        break;
+      }
+      ++result.iterations;
+      fit(model_, requirement_models_, settling_, runs_);
+      const double before = best_f();
+      const int local_before = result.local_steps;
+      std::vector<std::vector<double>> batch;
+      const std::size_t q =
+          std::min<std::size_t>(static_cast<std::size_t>(o_.batch), o_.budget - spent());
+      if (best_index() < 0) {
+        // No accepted run: look where the requirements (and settling) most likely hold.
+        batch.push_back(maximise(model_, requirement_models_, Acquisition::feasibility));
+        ++result.global_steps;
+      } else {
+        const std::vector<double> s_ei =
+            maximise(model_, requirement_models_, Acquisition::improvement);
+        const double ei =
+            acquisition(model_, requirement_models_, s_ei.data(), Acquisition::improvement);
+        result.last_expected_improvement = ei;
+        if (ei >= o_.improvement_tolerance && !known(s_ei)) {
+          batch.push_back(s_ei);
+          ++result.global_steps;
+        } else {
+          const Step step = trust_region_step();
+          if (step.predicted < o_.improvement_tolerance) {
+            // The committee sees no better point near the best run: it is believed if its
+            // members agree across the whole region, else the point where they disagree
+            // most is run (a probe, which teaches them most about the region).
+            const Probe probe = widest_spread();
+            if (probe.spread < o_.improvement_tolerance || known(probe.s)) {
+              result.stop = LearnStop::converged;
+              break;
+            }
+            batch.push_back(probe.s);
+            ++result.local_steps;
+          } else if (known(step.s)) {
+            // The model's best in the region is a run already made: only a smaller region
+            // can tell more.
+            radius_ *= 0.25;
+          } else {
+            batch.push_back(step.s);
+            pending_step_ = step;
+            ++result.local_steps;
+          }
+          if (radius_ < o_.min_radius) {
+            result.stop = LearnStop::radius;
+            break;
+          }
+        }
+      }
+      fill_with_liars(batch, q);
+      if (!batch.empty()) evaluate(batch);
+      update_radius();
+      // Soft convergence counts the local steps that fail; a global step that finds
+      // nothing has still taught the committee about a region (near a cliff, most do).
+      const bool local = result.local_steps > local_before;
+      if (best_f() < before - o_.improvement_tolerance) {
+        without_progress = 0;
+      } else if (local) {
+        ++without_progress;
+      }
+      if (without_progress >= o_.patience) {
+        result.stop = LearnStop::no_progress;
+        break;
+      }
+    }
+    result.radius = radius_;
+    result.best = best_result();
+    result.best_after = best_after_;
+    return result;
+  }
+
+ private:
+  enum class Acquisition { improvement, feasibility };
+
+  struct Step {
+    std::vector<double> s;
+    double predicted = 0;  ///< predicted decrease of f from the centre
+    double spread = 0;     ///< the committee's spread at s
+    double centre_f = 0;
+    bool on_edge = false;  ///< s on the trust region's boundary
+    bool valid = false;
+  };
+
+  std::size_t spent() const { return runs_.size(); }
+
+  std::vector<std::vector<double>> latin_hypercube(int points) const {
+    std::mt19937_64 rng(o_.seed);
+    std::uniform_real_distribution<double> unit(0, 1);
+    std::vector<std::vector<double>> s(static_cast<std::size_t>(points), std::vector<double>(n_));
+    for (std::size_t i = 0; i < n_; ++i) {
+      std::vector<int> perm(static_cast<std::size_t>(points));
+      std::iota(perm.begin(), perm.end(), 0);
+      std::shuffle(perm.begin(), perm.end(), rng);
+      for (std::size_t k = 0; k < s.size(); ++k) {
+        s[k][i] = (perm[k] + unit(rng)) / points;
+      }
+    }
+    return s;
+  }
+
+  void evaluate(const std::vector<std::vector<double>>& batch) {
+    std::vector<std::vector<double>> gains;
+    for (const auto& s : batch) gains.push_back(coordinates_.to_gains(s.data()));
+    const std::vector<Evaluation> got = objective_.evaluate_all(gains);
+    for (std::size_t k = 0; k < batch.size(); ++k) {
+      Run r;
+      r.s = batch[k];
+      r.e = got[k];
+      r.settled = r.e.feasible && std::isfinite(r.e.objective) && r.e.objective >= 0;
+      if (r.settled) {
+        if (r.e.requirement_values.size() != m_) {
+          throw std::logic_error("the objective returned " +
+                                 std::to_string(r.e.requirement_values.size()) +
+                                 " requirement values for " + std::to_string(m_) + " bounds");
+        }
+        r.f = std::log(std::max(r.e.objective, kSmallestObjective));
+        r.violation = 0;
+        for (std::size_t j = 0; j < m_; ++j) {
+          r.excess.push_back(
+              requirement_excess(r.e.requirement_values[j], o_.requirement_bounds[j]));
+          r.violation += std::max(0.0, r.excess.back());
+        }
+        r.accepted = r.violation == 0;
+      }
+      runs_.push_back(std::move(r));
+      best_after_.push_back(
+          best_index() < 0 ? kInf : runs_[static_cast<std::size_t>(best_index())].e.objective);
+    }
+  }
+
+  int best_index() const {
+    int best = -1;
+    for (std::size_t k = 0; k < runs_.size(); ++k) {
+      if (runs_[k].accepted && (best < 0 || runs_[k].f < runs_[static_cast<std::size_t>(best)].f)) {
+        best = static_cast<int>(k);
+      }
+    }
+    return best;
+  }
+  double best_f() const {
+    const int b = best_index();
+    return b < 0 ? kInf : runs_[static_cast<std::size_t>(b)].f;
+  }
+
+  bool near_a_run(const double* s) const {
+    for (const Run& r : runs_) {
+      double d = 0;
+      for (std::size_t i = 0; i < n_; ++i) d = std::max(d, std::fabs(r.s[i] - s[i]));
+      if (d < kExplorationGap) return true;
+    }
+    return false;
+  }
+
+  bool known(const std::vector<double>& s) const {
+    for (const Run& r : runs_) {
+      bool same = true;
+      for (std::size_t i = 0; i < n_ && same; ++i) same = std::fabs(r.s[i] - s[i]) <= kSamePoint;
+      if (same) return true;
+    }
+    return false;
+  }
+
+  // The committees on the runs (and the liars among them).
+  void fit(surrogate::AnchoredCommittee& model, std::vector<surrogate::AnchoredCommittee>& req,
+           surrogate::AnchoredCommittee& settling, const std::vector<Run>& runs) {
+    const auto X = inputs(runs);
+    double worst = -kInf;
+    for (const Run& r : runs) {
+      if (r.settled) worst = std::max(worst, r.f);
+    }
+    const Eigen::Index count = static_cast<Eigen::Index>(runs.size());
+    if (!std::isfinite(worst)) return;  // nothing settled: nothing to learn a J from
+    surrogate::AnchoredCommitteeOptions c = o_.committee;
+    std::vector<std::size_t> settled;
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      if (runs[k].settled) settled.push_back(k);
+    }
+    // Settling as a constraint of its own: +1 settled, −1 not, fitted as a regression (the
+    // boundary is where the committee's mean crosses 0), only once a run has not settled.
+    if (settled.size() < runs.size()) {
+      Eigen::VectorXd label(count);
+      for (Eigen::Index k = 0; k < count; ++k)
+        label(k) = runs[static_cast<std::size_t>(k)].settled ? 1.0 : -1.0;
+      c.seed = o_.committee.seed + 104729;
+      settling.fit(X, label, std::vector<bool>(runs.size(), false), c, o_.warm_start);
+    }
+    // J and the requirements' excesses on the settled runs alone.
+    Eigen::MatrixXd Xs(static_cast<Eigen::Index>(n_), static_cast<Eigen::Index>(settled.size()));
+    for (std::size_t k = 0; k < settled.size(); ++k)
+      Xs.col(static_cast<Eigen::Index>(k)) = X.col(static_cast<Eigen::Index>(settled[k]));
+    Eigen::VectorXd y(static_cast<Eigen::Index>(settled.size()));
+    for (std::size_t k = 0; k < settled.size(); ++k)
+      y(static_cast<Eigen::Index>(k)) = runs[settled[k]].f;
+    c.seed = o_.committee.seed;
+    model.fit(Xs, y, std::vector<bool>(settled.size(), false), c, o_.warm_start);
+    for (std::size_t j = 0; j < m_; ++j) {
+      Eigen::VectorXd g(static_cast<Eigen::Index>(settled.size()));
+      for (std::size_t k = 0; k < settled.size(); ++k)
+        g(static_cast<Eigen::Index>(k)) = runs[settled[k]].excess[j];
+      c.seed = o_.committee.seed + 7919 * (j + 1);
+      req[j].fit(Xs, g, std::vector<bool>(settled.size(), false), c, o_.warm_start);
+    }
+  }
+
+  Eigen::MatrixXd inputs(const std::vector<Run>& runs) const {
+    Eigen::MatrixXd X(static_cast<Eigen::Index>(n_), static_cast<Eigen::Index>(runs.size()));
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      for (std::size_t i = 0; i < n_; ++i) {
+        X(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)) = 2 * runs[k].s[i] - 1;
+      }
+    }
+    return X;
+  }
+
+  surrogate::AnchoredCommittee::Prediction predict(const surrogate::AnchoredCommittee& c,
+                                                   const double* s) const {
+    double x[surrogate::kMaxLayerWidth];
+    for (std::size_t i = 0; i < n_; ++i) x[i] = 2 * s[i] - 1;
+    return c.predict(x);
+  }
+
+  double feasibility(const std::vector<surrogate::AnchoredCommittee>& req, const double* s) const {
+    double p = 1;
+    if (settling_.fitted()) {
+      const auto g = predict(settling_, s);
+      p *= normal_cdf(g.mean / std::max(g.std, kMinSpread));
+    }
+    for (const auto& c : req) {
+      if (!c.fitted()) return p;
+      const auto g = predict(c, s);
+      p *= normal_cdf(-g.mean / std::max(g.std, kMinSpread));
+    }
+    return p;
+  }
+
+  double acquisition(const surrogate::AnchoredCommittee& model,
+                     const std::vector<surrogate::AnchoredCommittee>& req, const double* s,
+                     Acquisition a) const {
+    const double p = feasibility(req, s);
+    if (a == Acquisition::feasibility || !model.fitted()) return p;
+    // The global step explores: next to a run, refining is the trust region's work (the
+    // committee's wiggles between close runs would otherwise draw steps of no value).
+    if (near_a_run(s)) return 0;
+    const auto y = predict(model, s);
+    const double sd = std::max(y.std, kMinSpread);
+    const double gap = best_f_for_ei_ - y.mean;
+    const double z = gap / sd;
+    return p * (gap * normal_cdf(z) + sd * normal_pdf(z));
+  }
+
+  // argmax of the acquisition over the unit cube: DIRECT-L, then BOBYQA from its best.
+  std::vector<double> maximise(const surrogate::AnchoredCommittee& model,
+                               const std::vector<surrogate::AnchoredCommittee>& req,
+                               Acquisition a) {
+    best_f_for_ei_ = best_f();
+    if (a == Acquisition::feasibility && !model.fitted() && (req.empty() || !req[0].fitted())) {
+      return farthest_point();
+    }
+    struct Data {
+      const Loop* loop;
+      const surrogate::AnchoredCommittee* model;
+      const std::vector<surrogate::AnchoredCommittee>* req;
+      Acquisition a;
+    } data{this, &model, &req, a};
+    const auto f = [](unsigned n, const double* s, double*, void* d) {
+      (void)n;
+      const Data& x = *static_cast<const Data*>(d);
+      return -x.loop->acquisition(*x.model, *x.req, s, x.a);
+    };
+    const std::vector<double> lo(n_, 0.0), hi(n_, 1.0);
+    std::vector<double> s(n_, 0.5);
+    double value = 0;
+    {
+      nlopt::opt g(nlopt::GN_DIRECT_L, static_cast<unsigned>(n_));
+      g.set_lower_bounds(lo);
+      g.set_upper_bounds(hi);
+      g.set_min_objective(f, &data);
+      g.set_maxeval(static_cast<int>(300 * n_));
+      try {
+        g.optimize(s, value);
+      } catch (const std::exception&) {
+        // NLopt's roundoff/forced stops keep the best point in s.
+      }
+    }
+    polish(f, &data, s, lo, hi);
+    return s;
+  }
+
+  static void polish(nlopt::func f, void* data, std::vector<double>& s,
+                     const std::vector<double>& lo, const std::vector<double>& hi) {
+    nlopt::opt l(nlopt::LN_BOBYQA, static_cast<unsigned>(s.size()));
+    l.set_lower_bounds(lo);
+    l.set_upper_bounds(hi);
+    l.set_min_objective(f, data);
+    l.set_maxeval(static_cast<int>(60 * s.size()));
+    l.set_xtol_abs(1e-7);
+    std::vector<double> step(s.size());
+    for (std::size_t i = 0; i < s.size(); ++i) step[i] = std::max(1e-4, 0.05 * (hi[i] - lo[i]));
+    l.set_initial_step(step);
+    std::vector<double> t = s;
+    double value = 0;
+    try {
+      l.optimize(t, value);
+      s = t;
+    } catch (const std::exception&) {
+    }
+  }
+
+  // Nothing settled yet: the point of the cube farthest from every run (maximin), searched
+  // by DIRECT-L.
+  std::vector<double> farthest_point() const {
+    const auto f = [](unsigned n, const double* s, double*, void* d) {
+      const auto& runs = *static_cast<const std::vector<Run>*>(d);
+      double nearest = kInf;
+      for (const Run& r : runs) {
+        double d2 = 0;
+        for (unsigned i = 0; i < n; ++i) d2 += (r.s[i] - s[i]) * (r.s[i] - s[i]);
+        nearest = std::min(nearest, d2);
+      }
+      return -nearest;
+    };
+    nlopt::opt g(nlopt::GN_DIRECT_L, static_cast<unsigned>(n_));
+    g.set_lower_bounds(std::vector<double>(n_, 0.0));
+    g.set_upper_bounds(std::vector<double>(n_, 1.0));
+    g.set_min_objective(f, const_cast<std::vector<Run>*>(&runs_));
+    g.set_maxeval(static_cast<int>(300 * n_));
+    std::vector<double> s(n_, 0.5);
+    double value = 0;
+    try {
+      g.optimize(s, value);
+    } catch (const std::exception&) {
+    }
+    return s;
+  }
+
+  // The corrected committee's minimum in the trust region around the best accepted run.
+  Step trust_region_step() {
+    const Run& c = runs_[static_cast<std::size_t>(best_index())];
+    Step step;
+    step.centre_f = c.f;
+    const double shift = c.f - predict(model_, c.s.data()).mean;
+    std::vector<double> shifts(m_);
+    for (std::size_t j = 0; j < m_; ++j) {
+      shifts[j] = c.excess[j] - predict(requirement_models_[j], c.s.data()).mean;
+    }
+    struct Data {
+      const Loop* loop;
+      double shift;
+      const std::vector<double>* shifts;
+    } data{this, shift, &shifts};
+    const auto f = [](unsigned, const double* s, double*, void* d) {
+      const Data& x = *static_cast<const Data*>(d);
+      return x.loop->corrected_merit(s, x.shift, *x.shifts);
+    };
+    std::vector<double> lo(n_), hi(n_);
+    for (std::size_t i = 0; i < n_; ++i) {
+      lo[i] = std::max(0.0, c.s[i] - radius_);
+      hi[i] = std::min(1.0, c.s[i] + radius_);
+    }
+    std::vector<double> s = c.s;
+    double value = corrected_merit(s.data(), shift, shifts);
+    {
+      nlopt::opt g(nlopt::GN_DIRECT_L, static_cast<unsigned>(n_));
+      g.set_lower_bounds(lo);
+      g.set_upper_bounds(hi);
+      g.set_min_objective(f, &data);
+      g.set_maxeval(static_cast<int>(200 * n_));
+      std::vector<double> t = s;
+      double v = 0;
+      try {
+        g.optimize(t, v);
+      } catch (const std::exception&) {
+      }
+      if (v < value) s = t, value = v;
+    }
+    polish(f, &data, s, lo, hi);
+    value = corrected_merit(s.data(), shift, shifts);
+    step.s = s;
+    step.predicted = c.f - value;
+    step.spread = predict(model_, s.data()).std;
+    for (std::size_t i = 0; i < n_; ++i) {
+      const bool inside_cube = s[i] > 0 && s[i] < 1;
+      if (inside_cube && (s[i] <= lo[i] + 1e-6 || s[i] >= hi[i] - 1e-6)) step.on_edge = true;
+    }
+    step.valid = true;
+    return step;
+  }
+
+  struct Probe {
+    std::vector<double> s;
+    double spread = 0;
+  };
+  // The point of the trust region where the objective's committee disagrees most.
+  Probe widest_spread() const {
+    const Run& c = runs_[static_cast<std::size_t>(best_index())];
+    std::vector<double> lo(n_), hi(n_);
+    for (std::size_t i = 0; i < n_; ++i) {
+      lo[i] = std::max(0.0, c.s[i] - radius_);
+      hi[i] = std::min(1.0, c.s[i] + radius_);
+    }
+    const auto f = [](unsigned, const double* s, double*, void* d) {
+      const Loop& loop = *static_cast<const Loop*>(d);
+      return -loop.predict(loop.model_, s).std;
+    };
+    nlopt::opt g(nlopt::GN_DIRECT_L, static_cast<unsigned>(n_));
+    g.set_lower_bounds(lo);
+    g.set_upper_bounds(hi);
+    g.set_min_objective(f, const_cast<Loop*>(this));
+    g.set_maxeval(static_cast<int>(200 * n_));
+    Probe p;
+    p.s = c.s;
+    double v = 0;
+    try {
+      g.optimize(p.s, v);
+    } catch (const std::exception&) {
+    }
+    p.spread = predict(model_, p.s.data()).std;
+    return p;
+  }
+
+  double corrected_merit(const double* s, double shift, const std::vector<double>& shifts) const {
+    double v = predict(model_, s).mean + shift;
+    // A point the settling committee puts beyond the cliff is no step.
+    if (settling_.fitted() && predict(settling_, s).mean < 0) return kInf;
+    for (std::size_t j = 0; j < m_; ++j) {
+      v += kViolationPenalty * std::max(0.0, predict(requirement_models_[j], s).mean + shifts[j]);
+    }
+    return v;
+  }
+
+  // Dakota's ratio test on the last trust-region step.
+  void update_radius() {
+    if (!pending_step_.valid) return;
+    const Run& r = runs_[runs_.size() - static_cast<std::size_t>(1)];
+    Step step = pending_step_;
+    pending_step_ = Step{};
+    // The step's run is the first of the batch evaluated after it was chosen.
+    const Run* run = &r;
+    for (const Run& x : runs_) {
+      if (x.s == step.s) run = &x;
+    }
+    const double actual = run->accepted ? step.centre_f - run->f : -kInf;
+    const double ratio = step.predicted > 0 ? actual / step.predicted : -kInf;
+    if (ratio < 0.25) {
+      radius_ *= 0.25;
+    } else if (ratio > 0.75 && step.on_edge) {
+      radius_ = std::min(0.5, 2 * radius_);
+    }
+  }
+
+  // q − 1 more points by the constant liar: each chosen point joins the data at the
+  // committee's prediction, the committees are refitted, and the next maximiser is taken.
+  void fill_with_liars(std::vector<std::vector<double>>& batch, std::size_t q) {
+    if (batch.empty() || batch.size() >= q) return;
+    std::vector<Run> with_lies = runs_;
+    surrogate::AnchoredCommittee model = model_;
+    std::vector<surrogate::AnchoredCommittee> req = requirement_models_;
+    surrogate::AnchoredCommittee settling = settling_;
+    while (batch.size() < q) {
+      Run lie;
+      lie.s = batch.back();
+      const auto y = predict(model, lie.s.data());
+      lie.settled = model.fitted();
+      lie.f = y.mean;
+      for (std::size_t j = 0; j < m_; ++j) lie.excess.push_back(predict(req[j], lie.s.data()).mean);
+      with_lies.push_back(lie);
+      fit(model, req, settling, with_lies);
+      const std::vector<double> s = maximise(
+          model, req, best_index() < 0 ? Acquisition::feasibility : Acquisition::improvement);
+      bool repeated = known(s);
+      for (const auto& b : batch) repeated = repeated || b == s;
+      if (repeated) break;
+      batch.push_back(s);
+    }
+  }
+
+  MinimizeResult best_result() const {
+    MinimizeResult r;
+    r.evaluations = static_cast<long>(runs_.size());
+    r.termination = Termination::converged;
+    int pick = best_index();
+    if (pick < 0) {
+      // The least-violating settled run, else the first.
+      double least = kInf;
+      for (std::size_t k = 0; k < runs_.size(); ++k) {
+        if (runs_[k].settled && runs_[k].violation < least) {
+          least = runs_[k].violation;
+          pick = static_cast<int>(k);
+        }
+      }
+    }
+    if (pick < 0 && runs_.empty()) return r;
+    const Run& b = runs_[static_cast<std::size_t>(std::max(pick, 0))];
+    r.x = coordinates_.to_gains(b.s.data());
+    r.objective = b.settled ? b.e.objective : kInf;
+    r.requirement_values = b.e.requirement_values;
+    r.feasible = b.accepted;
+    r.violation = b.settled ? b.violation : kInf;
+    return r;
+  }
+
+  const Objective& objective_;
+  const LearnOptions& o_;
+  std::size_t n_, m_;
+  SearchCoordinates coordinates_;
+  double radius_;
+  std::vector<Run> runs_;
+  std::vector<double> best_after_;
+  surrogate::AnchoredCommittee model_;
+  std::vector<surrogate::AnchoredCommittee> requirement_models_;
+  surrogate::AnchoredCommittee settling_;  ///< +1 settled, −1 not (once a run has not settled)
+  Step pending_step_;
+  double best_f_for_ei_ = kInf;
+};
+
+}  // namespace
+
+std::string_view learn_stop_name(LearnStop stop) {
+  return util::entry_of(kStops, stop).name;
+}
+std::string_view learn_stop_description(LearnStop stop) {
+  return util::entry_of(kStops, stop).description;
+}
+
+int initial_design_size(std::size_t dimension) {
+  if (dimension <= 1) return 3;
+  const int n = static_cast<int>(dimension);
+  return (n + 1) * (n + 2) / 2;
+}
+
+void LearnOptions::validate(std::size_t dimension) const {
+  MinimizeOptions bounds;
+  bounds.lower = lower;
+  bounds.upper = upper;
+  bounds.log_offset = log_offset;
+  bounds.requirement_bounds = requirement_bounds;
+  bounds.validate(dimension);
+  if (budget < 2) {
+    throw std::invalid_argument("budget = " + std::to_string(budget) + ": must be >= 2");
+  }
+  if (initial_points < 0 || initial_points > budget) {
+    throw std::invalid_argument("initial_points = " + std::to_string(initial_points) +
+                                ": must be in 0..budget (" + std::to_string(budget) + ")");
+  }
+  if (batch < 1 || batch > 64) {
+    throw std::invalid_argument("batch = " + std::to_string(batch) + ": must be in 1..64");
+  }
+  committee.validate();
+  if (!(improvement_tolerance > 0 && improvement_tolerance < 1)) {
+    throw std::invalid_argument("improvement_tolerance = " +
+                                util::number_text(improvement_tolerance) + ": must be in (0, 1)");
+  }
+  if (!(min_radius > 0 && min_radius <= initial_radius && initial_radius <= 0.5)) {
+    throw std::invalid_argument("trust region: need 0 < min_radius <= initial_radius <= 0.5, got " +
+                                util::number_text(min_radius) + " and " +
+                                util::number_text(initial_radius));
+  }
+  if (patience < 1) {
+    throw std::invalid_argument("patience = " + std::to_string(patience) + ": must be >= 1");
+  }
+}
+
+LearnResult learn_minimize(const Objective& objective, const LearnOptions& options) {
+  options.validate(objective.dimension());
+  if (options.requirement_bounds.size() != objective.requirement_names().size()) {
+    throw std::invalid_argument(
+        "requirement_bounds has " + std::to_string(options.requirement_bounds.size()) +
+        " entries for the objective's " + std::to_string(objective.requirement_names().size()) +
+        " requirement metrics");
+  }
+  return Loop(objective, options).run();
+}
+
+}  // namespace flextune::tune

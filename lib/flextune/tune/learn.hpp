@@ -1,0 +1,104 @@
+// The learning loop (DESIGN §11): a surrogate-managed search that spends as few oracle runs
+// as it can on one problem, with no surrogate built beforehand.
+//
+//   1. An initial design: a Latin hypercube of `initial_points` runs in the search's unit
+//      cube (SearchCoordinates: Kvc in its log coordinate).
+//   2. Anchored committees (surrogate/anchored_committee.hpp) fitted on the runs so far:
+//      f = log J and each requirement's relative excess (≤ 0 holds) on the settled runs;
+//      once a run has not settled, one more on the label +1 settled / −1 not, whose mean
+//      crosses 0 at the stability cliff. (Measured against entering an unsettled run as
+//      "f at least the worst settled f", as the global surrogate's training does: the same
+//      figures on 72 tasks of the arm, and on a bowl whose minimum lies beyond a cliff the
+//      censored fit stopped with J 1.1 % above the value at the cliff, the label committee 0.1 %.)
+//   3. Infill: the point of largest expected improvement of f over the best accepted run,
+//      times the probability that the run settles and every requirement holds
+//      (Schonlau's constrained EI; the global step keeps 0.02 of the cube from every run),
+//      from the committee's mean and spread, maximised by DIRECT-L and polished by BOBYQA.
+//      When no accepted run exists yet, the probability alone is maximised.
+//   4. When the largest expected improvement is below `improvement_tolerance`, a trust-
+//      region step instead: the committee, shifted to match the oracle at the best run (a
+//      zeroth-order additive correction; the oracle has no gradient), minimised where the
+//      settling committee predicts a settled run, in a box
+//      of half-width `radius` around it; the ratio of actual to predicted decrease updates
+//      the radius as Dakota's surrogate-based local method does (below 0.25: × 0.25; above
+//      0.75 with the step on the box's edge: × 2).
+//   5. Batches of q points: the first as above, the others by the constant liar (the
+//      committee refitted with the points chosen so far at their predicted value), all q
+//      run together (Objective::evaluate_all: the batch oracle).
+//
+// It stops, and says why (LearnStop), when the committee agrees that no step can improve
+// f by the tolerance: the largest expected improvement and the trust-region step's
+// predicted decrease both below it, and the members' spread below it everywhere in the
+// trust region (else the point of widest spread is run: a probe; without it the loop
+// stopped 1.3 % short of optima the committee had extrapolated past), when
+// the trust region falls below `min_radius`, after `patience` trust-region steps in a row
+// that did not improve the best by the tolerance (Dakota's soft convergence; a global step
+// that finds nothing better still teaches the committee about a region, so it does not
+// count: at a stability cliff most do not settle), or when the budget is
+// spent. Every decision depends only on the runs' results and the seed, so a rerun that
+// is served the same results (the evaluation archive) takes the same path.
+#pragma once
+
+#include <flextune/surrogate/anchored_committee.hpp>
+#include <flextune/tune/minimize.hpp>
+#include <flextune/tune/objective.hpp>
+
+#include <string_view>
+#include <vector>
+
+namespace flextune::tune {
+
+struct LearnOptions {
+  std::vector<double> lower, upper;        ///< bounds per gain, lower < upper, finite
+  std::vector<double> log_offset;          ///< per gain or empty, as MinimizeOptions::log_offset
+  std::vector<double> requirement_bounds;  ///< per requirement_names() entry, or empty
+  int budget = 30;                         ///< oracle runs in all, initial design included (≥ 2)
+  /// Initial Latin-hypercube runs (0: automatic, see initial_design_size()).
+  int initial_points = 0;
+  int batch = 1;  ///< q ≥ 1 points per iteration
+  surrogate::AnchoredCommitteeOptions committee;
+  /// Refit each committee from its last weights (true) or from its anchors.
+  bool warm_start = true;
+  /// In f = log J: 1e-3 is an expected gain of 0.1 % in J.
+  double improvement_tolerance = 1e-3;
+  /// Trust region half-widths in the unit cube.
+  double initial_radius = 0.25, min_radius = 1e-3;
+  int patience = 5;  ///< trust-region steps in a row without improvement before stopping (≥ 1)
+  unsigned long long seed = 1;
+  /// Throws std::invalid_argument naming the field, its value and the rule.
+  void validate(std::size_t dimension) const;
+};
+
+/// The automatic initial design: 3 for one gain, (n + 1)(n + 2)/2 for n gains (Dakota's
+/// EGO: the points a quadratic needs).
+int initial_design_size(std::size_t dimension);
+
+enum class LearnStop {
+  converged,    ///< no step is expected to improve J by the tolerance
+  radius,       ///< the trust region fell below min_radius
+  no_progress,  ///< `patience` trust-region steps in a row without improvement
+  budget,       ///< every oracle run of the budget spent
+};
+/// "converged", "trust-region-minimum", "no-progress", "budget".
+std::string_view learn_stop_name(LearnStop stop);
+/// A sentence for reports.
+std::string_view learn_stop_description(LearnStop stop);
+
+struct LearnResult {
+  MinimizeResult best;  ///< the best accepted run (or the least violating one)
+  LearnStop stop = LearnStop::budget;
+  int iterations = 0;                    ///< infill iterations after the initial design
+  int global_steps = 0;                  ///< points chosen by expected improvement
+  int local_steps = 0;                   ///< trust-region steps
+  double last_expected_improvement = 0;  ///< the largest, at the last iteration (log J)
+  double radius = 0;                     ///< the trust region's at the end
+  /// Per oracle run, in order: how many runs the best accepted J had after it (for the
+  /// convergence history: best_after[k] is the best J after k + 1 runs; +∞ before any).
+  std::vector<double> best_after;
+};
+
+/// Minimises objective (J and its requirements) within the bounds on as few evaluations
+/// as it can; every evaluation goes through objective.evaluate_all in batches.
+LearnResult learn_minimize(const Objective& objective, const LearnOptions& options);
+
+}  // namespace flextune::tune

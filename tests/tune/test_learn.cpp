@@ -1,0 +1,211 @@
+// The learning loop (tune/learn.hpp) and its committee (surrogate/anchored_committee.hpp):
+// analytic objectives with known minima, the stability cliff, a requirement, the
+// budget, no point run twice, the same answer from the same seed, the arm through tune().
+#include <flextune/surrogate/anchored_committee.hpp>
+#include <flextune/tune/learn.hpp>
+#include <flextune/tune/tune.hpp>
+
+#include "../check.hpp"
+#include "../dense_optimum.hpp"
+
+#include <cmath>
+#include <mutex>
+#include <vector>
+
+using namespace flextune;
+
+namespace {
+
+// J(g) = 1 + (g − centre)² on one gain; infeasible (as an unstable run) above `cliff`;
+// requirement value g. Records every point it is asked for.
+class Bowl final : public tune::Objective {
+ public:
+  Bowl(double centre, double cliff, bool requirement)
+      : Objective({"kvc"},
+                  requirement ? std::vector<std::string>{"g"} : std::vector<std::string>{}),
+        centre_(centre),
+        cliff_(cliff),
+        requirement_(requirement) {}
+  tune::Evaluation evaluate(const double* g) const override {
+    count();
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      asked_.push_back(g[0]);
+    }
+    tune::Evaluation e;
+    e.feasible = g[0] <= cliff_;
+    e.objective = e.feasible ? 1 + (g[0] - centre_) * (g[0] - centre_) : INFINITY;
+    if (!e.feasible) e.reason = "beyond the cliff";
+    if (requirement_) e.requirement_values = {g[0]};
+    return e;
+  }
+  std::vector<double> asked() const { return asked_; }
+
+ private:
+  double centre_, cliff_;
+  bool requirement_;
+  mutable std::mutex mutex_;
+  mutable std::vector<double> asked_;
+};
+
+tune::LearnOptions unit_box() {
+  tune::LearnOptions o;
+  o.lower = {0};
+  o.upper = {1};
+  o.budget = 30;
+  return o;
+}
+
+bool all_distinct(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return std::adjacent_find(v.begin(), v.end()) == v.end();
+}
+
+// Exact observations: the members agree at them (each fitted within 1e-3 of the target)
+// and disagree between and beyond them; a lower-bound observation is respected.
+void committee_interpolates_and_spreads() {
+  Eigen::MatrixXd X(1, 4);
+  X << -1, -0.4, 0.3, 0.5;
+  Eigen::VectorXd y(4);
+  y << 2.0, 0.5, 0.8, 5.0;
+  const std::vector<bool> lower = {false, false, false, true};
+  surrogate::AnchoredCommittee c;
+  surrogate::AnchoredCommitteeOptions o;
+  c.fit(X, y, lower, o, false);
+  for (int k = 0; k < 3; ++k) {
+    const double x = X(0, k);
+    CHECK_NEAR(c.predict(&x).mean, y(k), 0, 1e-3);
+    CHECK(c.predict(&x).std < 1e-2);
+  }
+  const double at_bound = 0.5, between = -0.7, beyond = 1.0;
+  CHECK(c.predict(&at_bound).mean >= 5.0 - 1e-3);
+  CHECK(c.predict(&between).std > 10 * c.predict(&X(0, 1)).std);
+  CHECK(c.predict(&beyond).std > 0.05);
+  surrogate::AnchoredCommitteeOptions bad;
+  bad.members = 1;
+  CHECK_THROWS_WITH(c.fit(X, y, lower, bad, false), "members = 1: must be >= 2");
+}
+
+// The minimum of a bowl inside the box, a stated stop, nothing asked twice.
+void finds_interior_minimum() {
+  const Bowl bowl(0.3, 2.0, false);
+  const tune::LearnResult r = tune::learn_minimize(bowl, unit_box());
+  CHECK(r.best.feasible);
+  CHECK_NEAR(r.best.x[0], 0.3, 0, 0.03);  // J within 0.1 % of 1: |g − 0.3| ≤ 0.032
+  CHECK(r.best.objective <= 1.001);
+  CHECK(r.stop == tune::LearnStop::converged);
+  CHECK(r.best.evaluations < 30);
+  CHECK(r.best.evaluations == bowl.evaluations());
+  CHECK(all_distinct(bowl.asked()));
+  CHECK(static_cast<long>(r.best_after.size()) == bowl.evaluations());
+  CHECK(r.best_after.back() == r.best.objective);
+}
+
+// The bowl's centre beyond the cliff: the best is the settled point next to it.
+void stops_at_the_cliff() {
+  const Bowl bowl(0.8, 0.55, false);
+  const tune::LearnResult r = tune::learn_minimize(bowl, unit_box());
+  CHECK(r.best.feasible);
+  CHECK(r.best.x[0] <= 0.55);
+  CHECK_NEAR(r.best.x[0], 0.55, 0, 0.02);
+  CHECK(all_distinct(bowl.asked()));
+  long beyond = 0;
+  for (double g : bowl.asked()) beyond += g > 0.55 ? 1 : 0;
+  // Measured: 9 of 13 runs beyond the cliff (the initial design's among them); without the
+  // settling committee the loop keeps asking there and spends the budget (26 of 30).
+  CHECK(beyond <= 12);
+  CHECK(r.stop != tune::LearnStop::budget);
+}
+
+// A requirement g ≤ 0.2 with the bowl's centre at 0.3: the answer meets it, on it.
+void meets_a_requirement() {
+  const Bowl bowl(0.3, 2.0, true);
+  tune::LearnOptions o = unit_box();
+  o.requirement_bounds = {0.2};
+  const tune::LearnResult r = tune::learn_minimize(bowl, o);
+  CHECK(r.best.feasible);
+  CHECK(r.best.x[0] <= 0.2);
+  CHECK_NEAR(r.best.x[0], 0.2, 0, 0.02);
+  CHECK(r.best.violation == 0);
+}
+
+void budget_and_seed() {
+  const Bowl small(0.3, 2.0, false);
+  tune::LearnOptions o = unit_box();
+  o.budget = 4;
+  const tune::LearnResult r = tune::learn_minimize(small, o);
+  CHECK(r.stop == tune::LearnStop::budget);
+  CHECK(small.evaluations() == 4);
+  // The same seed, the same points in the same order (the committee is fitted on several
+  // threads; its members are placed by index).
+  const Bowl a(0.3, 2.0, false), b(0.3, 2.0, false);
+  (void)tune::learn_minimize(a, unit_box());
+  (void)tune::learn_minimize(b, unit_box());
+  CHECK(a.asked() == b.asked());
+  tune::LearnOptions other = unit_box();
+  other.seed = 2;
+  const Bowl c(0.3, 2.0, false);
+  (void)tune::learn_minimize(c, other);
+  CHECK(c.asked().front() != a.asked().front());
+  tune::LearnOptions bad = unit_box();
+  bad.batch = 0;
+  CHECK_THROWS_WITH(tune::learn_minimize(a, bad), "batch = 0: must be in 1..64");
+  bad = unit_box();
+  bad.budget = 1;
+  CHECK_THROWS_WITH(tune::learn_minimize(a, bad), "budget = 1: must be >= 2");
+  bad = unit_box();
+  bad.initial_points = 40;
+  CHECK_THROWS_WITH(tune::learn_minimize(a, bad), "initial_points = 40: must be in 0..budget");
+}
+
+// A batch of 3 per iteration: still the minimum, still nothing twice.
+void batches() {
+  const Bowl bowl(0.3, 2.0, false);
+  tune::LearnOptions o = unit_box();
+  o.batch = 3;
+  const tune::LearnResult r = tune::learn_minimize(bowl, o);
+  CHECK(r.best.objective <= 1.001);
+  CHECK(all_distinct(bowl.asked()));
+}
+
+// The arm through tune(): the task, against the dense reference.
+void tunes_the_arm() {
+  tune::TuneRequest r;
+  r.task.theta_ref_rad = 8 * M_PI / 180;
+  r.task.payload_mass_kg = 0.3;
+  r.task.gains.kp_V_per_rad = 750;
+  r.task.gains.kd_V_s_per_rad = 150;
+  r.strategy = tune::Strategy::learn;
+  const tune::TuneSummary s = tune::tune(r);
+  const tune::OracleObjective oracle(r.arm, r.task, {"kvc"}, r.law, r.simulation_options());
+  double kvc_star = 0;
+  const double c_star = flextune_test::dense_kvc_optimum(oracle, &kvc_star);
+  CHECK(s.feasible);
+  CHECK(s.objective_oracle <= 1.01 * c_star);
+  CHECK(s.oracle_evaluations <= 30 + 1);
+  CHECK(s.learn.has_value());
+  CHECK(s.stages.size() == 1 && s.stages[0].stage == tune::Stage::learning_loop);
+  // Every run of the loop, and the one that observes every metric for the report.
+  CHECK(s.stages[0].evaluations + 1 == s.oracle_evaluations);
+  CHECK(s.to_json()["strategy"] == "learn");
+  CHECK(s.to_json()["learn"]["stop"] == std::string(tune::learn_stop_name(s.learn->stop)));
+  tune::TuneRequest bad = r;
+  bad.optimizer = tune::Optimizer::bobyqa;
+  CHECK_THROWS_WITH(tune::tune(bad), "the learn strategy chooses its points itself");
+  bad = r;
+  bad.learn_batch = 65;
+  CHECK_THROWS_WITH(tune::tune(bad), "learn_batch = 65");
+}
+
+}  // namespace
+
+int main() {
+  committee_interpolates_and_spreads();
+  finds_interior_minimum();
+  stops_at_the_cliff();
+  meets_a_requirement();
+  budget_and_seed();
+  batches();
+  tunes_the_arm();
+  return flextune_test::report();
+}
