@@ -1,7 +1,12 @@
 # One static library; each module is a folder under flextune/ with its headers and
 # sources side by side. Sources are listed per module so a new file is a visible change.
-set(FLEXTUNE_MODULES plant control sim criterion io util data surrogate tune adaptive
+set(FLEXTUNE_MODULES plant control sim criterion io util archive data surrogate tune adaptive
     CACHE STRING "library modules to build (all, unless working on a subset)")
+# tune archives its oracle runs: a build folder configured before the archive module
+# existed (its cached list lacks it) still gets it.
+if("tune" IN_LIST FLEXTUNE_MODULES AND NOT "archive" IN_LIST FLEXTUNE_MODULES)
+  list(APPEND FLEXTUNE_MODULES archive)
+endif()
 
 set(flextune_sources "")
 foreach(module IN LISTS FLEXTUNE_MODULES)

@@ -1,0 +1,480 @@
+#include <flextune/archive/archive.hpp>
+#include <flextune/archive/bytes.hpp>
+#include <flextune/archive/run_result.hpp>
+#include <flextune/io/atomic_file.hpp>
+#include <flextune/util/fnv1a.hpp>
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+#include <unordered_set>
+
+namespace flextune::archive {
+
+namespace {
+
+constexpr char kFileMagic[8] = {'F', 'T', 'A', 'R', 'C', 'H', 'V', '1'};
+constexpr std::uint32_t kFormatVersion = 1;
+constexpr std::size_t kHeaderBytes = 16;
+constexpr std::uint32_t kRecordMagic = 0x43525446;  // "FTRC"
+constexpr std::size_t kRecordHeaderBytes = 16;
+// No record comes near this (a key and a result are a few hundred bytes); a length
+// beyond it is a corrupt length, not a record to wait for.
+constexpr std::uint32_t kMaxPayloadBytes = 1u << 20;
+
+std::string header_bytes() {
+  ByteWriter w;
+  w.bytes().append(kFileMagic, sizeof kFileMagic);
+  w.u32(kFormatVersion);
+  w.u32(0);
+  return std::move(w.bytes());
+}
+
+std::string framed(std::string_view key, std::string_view result) {
+  ByteWriter payload;
+  payload.text(key);
+  payload.bytes().append(result);
+  ByteWriter w;
+  w.u32(kRecordMagic);
+  w.u32(static_cast<std::uint32_t>(payload.bytes().size()));
+  w.u64(util::fnv1a_64(payload.bytes()));
+  w.bytes().append(payload.bytes());
+  return std::move(w.bytes());
+}
+
+std::uint32_t get_u32(const char* p) {
+  std::uint32_t v = 0;
+  for (int i = 0; i < 4; ++i)
+    v |= static_cast<std::uint32_t>(static_cast<unsigned char>(p[i])) << (8 * i);
+  return v;
+}
+
+std::uint64_t get_u64(const char* p) {
+  return get_u32(p) | (static_cast<std::uint64_t>(get_u32(p + 4)) << 32);
+}
+
+// A whole record at buf[pos], its checksum right and its content a key and a result:
+// its key and result bytes; else nothing.
+struct Parsed {
+  std::string_view key, result;
+  std::size_t size = 0;  ///< framed size
+};
+std::optional<Parsed> record_at(std::string_view buf, std::size_t pos) {
+  if (buf.size() - pos < kRecordHeaderBytes) return std::nullopt;
+  const char* p = buf.data() + pos;
+  if (get_u32(p) != kRecordMagic) return std::nullopt;
+  const std::uint32_t len = get_u32(p + 4);
+  if (len > kMaxPayloadBytes || buf.size() - pos - kRecordHeaderBytes < len) return std::nullopt;
+  const std::string_view payload = buf.substr(pos + kRecordHeaderBytes, len);
+  if (util::fnv1a_64(payload) != get_u64(p + 8)) return std::nullopt;
+  if (payload.size() < 4) return std::nullopt;
+  const std::uint32_t key_len = get_u32(payload.data());
+  if (payload.size() - 4 < key_len) return std::nullopt;
+  Parsed r{payload.substr(4, key_len), payload.substr(4 + key_len), kRecordHeaderBytes + len};
+  try {  // a record that checks but does not decode is not used either
+    (void)RunKey::from_bytes(r.key);
+    (void)result_from_bytes(r.result);
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  return r;
+}
+
+// The next offset after `from` where a valid record starts, or npos.
+std::size_t next_record(std::string_view buf, std::size_t from) {
+  for (std::size_t q = from; q + kRecordHeaderBytes <= buf.size(); ++q) {
+    if (get_u32(buf.data() + q) == kRecordMagic && record_at(buf, q)) return q;
+  }
+  return std::string_view::npos;
+}
+
+std::string read_range(int fd, std::uint64_t from, std::uint64_t to, const std::string& path) {
+  std::string buf(static_cast<std::size_t>(to - from), '\0');
+  std::size_t done = 0;
+  while (done < buf.size()) {
+    const ssize_t n =
+        ::pread(fd, buf.data() + done, buf.size() - done, static_cast<off_t>(from + done));
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0)
+      throw std::runtime_error("cannot read the archive " + path + ": " + std::strerror(errno));
+    if (n == 0) break;  // shrank meanwhile: parse what there is
+    done += static_cast<std::size_t>(n);
+  }
+  buf.resize(done);
+  return buf;
+}
+
+std::uint64_t size_of(int fd) {
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) return 0;
+  return static_cast<std::uint64_t>(st.st_size);
+}
+
+bool same_inode(int fd, const std::filesystem::path& path) {
+  struct stat held {
+  }, named{};
+  return ::fstat(fd, &held) == 0 && ::stat(path.c_str(), &named) == 0 &&
+         held.st_dev == named.st_dev && held.st_ino == named.st_ino;
+}
+
+std::filesystem::path lock_path(const std::filesystem::path& p) {
+  return p.string() + ".lock";
+}
+
+}  // namespace
+
+// The writers' lock: flock(2) on "<archive>.lock", a file that stays (io::FileLock removes
+// its file at every release, which costs a create and an unlink per lock: most of the
+// ~100 us an append took with it, a sixth of a single oracle run). As in io::FileLock, a
+// lock taken on a lock file that was removed meanwhile is dropped and taken again on the
+// file the path names, so that two writers never hold locks on different files.
+class Archive::WriteLock {
+ public:
+  explicit WriteLock(Archive& a) : a_(a) {
+    const std::filesystem::path path = lock_path(a_.options_.path);
+    while (true) {
+      if (a_.lock_fd_ < 0) {
+        a_.lock_fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+        if (a_.lock_fd_ < 0) {
+          throw std::runtime_error("cannot create the archive's lock file " + path.string() + ": " +
+                                   std::strerror(errno));
+        }
+      }
+      int rc = 0;
+      do {
+        rc = ::flock(a_.lock_fd_, LOCK_EX);
+      } while (rc != 0 && errno == EINTR);
+      if (rc != 0) {
+        throw std::runtime_error("cannot lock " + path.string() + ": " + std::strerror(errno));
+      }
+      if (same_inode(a_.lock_fd_, path)) return;
+      ::close(a_.lock_fd_);  // removed or replaced meanwhile: lock the one named now
+      a_.lock_fd_ = -1;
+    }
+  }
+  ~WriteLock() { ::flock(a_.lock_fd_, LOCK_UN); }
+  WriteLock(const WriteLock&) = delete;
+  WriteLock& operator=(const WriteLock&) = delete;
+
+ private:
+  Archive& a_;
+};
+
+void ArchiveOptions::validate() const {
+  if (path.empty()) throw std::invalid_argument("archive: empty path");
+  if (max_bytes < kMinMaxBytes || max_bytes > (1ull << 40)) {
+    throw std::invalid_argument("archive: max_bytes = " + std::to_string(max_bytes) +
+                                ": must be in [" + std::to_string(kMinMaxBytes) + ", 2^40]");
+  }
+}
+
+std::filesystem::path default_archive_path() {
+  std::filesystem::path base;
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg != nullptr && *xdg != '\0') {
+    base = std::filesystem::path(xdg) / "flextune";
+  } else if (const char* home = std::getenv("HOME"); home != nullptr && *home != '\0') {
+    base = std::filesystem::path(home) / ".cache" / "flextune";
+  } else {
+    base = ".flextune-cache";
+  }
+  return base / "archive" / "oracle-runs.ftarc";
+}
+
+std::optional<std::filesystem::path> choose_archive_path(
+    const std::optional<std::filesystem::path>& option, bool disabled) {
+  if (disabled) return std::nullopt;
+  if (option) return option;
+  if (const char* env = std::getenv("FLEXTUNE_ARCHIVE"); env != nullptr && *env != '\0') {
+    if (std::string_view(env) == "off") return std::nullopt;
+    return std::filesystem::path(env);
+  }
+  return default_archive_path();
+}
+
+Archive::Archive(ArchiveOptions options) : options_(std::move(options)) {
+  options_.validate();
+  std::error_code ec;
+  const bool present = std::filesystem::exists(options_.path, ec);
+  if (options_.read_only && !present) return;  // an empty archive, not created
+  if (!options_.read_only) {
+    // The default's folder is ours to make; a path the user gave must have its folder.
+    if (options_.path == default_archive_path()) {
+      std::filesystem::create_directories(options_.path.parent_path(), ec);
+    }
+    const WriteLock lock(*this);
+    if (!std::filesystem::exists(options_.path, ec) ||
+        std::filesystem::file_size(options_.path, ec) == 0) {
+      io::write_file_atomically(options_.path, header_bytes());
+    }
+  }
+  open_file();
+  std::lock_guard<std::mutex> guard(write_mutex_);
+  load_from(kHeaderBytes);
+}
+
+Archive::~Archive() {
+  if (fd_ >= 0) ::close(fd_);
+  if (lock_fd_ >= 0) ::close(lock_fd_);
+}
+
+void Archive::open_file() {
+  const std::string p = options_.path.string();
+  const int fd = ::open(options_.path.c_str(),
+                        (options_.read_only ? O_RDONLY : (O_RDWR | O_APPEND)) | O_CLOEXEC);
+  if (fd < 0)
+    throw std::runtime_error("cannot open the archive " + p + ": " + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw std::invalid_argument(p + " is not a flextune archive (not a regular file)");
+  }
+  const std::string head = read_range(fd, 0, kHeaderBytes, p);
+  if (head.size() < kHeaderBytes || std::memcmp(head.data(), kFileMagic, sizeof kFileMagic) != 0) {
+    ::close(fd);
+    throw std::invalid_argument(p +
+                                " is not a flextune archive (it does not start with 'FTARCHV1'); "
+                                "left as it is: give --archive another path");
+  }
+  if (const std::uint32_t v = get_u32(head.data() + 8); v != kFormatVersion) {
+    ::close(fd);
+    throw std::invalid_argument(p + ": archive format version " + std::to_string(v) +
+                                ", this flextune reads version " + std::to_string(kFormatVersion));
+  }
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = fd;
+}
+
+void Archive::load_from(std::uint64_t offset) {
+  const std::uint64_t size = size_of(fd_);
+  const std::string buf =
+      size > offset ? read_range(fd_, offset, size, options_.path.string()) : std::string();
+  std::vector<Parsed> found;
+  long corrupt = 0;
+  std::size_t pos = 0;
+  while (pos < buf.size()) {
+    if (auto r = record_at(buf, pos)) {
+      found.push_back(*r);
+      pos += r->size;
+      continue;
+    }
+    // Not a whole valid record here: either damage with records after it (skipped and
+    // counted), or the end (a torn last write, or one still being written: parsed again
+    // from here next time).
+    const std::size_t q = next_record(buf, pos + 1);
+    if (q == std::string_view::npos) break;
+    ++corrupt;
+    pos = q;
+  }
+  std::unique_lock<std::shared_mutex> lock(index_mutex_);
+  for (const Parsed& r : found) {
+    auto [it, added] = index_.try_emplace(std::string(r.key));
+    if (added) it->second = Entry{std::string(r.result), next_sequence_++};
+  }
+  corrupt_ += corrupt;
+  loaded_offset_ = offset + pos;
+  torn_ = buf.size() - pos;
+  file_bytes_ = std::max<std::uint64_t>(size, offset + buf.size());
+}
+
+bool Archive::replaced_on_disk() const {
+  return !same_inode(fd_, options_.path);
+}
+
+void Archive::reload() {
+  std::error_code ec;
+  if (!std::filesystem::exists(options_.path, ec)) {
+    io::write_file_atomically(options_.path, header_bytes());  // removed meanwhile
+  }
+  open_file();
+  {
+    std::unique_lock<std::shared_mutex> lock(index_mutex_);
+    index_.clear();
+    corrupt_ = 0;
+    next_sequence_ = 0;
+  }
+  load_from(kHeaderBytes);
+}
+
+void Archive::refresh() {
+  if (fd_ < 0) return;
+  std::lock_guard<std::mutex> guard(write_mutex_);
+  if (!options_.read_only && replaced_on_disk()) {
+    reload();
+  } else {
+    load_from(loaded_offset_);
+  }
+}
+
+void Archive::add_all(const std::vector<std::pair<std::string, sim::SimulationResult>>& runs) {
+  if (options_.read_only) throw std::logic_error("archive opened read-only");
+  if (runs.empty()) return;
+  std::lock_guard<std::mutex> guard(write_mutex_);
+  const WriteLock lock(*this);
+  if (replaced_on_disk()) {
+    reload();
+  } else {
+    load_from(loaded_offset_);  // what the others appended meanwhile
+  }
+  std::string buffer;
+  std::vector<std::pair<const std::string*, std::string>> fresh;  // (key, result bytes)
+  {
+    std::shared_lock<std::shared_mutex> read(index_mutex_);
+    std::unordered_set<std::string_view> batch;
+    for (const auto& [key, result] : runs) {
+      if (index_.count(key) != 0 || !batch.insert(key).second) continue;
+      fresh.emplace_back(&key, result_bytes(result));
+      buffer += framed(key, fresh.back().second);
+    }
+  }
+  if (buffer.empty()) return;
+  if (file_bytes_ + buffer.size() > options_.max_bytes) {
+    compact_and_write(buffer);
+    return;
+  }
+  std::size_t done = 0;
+  while (done < buffer.size()) {
+    const ssize_t n = ::write(fd_, buffer.data() + done, buffer.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      throw std::runtime_error("cannot append to the archive " + options_.path.string() + ": " +
+                               std::strerror(errno));
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (torn_ == 0 && size_of(fd_) == file_bytes_ + buffer.size()) {
+    // Under the lock, after a whole file: these are our records, where we wrote them (no
+    // need to read and check them back).
+    std::unique_lock<std::shared_mutex> index(index_mutex_);
+    for (auto& [key, result] : fresh) {
+      auto [it, added] = index_.try_emplace(*key);
+      if (added) it->second = Entry{std::move(result), next_sequence_++};
+    }
+    file_bytes_ += buffer.size();
+    loaded_offset_ = file_bytes_;
+  } else {
+    load_from(loaded_offset_);
+  }
+}
+
+void Archive::compact_and_write(const std::string& incoming) {
+  // Every valid record of the file as it is (we hold the lock), then the new ones.
+  const std::string old = read_range(fd_, kHeaderBytes, size_of(fd_), options_.path.string());
+  std::vector<Parsed> all;
+  for (std::size_t pos = 0; pos < old.size();) {
+    if (auto r = record_at(old, pos)) {
+      all.push_back(*r);
+      pos += r->size;
+    } else {
+      pos = next_record(old, pos + 1);
+      if (pos == std::string_view::npos) break;
+    }
+  }
+  const std::size_t old_count = all.size();
+  for (std::size_t pos = 0; pos < incoming.size();) {
+    auto r = record_at(incoming, pos);
+    if (!r) throw std::logic_error("archive: a record built here does not parse");
+    all.push_back(*r);
+    pos += r->size;
+  }
+  // The newest distinct runs that fill half the cap.
+  const std::uint64_t target = options_.max_bytes / 2;
+  std::uint64_t total = kHeaderBytes;
+  std::unordered_set<std::string_view> kept_keys;
+  std::vector<std::size_t> kept;
+  for (std::size_t i = all.size(); i-- > 0;) {
+    if (kept_keys.count(all[i].key) != 0) continue;
+    if (total + all[i].size > target) break;
+    total += all[i].size;
+    kept_keys.insert(all[i].key);
+    kept.push_back(i);
+  }
+  std::string content = header_bytes();
+  content.reserve(total);
+  long old_kept = 0;
+  for (auto it = kept.rbegin(); it != kept.rend(); ++it) {
+    content += framed(all[*it].key, all[*it].result);
+    if (*it < old_count) ++old_kept;
+  }
+  long old_distinct = 0;
+  {
+    std::unordered_set<std::string_view> seen;
+    for (std::size_t i = 0; i < old_count; ++i) old_distinct += seen.insert(all[i].key).second;
+  }
+  io::write_file_atomically(options_.path, content);
+  dropped_ += old_distinct - old_kept;
+  reload();
+}
+
+void Archive::clear() {
+  if (options_.read_only) throw std::logic_error("archive opened read-only");
+  std::lock_guard<std::mutex> guard(write_mutex_);
+  const WriteLock lock(*this);
+  io::write_file_atomically(options_.path, header_bytes());
+  reload();
+}
+
+bool Archive::exists() const {
+  return fd_ >= 0;
+}
+
+long Archive::size() const {
+  std::shared_lock<std::shared_mutex> lock(index_mutex_);
+  return static_cast<long>(index_.size());
+}
+
+std::uint64_t Archive::file_bytes() const {
+  std::shared_lock<std::shared_mutex> lock(index_mutex_);
+  return file_bytes_;
+}
+
+long Archive::corrupt_records() const {
+  std::shared_lock<std::shared_mutex> lock(index_mutex_);
+  return corrupt_;
+}
+
+std::uint64_t Archive::torn_tail_bytes() const {
+  std::shared_lock<std::shared_mutex> lock(index_mutex_);
+  return torn_;
+}
+
+long Archive::dropped_by_cap() const {
+  std::shared_lock<std::shared_mutex> lock(index_mutex_);
+  return dropped_;
+}
+
+std::optional<sim::SimulationResult> Archive::find(std::string_view key_bytes) const {
+  std::string result;
+  {
+    std::shared_lock<std::shared_mutex> lock(index_mutex_);
+    // C++20's heterogeneous lookup is not enabled for this map: one copy of the key.
+    const auto it = index_.find(std::string(key_bytes));
+    if (it == index_.end()) return std::nullopt;
+    result = it->second.result;
+  }
+  return result_from_bytes(result);
+}
+
+std::vector<std::pair<RunKey, sim::SimulationResult>> Archive::records() const {
+  std::vector<std::pair<long, std::pair<std::string, std::string>>> raw;
+  {
+    std::shared_lock<std::shared_mutex> lock(index_mutex_);
+    raw.reserve(index_.size());
+    for (const auto& [key, e] : index_) raw.push_back({e.sequence, {key, e.result}});
+  }
+  std::sort(raw.begin(), raw.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<std::pair<RunKey, sim::SimulationResult>> out;
+  out.reserve(raw.size());
+  for (const auto& [seq, kr] : raw) {
+    out.emplace_back(RunKey::from_bytes(kr.first), result_from_bytes(kr.second));
+  }
+  return out;
+}
+
+}  // namespace flextune::archive

@@ -1,0 +1,139 @@
+// The evaluation archive (DESIGN §11, docs/archive.md): every oracle run, keyed by all
+// that determines it (archive/run_key.hpp), kept in one file so that an interrupted
+// study resumes with no run repeated and a later study on the same plant reuses them.
+//
+// The file: a 16-byte header ("FTARCHV1", format version), then records appended one
+// after another, each
+//     u32 magic "FTRC" | u32 payload length | u64 FNV-1a of the payload | payload
+// with the payload the key's bytes (length-prefixed) and the result's. Appending is the
+// only write but for clear() and the cap's compaction, which replace the whole file
+// atomically (io/atomic_file). So a run killed mid-write leaves at worst a torn last
+// record, which the length and checksum reveal and loading ignores; a record whose
+// checksum fails anywhere is skipped (counted in corrupt_records(), never used), and
+// loading resumes at the next record that checks. No fsync: a killed process loses
+// nothing it wrote, a power cut may lose the last records (then torn: ignored).
+//
+// Several processes: every write happens under an exclusive lock on "<path>.lock" (a
+// file that stays; archive.cpp says why not io/file_lock's), one write(2) per batch
+// with O_APPEND; before writing, a process reads
+// what the others appended since it last looked (and reloads the whole file if a
+// compaction replaced it). Lookups read the in-memory index only, so an Archive sees
+// others' runs from when it opened and from each of its own writes on (refresh() for
+// more). Two processes may run one key at once; both records are kept, the first used.
+//
+// The cap (max_bytes, default 64 MiB, ~140 000 runs): a write that would take the file
+// beyond it first compacts it to its newest records filling half the cap (duplicates
+// and corrupt records dropped). The oldest go because the newest are those a running
+// or interrupted study needs; half, so that compaction is rare (its cost, rewriting
+// the file, is spread over the many appends between two). The index lives in memory
+// (about twice the file's size), which is what bounds the cap's default.
+//
+// Thread-safe: lookups share a lock, writes are serialised.
+#pragma once
+
+#include <flextune/archive/run_key.hpp>
+#include <flextune/sim/simulator.hpp>
+
+#include <cstdint>
+#include <filesystem>
+#include <mutex>
+#include <optional>
+#include <shared_mutex>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+namespace flextune::archive {
+
+/// 64 MiB: see the top of this file.
+inline constexpr std::uint64_t kDefaultMaxBytes = 64ull << 20;
+/// The smallest cap accepted: room for a hundred records after a compaction.
+inline constexpr std::uint64_t kMinMaxBytes = 64ull << 10;
+
+struct ArchiveOptions {
+  std::filesystem::path path;
+  std::uint64_t max_bytes = kDefaultMaxBytes;  ///< in [kMinMaxBytes, 2^40]
+  /// true: only read (list, export); a missing file is an empty archive, not created.
+  bool read_only = false;
+  /// Throws std::invalid_argument naming the field, its value and the rule.
+  void validate() const;
+};
+
+/// $XDG_CACHE_HOME/flextune/archive/oracle-runs.ftarc, else under $HOME/.cache, else
+/// ./.flextune-cache: the folder the default surrogate's cache uses.
+std::filesystem::path default_archive_path();
+
+/// Which archive a command uses: none with `disabled` (--no-archive); else `option`
+/// (--archive PATH); else $FLEXTUNE_ARCHIVE ("off" for none, or a path); else
+/// default_archive_path(). The environment variable lets a test suite or a job script
+/// keep every command off the user's archive.
+std::optional<std::filesystem::path> choose_archive_path(
+    const std::optional<std::filesystem::path>& option, bool disabled);
+
+class Archive {
+ public:
+  /// Opens the archive at options.path and loads its index; creates the file (and, for
+  /// default_archive_path(), its folder) when missing unless read_only. Throws
+  /// std::invalid_argument when the file exists but is not an archive (it is left as
+  /// it is), std::runtime_error when it cannot be read or created.
+  explicit Archive(ArchiveOptions options);
+  ~Archive();
+  Archive(const Archive&) = delete;
+  Archive& operator=(const Archive&) = delete;
+
+  /// The stored result of exactly this run (every key byte equal), if any.
+  std::optional<sim::SimulationResult> find(std::string_view key_bytes) const;
+  std::optional<sim::SimulationResult> find(const RunKey& key) const { return find(key.bytes()); }
+  /// Stores runs (key bytes, result), in one write; keys already held are skipped.
+  void add_all(const std::vector<std::pair<std::string, sim::SimulationResult>>& runs);
+  void add(const RunKey& key, const sim::SimulationResult& result) {
+    add_all({{key.bytes(), result}});
+  }
+  /// Reads what other processes appended since this one last read.
+  void refresh();
+  /// Empties the archive (one atomic replace, under the lock).
+  void clear();
+
+  const std::filesystem::path& path() const { return options_.path; }
+  std::uint64_t max_bytes() const { return options_.max_bytes; }
+  bool exists() const;
+  /// Distinct runs held.
+  long size() const;
+  std::uint64_t file_bytes() const;
+  /// Records skipped because their checksum or content failed (never used).
+  long corrupt_records() const;
+  /// Bytes at the end that are not (yet) a whole record: a torn last write.
+  std::uint64_t torn_tail_bytes() const;
+  /// Records dropped by the cap's compactions of this object.
+  long dropped_by_cap() const;
+
+  /// Every run held, oldest first (decoded; for list and export).
+  std::vector<std::pair<RunKey, sim::SimulationResult>> records() const;
+
+ private:
+  struct Entry {
+    std::string result;  ///< result_bytes()
+    long sequence = 0;   ///< position in the file, for records()
+  };
+  void open_file();
+  void load_from(std::uint64_t offset);  // under write_mutex_
+  bool replaced_on_disk() const;
+  void compact_and_write(const std::string& incoming);  // under the file lock
+  void reload();
+
+  class WriteLock;
+  ArchiveOptions options_;
+  int fd_ = -1;
+  int lock_fd_ = -1;                 ///< "<path>.lock", opened at the first write
+  std::uint64_t loaded_offset_ = 0;  ///< bytes parsed into the index
+  std::uint64_t file_bytes_ = 0;
+  long corrupt_ = 0, dropped_ = 0, next_sequence_ = 0;
+  std::uint64_t torn_ = 0;
+  mutable std::shared_mutex index_mutex_;
+  std::mutex write_mutex_;
+  std::unordered_map<std::string, Entry> index_;
+};
+
+}  // namespace flextune::archive
