@@ -92,12 +92,33 @@ std::vector<Evaluation> Objective::evaluate_all(
 }
 
 Evaluation OracleObjective::evaluate(const double* gains) const {
+  return evaluation_of(run(gains));
+}
+
+sim::SimulationResult OracleObjective::run(const double* gains) const {
   count();
   const auto law = control::make_law(law_, gains_at(gains));
-  return evaluation_of(sim::simulate(model_, *law, options_));
+  return sim::simulate(model_, *law, options_);
 }
 
 std::vector<Evaluation> OracleObjective::evaluate_all(
+    const std::vector<std::vector<double>>& points) const {
+  std::vector<Evaluation> out;
+  out.reserve(points.size());
+  for (const auto& r : run_all(points)) out.push_back(evaluation_of(r));
+  return out;
+}
+
+archive::RunKey OracleObjective::run_key(const double* gains, bool all_metrics) const {
+  archive::RunKey k;
+  k.arm = model_.params;  // the task's payload is in it
+  k.law = law_;
+  k.gains = gains_at(gains);
+  k.options = all_metrics ? all_metrics_options() : options_;
+  return k;
+}
+
+std::vector<sim::SimulationResult> OracleObjective::run_all(
     const std::vector<std::vector<double>>& points) const {
   std::vector<std::unique_ptr<control::ControlLaw>> laws;
   std::vector<sim::SimulationTask> tasks;
@@ -109,14 +130,9 @@ std::vector<Evaluation> OracleObjective::evaluate_all(
     laws.push_back(control::make_law(law_, gains_at(x.data())));
     tasks.push_back({&model_, laws.back().get(), options_});
   }
-  const std::vector<sim::SimulationResult> runs = sim::simulate_batch(tasks, sim::BatchOptions{0});
-  std::vector<Evaluation> out;
-  out.reserve(runs.size());
-  for (const auto& r : runs) {
-    count();
-    out.push_back(evaluation_of(r));
-  }
-  return out;
+  std::vector<sim::SimulationResult> runs = sim::simulate_batch(tasks, sim::BatchOptions{0});
+  for (std::size_t i = 0; i < runs.size(); ++i) count();
+  return runs;
 }
 
 Evaluation OracleObjective::evaluation_of(const sim::SimulationResult& r) const {
@@ -151,12 +167,16 @@ Evaluation OracleObjective::evaluation_of(const sim::SimulationResult& r) const 
   return e;
 }
 
-sim::SimulationResult OracleObjective::simulate_all_metrics(const double* gains) const {
-  count();
+sim::SimulationOptions OracleObjective::all_metrics_options() const {
   sim::SimulationOptions o = options_;
   sim::enable_metrics(o, sim::all_metrics());
+  return o;
+}
+
+sim::SimulationResult OracleObjective::simulate_all_metrics(const double* gains) const {
+  count();
   const auto law = control::make_law(law_, gains_at(gains));
-  return sim::simulate(model_, *law, o);
+  return sim::simulate(model_, *law, all_metrics_options());
 }
 
 namespace {

@@ -3,6 +3,7 @@
 // network, with its exact gradient). A user adds their own by deriving from Objective.
 #pragma once
 
+#include <flextune/archive/run_key.hpp>
 #include <flextune/control/law.hpp>
 #include <flextune/plant/arm.hpp>
 #include <flextune/sim/metric.hpp>
@@ -102,9 +103,20 @@ class OracleObjective final : public Objective {
   /// One run at the gains with every DESIGN §9 metric observed (for the report).
   sim::SimulationResult simulate_all_metrics(const double* gains) const;
 
+  // The pieces evaluate() is made of, for a decorator that keeps the runs
+  // (ArchivedObjective): each run counted as an evaluation, as evaluate() counts it.
+  /// The simulator's run at the gains (evaluate() is evaluation_of(run(gains))).
+  sim::SimulationResult run(const double* gains) const;
+  /// The runs at several points, through the batch oracle, bit for bit run() at each.
+  std::vector<sim::SimulationResult> run_all(const std::vector<std::vector<double>>& points) const;
+  /// The Evaluation this objective makes of a run at its options.
+  Evaluation evaluation_of(const sim::SimulationResult& r) const;
+  /// Everything that determines run(gains) (or, with all_metrics, simulate_all_metrics).
+  archive::RunKey run_key(const double* gains, bool all_metrics = false) const;
+
  private:
   control::Gains gains_at(const double* gains) const;
-  Evaluation evaluation_of(const sim::SimulationResult& r) const;
+  sim::SimulationOptions all_metrics_options() const;
   plant::ArmModel model_;
   Task task_;
   std::string law_;

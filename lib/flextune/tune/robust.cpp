@@ -986,6 +986,7 @@ class RobustTuning {
     }
     if (!t.stages.empty()) t.termination = t.stages.back().termination;
     t.oracle_evaluations = oracle_runs();
+    t.oracle_runs = t.oracle_evaluations;  // robust tuning does not use the archive (yet)
     t.surrogate_evaluations = surrogate_evaluations_;
   }
 

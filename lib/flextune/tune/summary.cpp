@@ -61,6 +61,11 @@ void cost_lines(const TuneSummary& s, std::ostringstream& out) {
   out << "stages: " << s.stages_text() << "\n";
   out << "termination: " << termination_description(s.termination) << "\n";
   for (const auto& n : s.notes) out << "note: " << n << "\n";
+  // Last, so that the lines above read as they do without an archive.
+  if (s.archive_hits > 0) {
+    out << "archive: " << s.archive_hits << " of the " << s.oracle_evaluations
+        << " oracle evaluations read from the archive, " << s.oracle_runs << " run\n";
+  }
 }
 
 }  // namespace
@@ -171,6 +176,8 @@ nlohmann::json TuneSummary::to_json() const {
   j["metrics"] = m;
   j["at_bound"] = at_bound;
   j["oracle_evaluations"] = oracle_evaluations;
+  j["oracle_runs"] = oracle_runs;
+  j["archive_hits"] = archive_hits;
   j["surrogate_evaluations"] = surrogate_evaluations;
   j["wall_time_s"] = wall_time_s;
   j["strategy"] = std::string(strategy_name(strategy));

@@ -1,5 +1,6 @@
 // tune(): the stages of each strategy (the top of tune.hpp), verification and the report.
 #include <flextune/surrogate/model_use.hpp>
+#include <flextune/tune/archived_objective.hpp>
 #include <flextune/tune/refinement.hpp>
 #include <flextune/tune/tune.hpp>
 #include <flextune/util/joined.hpp>
@@ -110,7 +111,12 @@ class Tuning {
     } else {
       custom_ = std::make_unique<RequirementView>(*request_.custom_oracle, requirement_names_);
     }
-    oracle_ = builtin_ ? static_cast<const Objective*>(builtin_.get()) : custom_.get();
+    if (builtin_ && request_.archive != nullptr) {
+      archived_ = std::make_unique<ArchivedObjective>(*builtin_, *request_.archive);
+    }
+    oracle_ = archived_  ? static_cast<const Objective*>(archived_.get())
+              : builtin_ ? static_cast<const Objective*>(builtin_.get())
+                         : custom_.get();
 
     // The network only for the strategies that use it (an oracle run has no domain limit).
     if (!uses_surrogate(request_.strategy)) return;
@@ -316,6 +322,8 @@ class Tuning {
     if (s.settled) name_gains_at_bounds(best.x);
     if (builtin_) add_metrics(best.x);
     s.oracle_evaluations = oracle_->evaluations();
+    s.oracle_runs = archived_ ? archived_->oracle_runs() : s.oracle_evaluations;
+    s.archive_hits = archived_ ? archived_->archive_hits() : 0;
     s.surrogate_evaluations = surrogate_ ? surrogate_->evaluations() : 0;
   }
 
@@ -340,7 +348,8 @@ class Tuning {
 
   // Every metric at the answer, for the report (one more run of the built-in oracle).
   void add_metrics(const std::vector<double>& x) {
-    const sim::SimulationResult all = builtin_->simulate_all_metrics(x.data());
+    const sim::SimulationResult all = archived_ ? archived_->simulate_all_metrics(x.data())
+                                                : builtin_->simulate_all_metrics(x.data());
     for (sim::Metric m : sim::all_metrics()) {
       // A requirement's metric is shown as the run that decided it had it: the extra
       // quadratures of this run change the integrator's steps and so the last digits.
@@ -359,6 +368,7 @@ class Tuning {
   std::vector<double> bounds_;
   std::unique_ptr<OracleObjective> builtin_;
   std::unique_ptr<RequirementView> custom_;
+  std::unique_ptr<ArchivedObjective> archived_;  ///< builtin_ through request_.archive
   const Objective* oracle_ = nullptr;
   std::unique_ptr<SurrogateObjective> surrogate_;
   MinimizeOptions base_, sweep_options_;

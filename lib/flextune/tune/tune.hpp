@@ -17,6 +17,7 @@
 // settles, is infeasible, never "good".
 #pragma once
 
+#include <flextune/archive/archive.hpp>
 #include <flextune/plant/arm.hpp>
 #include <flextune/surrogate/model.hpp>
 #include <flextune/surrogate/model_use.hpp>
@@ -149,6 +150,11 @@ struct TuneRequest {
   /// input per tuned gain (the task's inputs, theta_ref_deg and so on, only if it has them;
   /// tests/tune/test_custom_surrogate.cpp is an example).
   const Objective* custom_oracle = nullptr;
+  /// The evaluation archive (docs/archive.md): every run of the built-in oracle is looked
+  /// up there first and stored there when new (tune/archived_objective.hpp). nullptr: no
+  /// archive (the library never opens one of its own; the command line opens the default).
+  /// A custom oracle is not archived: what determines its runs is not known here.
+  archive::Archive* archive = nullptr;
 
   /// Throws std::invalid_argument naming the field and its value (everything but the
   /// model, which tune() requires for the surrogate strategies).
@@ -250,6 +256,9 @@ struct TuneSummary {
   /// (logarithmic for Kvc, see kvc_log_offset; linear for the sweep).
   std::vector<std::string> at_bound;
   long oracle_evaluations = 0, surrogate_evaluations = 0;
+  /// Of oracle_evaluations: the runs actually simulated, and those the archive answered
+  /// (TuneRequest::archive; without one, oracle_runs = oracle_evaluations, no hits).
+  long oracle_runs = 0, archive_hits = 0;
   double wall_time_s = 0;
   Strategy strategy = Strategy::surrogate_then_oracle;
   /// The searches that ran, in order. oracle_evaluations is the sum over the oracle
