@@ -1,3 +1,23 @@
+# Every test runs with the evaluation archive off (FLEXTUNE_ARCHIVE=off, docs/archive.md):
+# without it, the commands would share one archive in the cache folder, and a test's
+# figures (oracle runs, archive hits) would depend on which tests ran before it. A test
+# of the archive names its own file with --archive, which the variable does not override.
+# The variable is appended at the end of each test folder's processing (deferred), so
+# that a test's own ENVIRONMENT, set after it was added, does not drop it.
+function(flextune_archive_off_in_this_folder)
+  get_property(tests DIRECTORY PROPERTY TESTS)
+  foreach(t IN LISTS tests)
+    set_property(TEST ${t} APPEND PROPERTY ENVIRONMENT "FLEXTUNE_ARCHIVE=off")
+  endforeach()
+endfunction()
+macro(flextune_schedule_archive_off)
+  get_property(scheduled DIRECTORY PROPERTY flextune_archive_off_scheduled)
+  if(NOT scheduled)
+    set_property(DIRECTORY PROPERTY flextune_archive_off_scheduled TRUE)
+    cmake_language(DEFER CALL flextune_archive_off_in_this_folder)
+  endif()
+endmacro()
+
 # Plain test executables (no framework): each returns non-zero when a CHECK fails.
 # flextune_add_test(<name> <label> <source>...) builds tests/<module>/<source> and
 # registers it with ctest under that label (unit or integration).
@@ -8,6 +28,7 @@ function(flextune_add_test name label)
   target_link_libraries(${name} PRIVATE flextune::flextune)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES LABELS ${label} TIMEOUT 300)
+  flextune_schedule_archive_off()
 endfunction()
 
 # flextune_add_cli_test(<name> <label> <regex> <args>...): runs the CLI; passes when
@@ -17,6 +38,7 @@ function(flextune_add_cli_test name label regex)
   add_test(NAME ${name} COMMAND ${FLEXTUNE_CLI} ${ARGN})
   set_tests_properties(${name} PROPERTIES LABELS ${label} TIMEOUT 300
     PASS_REGULAR_EXPRESSION "${regex}")
+  flextune_schedule_archive_off()
 endfunction()
 # Same, and additionally requires a non-zero exit (ctest cannot combine WILL_FAIL with a
 # regex, so a small wrapper checks both).
@@ -28,6 +50,7 @@ function(flextune_add_cli_failure_test_code name label code regex)
             -DEXIT_CODE=${code} -DWORKDIR=${CMAKE_CURRENT_BINARY_DIR}
             -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
   set_tests_properties(${name} PROPERTIES LABELS ${label} TIMEOUT 120)
+  flextune_schedule_archive_off()
 endfunction()
 # Bad input: exit code 2.
 function(flextune_add_cli_failure_test name label regex)

@@ -27,6 +27,7 @@ struct ScheduleCliOptions {
   double theta_ref_deg = 0, payload_kg = 0;
   bool json = false;
   bool allow_model_mismatch = false;
+  ArchiveCliOptions archive;
 };
 
 int run_build(const ScheduleCliOptions& o) {
@@ -73,6 +74,8 @@ int run_build(const ScheduleCliOptions& o) {
     }
     request.model = &model;  // tune() checks it was made for this study's oracle
   }
+  const auto archive = open_archive(o.archive);  // every point's oracle runs
+  request.archive = archive.get();
   tune::ScheduleOptions options;
   options.threads = o.threads;
   if (terminal) {
@@ -200,6 +203,7 @@ void add_schedule_command(CLI::App& app) {
       cmd->add_option("--payload-kg", o->payload_kg, "with --evaluate: the task's payload (kg)")
           ->check(finite_number());
   cmd->add_flag("--json", o->json, "print one JSON object");
+  add_archive_options(*cmd, o->archive);
   cmd->callback([o, study, grid, out, csv, plot, model, allow, threads, evaluate, theta, payload] {
     int code = 0;
     if (evaluate->count() > 0) {
@@ -208,6 +212,11 @@ void add_schedule_command(CLI::App& app) {
           throw std::invalid_argument(option->get_name() +
                                       ": not with --evaluate (it reads a schedule already built)");
         }
+      }
+      if (!o->archive.path.empty() || o->archive.disabled) {
+        throw std::invalid_argument(
+            std::string(o->archive.disabled ? "--no-archive" : "--archive") +
+            ": not with --evaluate (it runs no simulation)");
       }
       for (const CLI::Option* option : {theta, payload}) {
         if (option->count() == 0) {

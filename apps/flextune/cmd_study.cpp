@@ -99,6 +99,8 @@ int run_tune_study(const TuneStudyOptions& o) {
     }
     request.model = &model;  // tune() checks it was made for this study's oracle
   }
+  const auto archive = open_archive(o.archive);  // the nominal tunings' oracle runs
+  request.archive = archive.get();
   if (!study.uncertainty.empty()) return run_robust_study(o, study);
   const tune::TuneSummary summary =
       in_study_terms(o.study_path, [&] { return tune::tune(request); });

@@ -6,6 +6,7 @@
 #include <flextune/io/atomic_file.hpp>
 #include <flextune/io/json_file.hpp>
 #include <flextune/io/plot.hpp>
+#include <flextune/tune/archived_objective.hpp>
 #include <flextune/tune/objective.hpp>
 #include <flextune/util/number_text.hpp>
 
@@ -14,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 namespace flextune::cli {
 namespace {
@@ -27,6 +29,7 @@ struct SweepOptions {
   bool json = false;
   bool allow_model_mismatch = false;
   std::string integrator = "dop853";
+  ArchiveCliOptions archive;
 };
 
 int run_sweep(const SweepOptions& o) {
@@ -76,7 +79,13 @@ int run_sweep(const SweepOptions& o) {
   // The whole grid at once: the batch oracle's lanes, on every core.
   std::vector<std::vector<double>> points;
   for (double k : grid) points.push_back({k});
-  const std::vector<tune::Evaluation> runs = oracle.evaluate_all(points);
+  // Through the archive when there is one: only the grid points it lacks are simulated.
+  const auto archive = open_archive(o.archive);
+  std::optional<tune::ArchivedObjective> archived;
+  if (archive) archived.emplace(oracle, *archive);
+  const std::vector<tune::Evaluation> runs =
+      archived ? archived->evaluate_all(points) : oracle.evaluate_all(points);
+  const long hits = archived ? archived->archive_hits() : 0;
   for (int i = 0; i < o.points; ++i) c_oracle[i] = runs[i].objective;
   const double oracle_s = std::chrono::duration<double>(clock::now() - t0).count();
 
@@ -99,7 +108,8 @@ int run_sweep(const SweepOptions& o) {
         "$sweep using 1:3 with lines lw 2 dt 2 title 'network'\n";
     io::render_plot(p);
   }
-  const double speedup = network_s > 0 ? oracle_s / network_s : INFINITY;
+  // A grid read (partly) from the archive did not time the simulator: no speed-up then.
+  const double speedup = hits > 0 ? NAN : network_s > 0 ? oracle_s / network_s : INFINITY;
   if (o.json) {
     nlohmann::json j;
     j["kvc_grid"] = grid;
@@ -109,13 +119,20 @@ int run_sweep(const SweepOptions& o) {
     j["criterion_surrogate"] = c_network;
     j["oracle_wall_time_s"] = oracle_s;
     j["surrogate_wall_time_s"] = network_s;
-    j["speedup"] = speedup;
+    j["speedup"] = io::json_number(speedup);
+    j["oracle_runs"] = archived ? archived->oracle_runs() : static_cast<long>(points.size());
+    j["archive_hits"] = hits;
     print_json(j);
   } else {
     std::printf("%14s %14s %14s\n", "Kvc", "C simulator", "C network");
     for (int i = 0; i < o.points; ++i)
       std::printf("%14g %14.6g %14.6g\n", grid[i], c_oracle[i], c_network[i]);
-    std::printf("simulator %.4f s, network %.6f s: %.0fx faster\n", oracle_s, network_s, speedup);
+    if (hits > 0) {
+      std::printf("simulator %.4f s (%ld of %zu points read from the archive), network %.6f s\n",
+                  oracle_s, hits, points.size(), network_s);
+    } else {
+      std::printf("simulator %.4f s, network %.6f s: %.0fx faster\n", oracle_s, network_s, speedup);
+    }
   }
   return 0;
 }
@@ -146,6 +163,7 @@ void add_sweep_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--plot", o->plot_path, "plot (chapter Fig. 16), .png or .svg");
   cmd->add_flag("--json", o->json, "print one JSON object");
+  add_archive_options(*cmd, o->archive);
   cmd->callback([o] { run_sweep(*o); });
 }
 

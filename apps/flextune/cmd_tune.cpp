@@ -30,6 +30,7 @@ struct TuneCliOptions {
   bool json = false;
   bool allow_model_mismatch = false;
   std::string study_path;
+  ArchiveCliOptions archive;
 };
 
 // The one-gain options and the study key that takes their place: with --study, the file
@@ -96,6 +97,8 @@ int run_tune(const TuneCliOptions& o) {
     model = load_or_build_model(o.model_path, arm, o.allow_model_mismatch);
     request.model = &model;
   }
+  const auto archive = open_archive(o.archive);
+  request.archive = archive.get();
   const tune::TuneSummary r = tune::tune(request);
 
   if (o.json) {
@@ -185,6 +188,7 @@ void add_tune_command(CLI::App& app) {
                   "responses with Kvc = 0, tuned and too large; with --study, tuned and untuned "
                   "with the requirement bounds");
   cmd->add_flag("--json", o->json, "print one JSON object");
+  add_archive_options(*cmd, o->archive);
   CLI::Option* study = cmd->add_option(
       "--study", o->study_path,
       "a study file (JSON: gains, objective, requirements, ...; flextune study --template)");
@@ -198,8 +202,8 @@ void add_tune_command(CLI::App& app) {
                                       "')");
         }
       }
-      const int code = run_tune_study(
-          {o->study_path, o->model_path, o->plot_path, o->json, o->allow_model_mismatch});
+      const int code = run_tune_study({o->study_path, o->model_path, o->plot_path, o->json,
+                                       o->allow_model_mismatch, o->archive});
       if (code != 0) throw CLI::RuntimeError(code);
       return;
     }

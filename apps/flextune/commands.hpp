@@ -2,6 +2,8 @@
 // Commands are thin: they parse options, call the library, and print or write results.
 #pragma once
 
+#include "cli_archive.hpp"
+
 #include <CLI/CLI.hpp>
 
 #include <string>
@@ -21,12 +23,14 @@ void add_check_command(CLI::App& app);
 void add_study_command(CLI::App& app);
 void add_merge_command(CLI::App& app);
 void add_schedule_command(CLI::App& app);
+void add_archive_command(CLI::App& app);
 
 /// `tune --study`: the options that go with a study file (the rest is the file's).
 struct TuneStudyOptions {
   std::string study_path, model_path, plot_path;
   bool json = false;
   bool allow_model_mismatch = false;
+  ArchiveCliOptions archive;  ///< --archive, --no-archive
 };
 /// Tunes the study (cmd_study.cpp): prints TuneSummary::full_report() or, with json,
 /// to_json(); plots after printing. Returns 0 when feasible, 3 when not (the violated

@@ -129,6 +129,7 @@ int main(int argc, char** argv) {
   flextune::cli::add_study_command(app);
   flextune::cli::add_merge_command(app);
   flextune::cli::add_schedule_command(app);
+  flextune::cli::add_archive_command(app);
   flextune::cli::refuse_empty_output_names(app);
   flextune::cli::refuse_empty_values(app);
   if (const std::optional<int> code = check_command_line(app, argc, argv)) return *code;

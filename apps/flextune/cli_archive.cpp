@@ -1,0 +1,52 @@
+#include "cli_archive.hpp"
+
+#include <cstdio>
+#include <stdexcept>
+
+namespace flextune::cli {
+
+void add_archive_options(CLI::App& cmd, ArchiveCliOptions& o) {
+  CLI::Option* path = cmd.add_option(
+      "--archive", o.path,
+      "evaluation archive file (default: $FLEXTUNE_ARCHIVE, else "
+      "$XDG_CACHE_HOME/flextune/archive/oracle-runs.ftarc): oracle runs held there are not "
+      "run again, new ones are added");
+  CLI::Option* off =
+      cmd.add_flag("--no-archive", o.disabled, "run every oracle evaluation; store none");
+  path->excludes(off);
+}
+
+void report_archive_damage(const archive::Archive& a) {
+  if (a.corrupt_records() > 0) {
+    std::fprintf(stderr,
+                 "flextune: archive %s: %ld corrupt record(s) skipped (checksum or content "
+                 "wrong; never used)\n",
+                 a.path().c_str(), a.corrupt_records());
+  }
+  if (a.torn_tail_bytes() > 0) {
+    std::fprintf(stderr,
+                 "flextune: archive %s: %llu bytes at the end are not a whole record (a write "
+                 "cut short); ignored\n",
+                 a.path().c_str(), static_cast<unsigned long long>(a.torn_tail_bytes()));
+  }
+}
+
+std::unique_ptr<archive::Archive> open_archive(const ArchiveCliOptions& o) {
+  const auto path = archive::choose_archive_path(
+      o.path.empty() ? std::nullopt : std::optional<std::filesystem::path>(o.path), o.disabled);
+  if (!path) return nullptr;
+  archive::ArchiveOptions options;
+  options.path = *path;
+  std::unique_ptr<archive::Archive> a;
+  try {
+    a = std::make_unique<archive::Archive>(options);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument("--archive: " + std::string(e.what()));
+  } catch (const std::exception& e) {
+    throw std::runtime_error("--archive: " + std::string(e.what()));
+  }
+  report_archive_damage(*a);
+  return a;
+}
+
+}  // namespace flextune::cli

@@ -1,0 +1,29 @@
+// --archive PATH and --no-archive, for the commands whose oracle runs go to the
+// evaluation archive (docs/archive.md): tune (and tune --study), schedule, sweep.
+#pragma once
+
+#include <flextune/archive/archive.hpp>
+
+#include <CLI/CLI.hpp>
+
+#include <memory>
+#include <string>
+
+namespace flextune::cli {
+
+struct ArchiveCliOptions {
+  std::string path;       ///< --archive; empty: $FLEXTUNE_ARCHIVE, else the default
+  bool disabled = false;  ///< --no-archive
+};
+void add_archive_options(CLI::App& cmd, ArchiveCliOptions& options);
+
+/// The archive the options choose (archive::choose_archive_path), opened; nullptr for none.
+/// A corrupt record skipped is reported on stderr (the rest is used). Throws as
+/// archive::Archive does (std::invalid_argument, exit code 2, for a file that is not an
+/// archive, naming the option; std::runtime_error, 1, for one that cannot be read).
+std::unique_ptr<archive::Archive> open_archive(const ArchiveCliOptions& options);
+
+/// stderr notes of what the archive skipped: corrupt records, a torn tail.
+void report_archive_damage(const archive::Archive& archive);
+
+}  // namespace flextune::cli

@@ -1,0 +1,56 @@
+# The evaluation archive (lib/flextune/archive, docs/archive.md).
+set(work ${CMAKE_CURRENT_BINARY_DIR})
+set(data ${CMAKE_CURRENT_SOURCE_DIR}/data)
+
+flextune_add_test(test_archive unit test_archive.cpp)
+set_property(TEST test_archive APPEND PROPERTY LABELS archive)
+
+# Helpers of the scripts below (not tests themselves).
+add_executable(archive_tool archive_tool.cpp)
+add_executable(kill_when_archived kill_when_archived.cpp)
+foreach(t archive_tool kill_when_archived)
+  target_compile_options(${t} PRIVATE -Wall -Wextra)
+  target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_link_libraries(${t} PRIVATE flextune::flextune)
+endforeach()
+
+# flextune_add_archive_script(<name> <script> [-Dvar=value...]): a CMake -P script here.
+function(flextune_add_archive_script name script)
+  add_test(NAME ${name}
+    COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:archive_tool>
+            -DKILLER=$<TARGET_FILE:kill_when_archived> -DCLI=${FLEXTUNE_CLI} -DWORK=${work}
+            ${ARGN} -P ${CMAKE_CURRENT_SOURCE_DIR}/${script})
+  set_tests_properties(${name} PROPERTIES LABELS "integration;archive" TIMEOUT 300)
+  flextune_schedule_archive_off()
+endfunction()
+flextune_add_archive_script(archive_round_trip archive_round_trip.cmake)
+flextune_add_archive_script(archive_concurrent archive_concurrent.cmake)
+flextune_add_archive_script(archive_cli archive_cli.cmake)
+flextune_add_archive_script(archive_kill_resume archive_kill_resume.cmake)
+
+# Bad input to `flextune archive`: exit code 2, naming the option, the value and the rule.
+flextune_add_cli_failure_test(archive_unknown_action unit
+  "archive: unknown action 'purge' \\(actions: list, export, clear\\)" archive purge)
+flextune_add_cli_failure_test(archive_export_needs_out unit
+  "archive export: --out file.csv is required" archive export --archive ${work}/none.ftarc)
+flextune_add_cli_failure_test(archive_out_not_export unit
+  "--out applies to 'archive export' only" archive list --out ${work}/x.csv)
+flextune_add_cli_failure_test(archive_export_missing unit
+  "--archive: no archive at .*missing.ftarc \\(nothing to export\\)"
+  archive export --archive ${work}/missing.ftarc --out ${work}/never.csv)
+flextune_add_cli_failure_test(archive_not_an_archive unit
+  "--archive: .*not_an_archive.json is not a flextune archive"
+  archive list --archive ${data}/not_an_archive.json)
+flextune_add_cli_failure_test(archive_tune_not_an_archive unit
+  "--archive: .*not_an_archive.json is not a flextune archive"
+  tune --strategy oracle --archive ${data}/not_an_archive.json)
+flextune_add_cli_failure_test(archive_both_options unit "--archive excludes --no-archive"
+  tune --strategy oracle --archive ${work}/x.ftarc --no-archive)
+flextune_add_cli_test(archive_list_missing unit
+  "archive: .*nothing_here.ftarc \\(no such file yet\\)\nrecords: 0"
+  archive list --archive ${work}/nothing_here.ftarc)
+foreach(t archive_unknown_action archive_export_needs_out archive_out_not_export
+    archive_export_missing archive_not_an_archive archive_tune_not_an_archive
+    archive_both_options archive_list_missing)
+  set_property(TEST ${t} APPEND PROPERTY LABELS archive)
+endforeach()

@@ -1,0 +1,291 @@
+// The archive in one process: the key's exactness, damage (a torn tail, a corrupt record)
+// skipped and the rest used, the cap, clear, refusals; ArchivedObjective against the
+// oracle it wraps. (Across processes: archive_round_trip.cmake, archive_concurrent.cmake.)
+#include "check.hpp"
+
+#include <flextune/archive/archive.hpp>
+#include <flextune/archive/report.hpp>
+#include <flextune/tune/archived_objective.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+using namespace flextune;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path fresh(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("flextune_test_archive_" + name + "_" +
+                                                  std::to_string(::getpid()) + ".ftarc");
+  fs::remove(p);
+  return p;
+}
+
+archive::ArchiveOptions at(const fs::path& p, std::uint64_t cap = archive::kDefaultMaxBytes) {
+  archive::ArchiveOptions o;
+  o.path = p;
+  o.max_bytes = cap;
+  return o;
+}
+
+archive::RunKey key(int i) {
+  archive::RunKey k;
+  k.gains.kvc_V_s_per_m2 = 1000.0 * i + 0.1;
+  return k;
+}
+
+sim::SimulationResult result(int i) {
+  sim::SimulationResult r;
+  r.stable = r.settled = true;
+  r.reason = "completed";
+  r.criteria.criterion = 1e-4 + 1e-7 * i;
+  return r;
+}
+
+double next_up(double v) {
+  return std::nextafter(v, INFINITY);
+}
+
+std::string read_all(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+void write_all(const fs::path& p, const std::string& s) {
+  std::ofstream(p, std::ios::binary | std::ios::trunc) << s;
+}
+
+void test_key_is_exact() {
+  const archive::RunKey base = key(1);
+  CHECK(archive::RunKey::from_bytes(base.bytes()).bytes() == base.bytes());
+  // One last bit anywhere is another run.
+  auto differs = [&](auto change) {
+    archive::RunKey k = base;
+    change(k);
+    return k.bytes() != base.bytes();
+  };
+  CHECK(differs([](archive::RunKey& k) { k.gains.kp_V_per_rad = next_up(k.gains.kp_V_per_rad); }));
+  CHECK(differs(
+      [](archive::RunKey& k) { k.gains.kvc_V_s_per_m2 = next_up(k.gains.kvc_V_s_per_m2); }));
+  CHECK(differs(
+      [](archive::RunKey& k) { k.arm.hub_inertia_kg_m2 = next_up(k.arm.hub_inertia_kg_m2); }));
+  CHECK(
+      differs([](archive::RunKey& k) { k.arm.payload_mass_kg = next_up(k.arm.payload_mass_kg); }));
+  CHECK(differs([](archive::RunKey& k) { k.arm.modes = 3; }));
+  CHECK(differs([](archive::RunKey& k) { k.law = "pd"; }));
+  CHECK(differs(
+      [](archive::RunKey& k) { k.options.theta_ref_rad = next_up(k.options.theta_ref_rad); }));
+  CHECK(differs([](archive::RunKey& k) { k.options.t_final_s = 5; }));
+  CHECK(differs([](archive::RunKey& k) { k.options.max_abs_command_V = 300; }));
+  CHECK(differs([](archive::RunKey& k) { k.options.time_domain_metrics = true; }));
+  CHECK(differs(
+      [](archive::RunKey& k) { k.options.secondary_criteria = !k.options.secondary_criteria; }));
+  CHECK(differs([](archive::RunKey& k) { k.options.integrator.method = ode::Method::arkode_erk; }));
+  CHECK(differs([](archive::RunKey& k) { k.options.integrator.relative_tolerance = 1e-6; }));
+  CHECK(differs([](archive::RunKey& k) { k.options.initial_positions = {0.1, 0, 0}; }));
+  CHECK(differs([](archive::RunKey& k) { k.oracle_revision += 1; }));
+  archive::RunKey plus = base, minus = base;
+  plus.gains.kvc_V_s_per_m2 = 0.0;
+  minus.gains.kvc_V_s_per_m2 = -0.0;
+  CHECK(plus.bytes() != minus.bytes());  // bit patterns, not values
+  archive::RunKey traj = base;
+  traj.options.sample_interval_s = 1e-3;
+  CHECK(!traj.archivable());
+  CHECK_THROWS(traj.bytes(), std::invalid_argument);
+}
+
+void test_lookup_and_partial_key() {
+  const fs::path p = fresh("lookup");
+  {
+    archive::Archive a(at(p));
+    a.add(key(1), result(1));
+    archive::RunKey near = key(1);
+    near.gains.kvc_V_s_per_m2 = next_up(near.gains.kvc_V_s_per_m2);
+    CHECK(!a.find(near).has_value());
+    archive::RunKey other_plant = key(1);
+    other_plant.arm.flexural_rigidity_N_m2 = next_up(other_plant.arm.flexural_rigidity_N_m2);
+    CHECK(!a.find(other_plant).has_value());
+    // A prefix of a key is not a key: only complete keys match.
+    const std::string bytes = key(1).bytes();
+    CHECK(!a.find(std::string_view(bytes).substr(0, bytes.size() - 1)).has_value());
+    CHECK(a.find(key(1)).has_value());
+  }
+  fs::remove(p);
+}
+
+void test_torn_tail_and_corrupt_record() {
+  const fs::path p = fresh("damage");
+  {
+    archive::Archive a(at(p));
+    for (int i = 0; i < 5; ++i) a.add(key(i), result(i));
+  }
+  const std::string whole = read_all(p);
+  // A torn last record: the first four are used, the tail ignored and reported.
+  write_all(p, whole.substr(0, whole.size() - 7));
+  {
+    archive::Archive a(at(p));
+    CHECK(a.size() == 4);
+    CHECK(a.find(key(3)).has_value());
+    CHECK(!a.find(key(4)).has_value());
+    CHECK(a.torn_tail_bytes() > 0);
+    CHECK(a.corrupt_records() == 0);
+    // A write after the torn tail: the new record is used, now and after reopening.
+    a.add(key(9), result(9));
+    CHECK(a.find(key(9)).has_value());
+  }
+  {
+    archive::Archive a(at(p));
+    CHECK(a.find(key(9)).has_value());
+    CHECK(a.size() == 5);
+    CHECK(a.corrupt_records() == 1);  // the torn record, now followed by another
+  }
+  // A byte flipped inside the third record: skipped and reported, never used; the rest
+  // used.
+  std::string damaged = whole;
+  const std::size_t record = (whole.size() - 16) / 5;  // equal sizes: same shape of key
+  damaged[16 + 2 * record + 40] ^= 0x10;
+  write_all(p, damaged);
+  {
+    archive::Archive a(at(p));
+    CHECK(a.size() == 4);
+    CHECK(a.corrupt_records() == 1);
+    CHECK(!a.find(key(2)).has_value());
+    CHECK(a.find(key(1)).has_value() && a.find(key(3)).has_value() && a.find(key(4)).has_value());
+  }
+  fs::remove(p);
+}
+
+void test_cap_drops_the_oldest() {
+  const fs::path p = fresh("cap");
+  const std::uint64_t cap = archive::kMinMaxBytes;
+  const int n = 1000;  // several times what the cap holds
+  {
+    archive::Archive a(at(p, cap));
+    for (int i = 0; i < n; ++i) {
+      a.add(key(i), result(i));
+      CHECK(fs::file_size(p) <= cap);
+      CHECK(a.find(key(i)).has_value());  // the newest is always kept
+    }
+    CHECK(a.dropped_by_cap() > 0);
+    CHECK(!a.find(key(0)).has_value());
+  }
+  archive::Archive again(at(p, cap));
+  CHECK(again.find(key(n - 1)).has_value());
+  CHECK(!again.find(key(0)).has_value());
+  CHECK(again.size() > 50 && again.size() < n);
+  // What is kept is the newest run of records: oldest first, consecutive, ending at n-1.
+  const auto records = again.records();
+  const int first =
+      static_cast<int>(std::lround((records.front().first.gains.kvc_V_s_per_m2 - 0.1) / 1000));
+  CHECK(first + static_cast<int>(records.size()) == n);
+  fs::remove(p);
+}
+
+void test_clear_and_refusals() {
+  const fs::path p = fresh("clear");
+  {
+    archive::Archive a(at(p));
+    a.add(key(1), result(1));
+    a.clear();
+    CHECK(a.size() == 0);
+  }
+  CHECK(archive::Archive(at(p)).size() == 0);
+  // A file that is not an archive is refused and left as it is.
+  write_all(p, "{\"not\": \"an archive\"}\n");
+  CHECK_THROWS_WITH(archive::Archive(at(p)), "is not a flextune archive");
+  CHECK(read_all(p) == "{\"not\": \"an archive\"}\n");
+  fs::remove(p);
+  // Read-only on a missing file: empty, and nothing created.
+  archive::ArchiveOptions ro = at(p);
+  ro.read_only = true;
+  CHECK(archive::Archive(ro).size() == 0);
+  CHECK(!archive::Archive(ro).exists());
+  CHECK(!fs::exists(p));
+  CHECK_THROWS_WITH(archive::Archive(at(p, 1000)), "max_bytes = 1000");
+}
+
+void test_choose_path() {
+  ::setenv("FLEXTUNE_ARCHIVE", "off", 1);
+  CHECK(!archive::choose_archive_path(std::nullopt, false));
+  CHECK(archive::choose_archive_path(fs::path("x.ftarc"), false) == fs::path("x.ftarc"));
+  ::setenv("FLEXTUNE_ARCHIVE", "/tmp/y.ftarc", 1);
+  CHECK(archive::choose_archive_path(std::nullopt, false) == fs::path("/tmp/y.ftarc"));
+  CHECK(!archive::choose_archive_path(fs::path("x.ftarc"), true));
+  ::unsetenv("FLEXTUNE_ARCHIVE");
+  ::setenv("XDG_CACHE_HOME", "/tmp/xdg", 1);
+  CHECK(archive::choose_archive_path(std::nullopt, false) ==
+        fs::path("/tmp/xdg/flextune/archive/oracle-runs.ftarc"));
+}
+
+bool same_evaluation(const tune::Evaluation& a, const tune::Evaluation& b) {
+  return std::memcmp(&a.objective, &b.objective, sizeof(double)) == 0 && a.feasible == b.feasible &&
+         a.unsettled == b.unsettled && a.reason == b.reason &&
+         a.requirement_values.size() == b.requirement_values.size() &&
+         (a.requirement_values.empty() ||
+          std::memcmp(a.requirement_values.data(), b.requirement_values.data(),
+                      sizeof(double) * a.requirement_values.size()) == 0);
+}
+
+void test_archived_objective() {
+  const fs::path p = fresh("objective");
+  const tune::Task task;
+  const tune::OracleObjective oracle(plant::ArmParams{}, task, {"kvc"}, "mpid", {},
+                                     {{sim::Metric::criterion, 1.0}},
+                                     {sim::Metric::settling_time_s});
+  const std::vector<std::vector<double>> points = {{0}, {2e5}, {8e5}, {2e5}, {3e6}};
+  const std::vector<tune::Evaluation> want = oracle.evaluate_all(points);
+  archive::Archive a(at(p));
+  {
+    const tune::ArchivedObjective archived(oracle, a);
+    const tune::Evaluation first = archived.evaluate(points[1].data());  // a miss: run
+    CHECK(same_evaluation(first, want[1]));
+    // A batch with one point held, one given twice: only the three new ones run.
+    const std::vector<tune::Evaluation> got = archived.evaluate_all(points);
+    for (std::size_t i = 0; i < points.size(); ++i) CHECK(same_evaluation(got[i], want[i]));
+    CHECK(archived.evaluations() == 6);
+    CHECK(archived.oracle_runs() == 4);
+    CHECK(archived.archive_hits() == 2);
+    CHECK(a.size() == 4);
+  }
+  {
+    // Another objective (as the next study would build): every run from the archive.
+    const tune::ArchivedObjective again(oracle, a);
+    const std::vector<tune::Evaluation> got = again.evaluate_all(points);
+    for (std::size_t i = 0; i < points.size(); ++i) CHECK(same_evaluation(got[i], want[i]));
+    CHECK(again.oracle_runs() == 0);
+    CHECK(again.archive_hits() == 5);
+    // The all-metrics run is another key (it observes more): run once, then held.
+    const sim::SimulationResult all = again.simulate_all_metrics(points[1].data());
+    CHECK(again.oracle_runs() == 1);
+    const sim::SimulationResult held = again.simulate_all_metrics(points[1].data());
+    CHECK(again.oracle_runs() == 1);
+    CHECK(std::memcmp(&all.criteria, &held.criteria, sizeof all.criteria) == 0);
+  }
+  {
+    // Another objective observing other metrics: not served by those records.
+    const tune::OracleObjective plain(plant::ArmParams{}, task, {"kvc"});
+    const tune::ArchivedObjective other(plain, a);
+    (void)other.evaluate(points[1].data());
+    CHECK(other.oracle_runs() == 1);
+  }
+  fs::remove(p);
+}
+
+}  // namespace
+
+int main() {
+  test_key_is_exact();
+  test_lookup_and_partial_key();
+  test_torn_tail_and_corrupt_record();
+  test_cap_drops_the_oldest();
+  test_clear_and_refusals();
+  test_choose_path();
+  test_archived_objective();
+  return flextune_test::report();
+}
