@@ -130,33 +130,30 @@ std::filesystem::path lock_path(const std::filesystem::path& p) {
 
 }  // namespace
 
-// The writers' lock: flock(2) on "<archive>.lock", a file that stays (io::FileLock removes
-// its file at every release, which costs a create and an unlink per lock: most of the
-// ~100 us an append took with it, a sixth of a single oracle run). As in io::FileLock, a
-// lock taken on a lock file that was removed meanwhile is dropped and taken again on the
-// file the path names, so that two writers never hold locks on different files.
+// The writers' lock: flock(2) on "<archive>.lock", a file that is created once and stays.
+// Not io::FileLock, which removes its file at every release and so costs an open, a
+// create, two stats and an unlink per lock (each system call several microseconds here,
+// at every append), and guards against a stale file that this lock cannot have: it
+// holds nothing. Removing the lock file while writers run would let two of them hold
+// locks on different files; even then no record is lost (each batch is one O_APPEND
+// write), only a duplicate may be kept, or a compaction may drop the other's last batch.
 class Archive::WriteLock {
  public:
   explicit WriteLock(Archive& a) : a_(a) {
     const std::filesystem::path path = lock_path(a_.options_.path);
-    while (true) {
+    if (a_.lock_fd_ < 0) {
+      a_.lock_fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
       if (a_.lock_fd_ < 0) {
-        a_.lock_fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-        if (a_.lock_fd_ < 0) {
-          throw std::runtime_error("cannot create the archive's lock file " + path.string() + ": " +
-                                   std::strerror(errno));
-        }
+        throw std::runtime_error("cannot create the archive's lock file " + path.string() + ": " +
+                                 std::strerror(errno));
       }
-      int rc = 0;
-      do {
-        rc = ::flock(a_.lock_fd_, LOCK_EX);
-      } while (rc != 0 && errno == EINTR);
-      if (rc != 0) {
-        throw std::runtime_error("cannot lock " + path.string() + ": " + std::strerror(errno));
-      }
-      if (same_inode(a_.lock_fd_, path)) return;
-      ::close(a_.lock_fd_);  // removed or replaced meanwhile: lock the one named now
-      a_.lock_fd_ = -1;
+    }
+    int rc = 0;
+    do {
+      rc = ::flock(a_.lock_fd_, LOCK_EX);
+    } while (rc != 0 && errno == EINTR);
+    if (rc != 0) {
+      throw std::runtime_error("cannot lock " + path.string() + ": " + std::strerror(errno));
     }
   }
   ~WriteLock() { ::flock(a_.lock_fd_, LOCK_UN); }
@@ -317,9 +314,13 @@ void Archive::add_all(const std::vector<std::pair<std::string, sim::SimulationRe
   if (runs.empty()) return;
   std::lock_guard<std::mutex> guard(write_mutex_);
   const WriteLock lock(*this);
-  if (replaced_on_disk()) {
+  // Two system calls tell a replaced file (a compaction or clear by another process) and
+  // one that others appended to; each call costs microseconds, a good part of an append.
+  struct stat held {}, named{};
+  if (::fstat(fd_, &held) != 0 || ::stat(options_.path.c_str(), &named) != 0 ||
+      held.st_dev != named.st_dev || held.st_ino != named.st_ino) {
     reload();
-  } else {
+  } else if (static_cast<std::uint64_t>(held.st_size) != file_bytes_) {
     load_from(loaded_offset_);  // what the others appended meanwhile
   }
   std::string buffer;
@@ -348,9 +349,9 @@ void Archive::add_all(const std::vector<std::pair<std::string, sim::SimulationRe
     }
     done += static_cast<std::size_t>(n);
   }
-  if (torn_ == 0 && size_of(fd_) == file_bytes_ + buffer.size()) {
-    // Under the lock, after a whole file: these are our records, where we wrote them (no
-    // need to read and check them back).
+  if (torn_ == 0) {
+    // Under the lock, after a file of whole records, and O_APPEND: these are our records,
+    // at its end (no need to read and check them back).
     std::unique_lock<std::shared_mutex> index(index_mutex_);
     for (auto& [key, result] : fresh) {
       auto [it, added] = index_.try_emplace(*key);
