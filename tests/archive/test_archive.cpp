@@ -24,6 +24,7 @@ fs::path fresh(const std::string& name) {
   const fs::path p = fs::temp_directory_path() / ("flextune_test_archive_" + name + "_" +
                                                   std::to_string(::getpid()) + ".ftarc");
   fs::remove(p);
+  fs::remove(p.string() + ".lock");
   return p;
 }
 
@@ -197,9 +198,11 @@ void test_clear_and_refusals() {
   }
   CHECK(archive::Archive(at(p)).size() == 0);
   // A file that is not an archive is refused and left as it is.
+  fs::remove(p.string() + ".lock");
   write_all(p, "{\"not\": \"an archive\"}\n");
   CHECK_THROWS_WITH(archive::Archive(at(p)), "is not a flextune archive");
   CHECK(read_all(p) == "{\"not\": \"an archive\"}\n");
+  CHECK(!fs::exists(p.string() + ".lock"));  // nothing written beside it either
   fs::remove(p);
   // Read-only on a missing file: empty, and nothing created.
   archive::ArchiveOptions ro = at(p);

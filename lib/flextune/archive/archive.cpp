@@ -200,7 +200,11 @@ Archive::Archive(ArchiveOptions options) : options_(std::move(options)) {
   std::error_code ec;
   const bool present = std::filesystem::exists(options_.path, ec);
   if (options_.read_only && !present) return;  // an empty archive, not created
-  if (!options_.read_only) {
+  // A file that is there is checked before anything is written beside it (the lock file):
+  // one that is not an archive is refused and left alone, with nothing next to it.
+  const bool empty = present && std::filesystem::is_regular_file(options_.path, ec) &&
+                     std::filesystem::file_size(options_.path, ec) == 0;
+  if (!options_.read_only && (!present || empty)) {
     // The default's folder is ours to make; a path the user gave must have its folder.
     if (options_.path == default_archive_path()) {
       std::filesystem::create_directories(options_.path.parent_path(), ec);
@@ -316,7 +320,8 @@ void Archive::add_all(const std::vector<std::pair<std::string, sim::SimulationRe
   const WriteLock lock(*this);
   // Two system calls tell a replaced file (a compaction or clear by another process) and
   // one that others appended to; each call costs microseconds, a good part of an append.
-  struct stat held {}, named{};
+  struct stat held {
+  }, named{};
   if (::fstat(fd_, &held) != 0 || ::stat(options_.path.c_str(), &named) != 0 ||
       held.st_dev != named.st_dev || held.st_ino != named.st_ino) {
     reload();

@@ -21,12 +21,12 @@
 // others' runs from when it opened and from each of its own writes on (refresh() for
 // more). Two processes may run one key at once; both records are kept, the first used.
 //
-// The cap (max_bytes, default 64 MiB, ~140 000 runs): a write that would take the file
-// beyond it first compacts it to its newest records filling half the cap (duplicates
-// and corrupt records dropped). The oldest go because the newest are those a running
-// or interrupted study needs; half, so that compaction is rare (its cost, rewriting
-// the file, is spread over the many appends between two). The index lives in memory
-// (about twice the file's size), which is what bounds the cap's default.
+// The cap (max_bytes, default 64 MiB, ~160 000 runs of 420 bytes): a write that would
+// take the file beyond it first compacts it to its newest records filling half the cap
+// (duplicates and corrupt records dropped). The oldest go because the newest are those a
+// running or interrupted study needs; half, so that compaction is rare (its cost,
+// rewriting the file, is spread over the many appends between two). The index lives in
+// memory (about twice the file's size), which is what bounds the cap's default.
 //
 // Thread-safe: lookups share a lock, writes are serialised.
 #pragma once
