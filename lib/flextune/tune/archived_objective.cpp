@@ -23,6 +23,19 @@ sim::SimulationResult ArchivedObjective::run_or_read(const double* gains, bool a
   return r;
 }
 
+Evaluation evaluate_through(const OracleObjective& oracle, archive::Archive& archive,
+                            const double* gains, bool* hit) {
+  const std::string key = oracle.run_key(gains).bytes();
+  if (auto held = archive.find(key)) {
+    *hit = true;
+    return oracle.evaluation_of(*held);
+  }
+  *hit = false;
+  const sim::SimulationResult r = oracle.run(gains);
+  archive.add_all({{key, r}});
+  return oracle.evaluation_of(r);
+}
+
 Evaluation ArchivedObjective::evaluate(const double* gains) const {
   return oracle_.evaluation_of(run_or_read(gains, false));
 }

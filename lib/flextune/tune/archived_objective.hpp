@@ -20,6 +20,12 @@
 
 namespace flextune::tune {
 
+/// The oracle's evaluation at the gains through the archive: read when held (*hit set),
+/// else run and stored. What ArchivedObjective::evaluate does, for a caller that counts
+/// hits its own way (robust tuning's per-sample oracles).
+Evaluation evaluate_through(const OracleObjective& oracle, archive::Archive& archive,
+                            const double* gains, bool* hit);
+
 class ArchivedObjective final : public Objective {
  public:
   /// Both must outlive this object.

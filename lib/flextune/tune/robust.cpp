@@ -1,12 +1,14 @@
 // tune_robust(): the loop of robust.hpp's top comment.
 #include <flextune/io/plant_file.hpp>
 #include <flextune/surrogate/model_use.hpp>
+#include <flextune/tune/archived_objective.hpp>
 #include <flextune/tune/refinement.hpp>
 #include <flextune/tune/robust.hpp>
 #include <flextune/util/number_text.hpp>
 #include <flextune/util/parallel_for.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -234,6 +236,36 @@ std::unique_ptr<OracleObjective> oracle_at_point(const TuneRequest& nominal,
                                            requirements);
 }
 
+// The oracle at a point through the request's archive when it has one (docs/archive.md);
+// `hits`, when given, counts the evaluations the archive answered.
+class PointOracle final : public Objective {
+ public:
+  PointOracle(std::unique_ptr<OracleObjective> oracle, archive::Archive* archive,
+              std::atomic<long>* hits)
+      : Objective(oracle->gain_names(), oracle->requirement_names()),
+        oracle_(std::move(oracle)),
+        archive_(archive),
+        hits_(hits) {}
+  Evaluation evaluate(const double* gains) const override {
+    count();
+    if (archive_ == nullptr) return oracle_->evaluate(gains);
+    bool hit = false;
+    Evaluation e = evaluate_through(*oracle_, *archive_, gains, &hit);
+    if (hit && hits_ != nullptr) ++*hits_;
+    return e;
+  }
+
+ private:
+  std::unique_ptr<OracleObjective> oracle_;
+  archive::Archive* archive_;
+  std::atomic<long>* hits_;
+};
+
+std::unique_ptr<Objective> archived(std::unique_ptr<OracleObjective> oracle,
+                                    const TuneRequest& request, std::atomic<long>* hits = nullptr) {
+  return std::make_unique<PointOracle>(std::move(oracle), request.archive, hits);
+}
+
 // One point of the set with its objectives.
 struct Sample {
   std::vector<double> point;
@@ -398,8 +430,9 @@ class RobustTuning {
   }
 
   std::unique_ptr<OnceObjective> oracle_at(const std::vector<double>& point) const {
-    return std::make_unique<OnceObjective>(
-        oracle_at_point(nominal_, request_.uncertainty.parameters, point, requirement_metrics_));
+    return std::make_unique<OnceObjective>(archived(
+        oracle_at_point(nominal_, request_.uncertainty.parameters, point, requirement_metrics_),
+        nominal_, &archive_hits_));
   }
 
   void add_sample(const std::vector<double>& point, bool added) {
@@ -752,7 +785,8 @@ class RobustTuning {
         summary_.parameter_names, [&](const std::vector<double>& point) {
           if (const auto it = known.find(point); it != known.end()) return it->second;
           ++runs;
-          return oracle_at_point(nominal_, set.parameters, point, requirement_metrics_)
+          return archived(oracle_at_point(nominal_, set.parameters, point, requirement_metrics_),
+                          nominal_, &archive_hits_)
               ->evaluate(gains.data());
         });
     MinimizeOptions o;
@@ -941,10 +975,12 @@ class RobustTuning {
       predicted_requirements = net.requirement_values;
     }
     // The nominal point at the robust gains (the study's own task and plant).
-    const OracleObjective at_nominal(nominal_.arm, nominal_.task, nominal_.gains, nominal_.law,
-                                     nominal_.simulation_options(), nominal_.objective,
-                                     requirement_metrics_);
-    const Evaluation nominal = at_nominal.evaluate(best.x.data());
+    const auto at_nominal =
+        archived(std::make_unique<OracleObjective>(nominal_.arm, nominal_.task, nominal_.gains,
+                                                   nominal_.law, nominal_.simulation_options(),
+                                                   nominal_.objective, requirement_metrics_),
+                 nominal_, &archive_hits_);
+    const Evaluation nominal = at_nominal->evaluate(best.x.data());
     ++nominal_point_runs_;
     t.objective_oracle = nominal.feasible ? nominal.objective : kInf;
     t.objective_surrogate = kNaN;
@@ -986,7 +1022,8 @@ class RobustTuning {
     }
     if (!t.stages.empty()) t.termination = t.stages.back().termination;
     t.oracle_evaluations = oracle_runs();
-    t.oracle_runs = t.oracle_evaluations;  // robust tuning does not use the archive (yet)
+    t.archive_hits = archive_hits_.load();
+    t.oracle_runs = t.oracle_evaluations - t.archive_hits;
     t.surrogate_evaluations = surrogate_evaluations_;
   }
 
@@ -1002,6 +1039,8 @@ class RobustTuning {
   std::vector<std::unique_ptr<Sample>> samples_;
   std::vector<std::unique_ptr<Sample>> verification_;  ///< oracle only
   long searched_runs_ = 0, nominal_point_runs_ = 0, surrogate_evaluations_ = 0;
+  /// Of the oracle evaluations counted in oracle_runs(): those the archive answered.
+  mutable std::atomic<long> archive_hits_{0};
   RobustSummary summary_;
 };
 
@@ -1020,7 +1059,8 @@ RobustCurve curve_for(const RobustRequest& r, const std::vector<double>& gains) 
   util::parallel_for(static_cast<std::size_t>(n), 0, [&](std::size_t k) {
     const double value = n == 1 ? p.lower : p.lower + (p.upper - p.lower) * k / (n - 1);
     c.values[k] = value;
-    const Evaluation e = oracle_at_point(nominal, {p}, {value}, {})->evaluate(gains.data());
+    const Evaluation e =
+        archived(oracle_at_point(nominal, {p}, {value}, {}), nominal)->evaluate(gains.data());
     c.oracle[k] = e.feasible ? e.objective : kInf;
     if (nominal.model != nullptr && uses_surrogate(nominal.strategy)) {
       const SurrogateObjective net(*nominal.model, task_at(nominal, {p}, {value}), nominal.gains,
@@ -1110,9 +1150,10 @@ RobustSummary tune_robust(const RobustRequest& request) {
     // The nominal gains over the same set (the samples of the final set).
     std::vector<Evaluation> each;
     for (const RobustSample& s : summary.samples) {
-      each.push_back(
-          oracle_at_point(request.nominal, request.uncertainty.parameters, s.parameters, {})
-              ->evaluate(summary.nominal.gains.data()));
+      each.push_back(archived(oracle_at_point(request.nominal, request.uncertainty.parameters,
+                                              s.parameters, {}),
+                              request.nominal)
+                         ->evaluate(summary.nominal.gains.data()));
     }
     summary.nominal_robust_objective_oracle = fold(request.robust, each, 0).objective;
     summary.price_of_robustness =
