@@ -54,3 +54,12 @@ foreach(t archive_unknown_action archive_export_needs_out archive_out_not_export
     archive_both_options archive_list_missing)
   set_property(TEST ${t} APPEND PROPERTY LABELS archive)
 endforeach()
+# A folder is not an archive (bad input, 2); an archive in a folder that does not exist
+# cannot be created (the machine's refusal, 1).
+flextune_add_cli_failure_test(archive_is_a_folder unit
+  "--archive: .*/data is not a flextune archive \\(not a regular file\\)"
+  tune --strategy oracle --archive ${data})
+flextune_add_cli_failure_test_code(archive_missing_folder unit 1
+  "--archive: cannot create the archive /nonexistent-folder/a.ftarc: folder /nonexistent-folder does not exist"
+  tune --strategy oracle --archive /nonexistent-folder/a.ftarc)
+set_property(TEST archive_is_a_folder archive_missing_folder APPEND PROPERTY LABELS archive)

@@ -7,6 +7,7 @@
 #include <flextune/archive/report.hpp>
 #include <flextune/tune/archived_objective.hpp>
 
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -14,6 +15,8 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
+#include <vector>
 
 using namespace flextune;
 namespace fs = std::filesystem;
@@ -213,6 +216,31 @@ void test_clear_and_refusals() {
   CHECK_THROWS_WITH(archive::Archive(at(p, 1000)), "max_bytes = 1000");
 }
 
+// Threads sharing one archive (as a schedule's points do): every add kept, every find
+// of a key added before answered. Whatever the interleaving, the verdict is the same.
+void test_threads() {
+  const fs::path p = fresh("threads");
+  {
+    archive::Archive a(at(p));
+    std::vector<std::thread> threads;
+    std::atomic<int> misses{0};
+    for (int t = 0; t < 4; ++t) {
+      threads.emplace_back([&, t] {
+        for (int i = 0; i < 200; ++i) {
+          const int k = 1000 * t + i;
+          a.add(key(k), result(k));
+          if (!a.find(key(k))) ++misses;
+        }
+      });
+    }
+    for (auto& th : threads) th.join();
+    CHECK(misses.load() == 0);
+    CHECK(a.size() == 800);
+  }
+  CHECK(archive::Archive(at(p)).size() == 800);
+  fs::remove(p);
+}
+
 void test_choose_path() {
   ::setenv("FLEXTUNE_ARCHIVE", "off", 1);
   CHECK(!archive::choose_archive_path(std::nullopt, false));
@@ -288,6 +316,7 @@ int main() {
   test_torn_tail_and_corrupt_record();
   test_cap_drops_the_oldest();
   test_clear_and_refusals();
+  test_threads();
   test_choose_path();
   test_archived_objective();
   return flextune_test::report();

@@ -200,10 +200,21 @@ Archive::Archive(ArchiveOptions options) : options_(std::move(options)) {
   std::error_code ec;
   const bool present = std::filesystem::exists(options_.path, ec);
   if (options_.read_only && !present) return;  // an empty archive, not created
+  if (present && !std::filesystem::is_regular_file(options_.path, ec)) {
+    throw std::invalid_argument(options_.path.string() +
+                                " is not a flextune archive (not a regular file)");
+  }
+  if (!present && !options_.read_only) {
+    const std::filesystem::path folder =
+        options_.path.has_parent_path() ? options_.path.parent_path() : ".";
+    if (options_.path != default_archive_path() && !std::filesystem::is_directory(folder, ec)) {
+      throw std::runtime_error("cannot create the archive " + options_.path.string() + ": folder " +
+                               folder.string() + " does not exist");
+    }
+  }
   // A file that is there is checked before anything is written beside it (the lock file):
   // one that is not an archive is refused and left alone, with nothing next to it.
-  const bool empty = present && std::filesystem::is_regular_file(options_.path, ec) &&
-                     std::filesystem::file_size(options_.path, ec) == 0;
+  const bool empty = present && std::filesystem::file_size(options_.path, ec) == 0;
   if (!options_.read_only && (!present || empty)) {
     // The default's folder is ours to make; a path the user gave must have its folder.
     if (options_.path == default_archive_path()) {
