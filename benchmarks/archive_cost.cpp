@@ -142,5 +142,6 @@ int main(int argc, char** argv) {
   std::printf("a hit: key + hit = %.1f us, %.2f %% of a single run\n", 1e6 * (key + hit),
               100 * (key + hit) / single);
   std::filesystem::remove(path);
+  std::filesystem::remove(path.string() + ".lock");
   return 0;
 }

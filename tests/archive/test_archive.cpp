@@ -31,6 +31,12 @@ fs::path fresh(const std::string& name) {
   return p;
 }
 
+// The archive and the lock file that stays beside it.
+void remove_archive(const fs::path& p) {
+  fs::remove(p);
+  fs::remove(p.string() + ".lock");
+}
+
 archive::ArchiveOptions at(const fs::path& p, std::uint64_t cap = archive::kDefaultMaxBytes) {
   archive::ArchiveOptions o;
   o.path = p;
@@ -120,7 +126,7 @@ void test_lookup_and_partial_key() {
     CHECK(!a.find(std::string_view(bytes).substr(0, bytes.size() - 1)).has_value());
     CHECK(a.find(key(1)).has_value());
   }
-  fs::remove(p);
+  remove_archive(p);
 }
 
 void test_torn_tail_and_corrupt_record() {
@@ -162,7 +168,7 @@ void test_torn_tail_and_corrupt_record() {
     CHECK(!a.find(key(2)).has_value());
     CHECK(a.find(key(1)).has_value() && a.find(key(3)).has_value() && a.find(key(4)).has_value());
   }
-  fs::remove(p);
+  remove_archive(p);
 }
 
 void test_cap_drops_the_oldest() {
@@ -188,7 +194,7 @@ void test_cap_drops_the_oldest() {
   const int first =
       static_cast<int>(std::lround((records.front().first.gains.kvc_V_s_per_m2 - 0.1) / 1000));
   CHECK(first + static_cast<int>(records.size()) == n);
-  fs::remove(p);
+  remove_archive(p);
 }
 
 void test_clear_and_refusals() {
@@ -238,7 +244,7 @@ void test_threads() {
     CHECK(a.size() == 800);
   }
   CHECK(archive::Archive(at(p)).size() == 800);
-  fs::remove(p);
+  remove_archive(p);
 }
 
 void test_choose_path() {
@@ -305,7 +311,7 @@ void test_archived_objective() {
     (void)other.evaluate(points[1].data());
     CHECK(other.oracle_runs() == 1);
   }
-  fs::remove(p);
+  remove_archive(p);
 }
 
 }  // namespace
