@@ -27,7 +27,7 @@ using namespace flextune;
 namespace {
 
 void run(benchmark::State& state, ode::Method method, bool all_criteria, double kvc,
-         bool metrics = false) {
+         bool metrics = false, double wall_time_limit_s = INFINITY) {
   plant::ArmParams p;
   p.modes = static_cast<int>(state.range(0));
   const plant::ArmModel model = plant::build_arm(p);
@@ -36,6 +36,7 @@ void run(benchmark::State& state, ode::Method method, bool all_criteria, double 
   o.secondary_criteria = all_criteria;
   o.integrator = sim::IntegratorSettings::defaults_for(method);
   o.time_domain_metrics = metrics;
+  o.wall_time_limit_s = wall_time_limit_s;
   sim::SimulationResult r;
   for (auto _ : state) {
     r = sim::simulate(model, law, o);
@@ -64,6 +65,15 @@ void BM_Dop853_CriterionAndMetrics_Kvc2e5(benchmark::State& s) {
 void BM_Dop853_AllCriteria_Kvc2e5(benchmark::State& s) {
   run(s, ode::Method::dop853, true, 2e5);
 }
+// With a wall-clock limit that never passes (an hour): what checking the deadline costs
+// (sim/deadline.hpp), against BM_Dop853_CriterionOnly_Kvc2e5; the same for CVODE BDF and
+// the batch below (BM_Batch_Limited against BM_Batch).
+void BM_Dop853_CriterionOnly_Kvc2e5_Limited(benchmark::State& s) {
+  run(s, ode::Method::dop853, false, 2e5, false, 3600);
+}
+void BM_CvodeBdf_Kvc2e5_Limited(benchmark::State& s) {
+  run(s, ode::Method::cvode_bdf, false, 2e5, false, 3600);
+}
 
 // The batch oracle (sim/batch_oracle.hpp): range(1) runs of the default task at Kvc evenly
 // over [0, 1e6] (a sweep's grid: each lane its own crossings and step sizes), N =
@@ -71,9 +81,11 @@ void BM_Dop853_AllCriteria_Kvc2e5(benchmark::State& s) {
 // CPU over all of them); compare it with BM_Dop853_CriterionOnly_Kvc2e5 and with
 // BM_Dop853_Sweep (the same grid run one by one).
 std::vector<sim::SimulationTask> sweep_tasks(const plant::ArmModel& model, int count,
-                                             std::vector<std::unique_ptr<control::MpidLaw>>& laws) {
+                                             std::vector<std::unique_ptr<control::MpidLaw>>& laws,
+                                             double wall_time_limit_s = INFINITY) {
   sim::SimulationOptions o;
   o.secondary_criteria = false;
+  o.wall_time_limit_s = wall_time_limit_s;
   std::vector<sim::SimulationTask> tasks;
   for (int i = 0; i < count; ++i) {
     laws.push_back(std::make_unique<control::MpidLaw>(
@@ -83,12 +95,13 @@ std::vector<sim::SimulationTask> sweep_tasks(const plant::ArmModel& model, int c
   return tasks;
 }
 
-void batch(benchmark::State& state, unsigned threads, sim::BatchIsa isa = sim::BatchIsa::best) {
+void batch(benchmark::State& state, unsigned threads, sim::BatchIsa isa = sim::BatchIsa::best,
+           double wall_time_limit_s = INFINITY) {
   plant::ArmParams p;
   p.modes = static_cast<int>(state.range(0));
   const plant::ArmModel model = plant::build_arm(p);
   std::vector<std::unique_ptr<control::MpidLaw>> laws;
-  const auto tasks = sweep_tasks(model, static_cast<int>(state.range(1)), laws);
+  const auto tasks = sweep_tasks(model, static_cast<int>(state.range(1)), laws, wall_time_limit_s);
   std::vector<sim::SimulationResult> r;
   for (auto _ : state) {
     r = sim::simulate_batch(tasks, sim::BatchOptions{threads, isa});
@@ -103,6 +116,9 @@ void batch(benchmark::State& state, unsigned threads, sim::BatchIsa isa = sim::B
 }
 void BM_Batch(benchmark::State& s) {
   batch(s, 1);
+}
+void BM_Batch_Limited(benchmark::State& s) {
+  batch(s, 1, sim::BatchIsa::best, 3600);
 }
 void BM_Batch_2Threads(benchmark::State& s) {
   batch(s, 2);
@@ -171,6 +187,9 @@ BENCHMARK(BM_Batch)
     ->Args({2, 16})
     ->Args({2, 400})
     ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Dop853_CriterionOnly_Kvc2e5_Limited)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Batch_Limited)->Args({2, 40})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CvodeBdf_Kvc2e5_Limited)->Arg(2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Batch_Baseline)->Args({2, 40})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Batch_Avx2)->Args({2, 40})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Batch_2Threads)

@@ -35,7 +35,10 @@ struct DatasetOptions {
   std::string law = "mpid";
   double t_final_s = 10.0;
   bool metrics = false;
-  double u_max_V = 0.0;  ///< 0: no saturation
+  double u_max_V = 0.0;            ///< 0: no saturation
+  double eval_time_limit_s = 0.0;  ///< 0 (not given): no limit
+  unsigned retries = 0;
+  bool retry_failed = false;
   bool json = false;
   PlantOptions plant;
   surrogate::AdaptiveDesignOptions adaptive;
@@ -56,6 +59,9 @@ data::GenerateOptions generate_options(const DatasetOptions& opt) {
   g.t_final_s = opt.t_final_s;
   g.record_metrics = opt.metrics;
   if (opt.u_max_V > 0) g.max_abs_command_V = opt.u_max_V;  // 0: none (checked >= 0)
+  if (opt.eval_time_limit_s > 0) g.eval_time_limit_s = opt.eval_time_limit_s;
+  g.retries = opt.retries;
+  g.retry_failed = opt.retry_failed;
   g.threads = opt.threads;
   g.out = opt.out;
   g.checkpoint_interval_s = opt.checkpoint_interval_s;
@@ -126,11 +132,13 @@ void run_dataset(const DatasetOptions& opt) {
                               ? surrogate::generate_adaptive(g, opt.adaptive, progress, &summary)
                               : data::generate(g, progress, &summary);
   if (tty) std::fprintf(stderr, "\n");
-  const std::size_t unstable = d.size() - d.stable_count();
+  const std::size_t unstable = d.unstable_count();
   if (opt.json) {
     print_json({{"out", opt.out},
                 {"n", d.size()},
                 {"unstable", unstable},
+                {"failed", summary.failed_rows},
+                {"retried_failed_rows", summary.retried_rows},
                 {"resumed", summary.resumed_rows},
                 {"computed", summary.computed_rows},
                 {"threads", summary.threads},
@@ -143,10 +151,20 @@ void run_dataset(const DatasetOptions& opt) {
                 {"metrics", d.metric_names},
                 {"u_max_V", data::actuator_limit_provenance(g.max_abs_command_V)}});
   } else {
+    // The failed count only when there are any: the line stays as it was otherwise.
+    const std::string failed =
+        summary.failed_rows > 0 ? ", " + std::to_string(summary.failed_rows) + " failed" : "";
     std::printf(
-        "wrote %s: %zu patterns (%zu unstable), %zu computed, %zu resumed, %.2f s on %u threads\n",
-        opt.out.c_str(), d.size(), unstable, summary.computed_rows, summary.resumed_rows,
-        summary.wall_time_s, summary.threads);
+        "wrote %s: %zu patterns (%zu unstable%s), %zu computed, %zu resumed, %.2f s on %u "
+        "threads\n",
+        opt.out.c_str(), d.size(), unstable, failed.c_str(), summary.computed_rows,
+        summary.resumed_rows, summary.wall_time_s, summary.threads);
+    if (summary.failed_rows > 0) {
+      std::printf(
+          "%zu failed evaluations (criterion nan, reason 'failed: ...'; not training patterns): "
+          "rerun with --retry-failed to compute them again\n",
+          summary.failed_rows);
+    }
     if (mpi.size > 1) {
       std::printf("MPI: %d ranks (rank 0 with its threads, then one per rank): %s patterns\n",
                   mpi.size, nlohmann::json(summary.patterns_per_rank).dump().c_str());
@@ -213,6 +231,15 @@ void add_dataset_command(CLI::App& app) {
                 "..., one column each; each run costs about 1.5 times as much)");
   cmd->add_option("--u-max", opt->u_max_V, "actuator saturation |u| <= u_max (V); 0: none")
       ->check(non_negative_number());
+  cmd->add_option("--eval-time-limit-s", opt->eval_time_limit_s,
+                  "wall-clock limit of each simulator run (s); a run past it is a failed row "
+                  "(reason 'failed: wall-clock limit ...'), not unstable. Default: none")
+      ->check(positive_number());
+  cmd->add_option("--retries", opt->retries, "re-runs of a failed evaluation")
+      ->check(unsigned_in(data::GenerateOptions::kMaxRetries))
+      ->capture_default_str();
+  cmd->add_flag("--retry-failed", opt->retry_failed,
+                "on resume, compute the saved failed rows again (saved results are kept)");
   cmd->add_flag("--json", opt->json, "print a JSON summary");
   add_plant_options(*cmd, opt->plant);
   cmd->callback([opt, fraction, rounds, candidates, threads] {

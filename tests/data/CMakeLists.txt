@@ -4,6 +4,9 @@ flextune_add_test(test_dataset_metrics unit test_dataset_metrics.cpp)
 # Runs the oracle on a few dozen patterns (about 0.1 s in Release).
 flextune_add_test(test_dataset_resume integration test_dataset_resume.cpp)
 flextune_add_test(test_dataset_reason integration test_dataset_reason.cpp)
+# A failed evaluation (its wall-clock limit), retried, resumed and retried on request; never
+# trained on (about 60 oracle runs and 0.1 s of injected hangs).
+flextune_add_test(test_eval_failures integration test_eval_failures.cpp)
 # A failed save or a failing pattern: a clean error, the last checkpoint kept (0.5 s).
 flextune_add_test(test_generate_failures integration test_generate_failures.cpp)
 # Metric columns and the actuator limit, generated, resumed and refused (about 50 runs with

@@ -1,6 +1,7 @@
 # mpirun --oversubscribe -np 3 flextune dataset against the threaded run: the same CSV and
 # sidecar byte for byte, and --json reporting 3 ranks and the patterns each computed (every
-# rank some, summing to n). -DCLI, -DMPIEXEC, -DWORKDIR, -DARGS ('|'-separated recipe).
+# rank some, summing to n); failed evaluations recorded as such on any rank and retried on
+# request. -DCLI, -DMPIEXEC, -DWORKDIR, -DARGS ('|'-separated recipe).
 string(REPLACE "|" ";" args "${ARGS}")
 file(REMOVE_RECURSE ${WORKDIR})
 file(MAKE_DIRECTORY ${WORKDIR})
@@ -48,3 +49,26 @@ list(LENGTH errors error_count)
 if(NOT error_count EQUAL 1)
   message(FATAL_ERROR "the error was printed ${error_count} times, not once (by rank 0)")
 endif()
+
+# Failed evaluations under mpirun (a 1 ns wall-clock limit: passed at the first check of
+# every run, on whichever rank): every row failed; then a resume with --retry-failed under
+# mpirun computes exactly those rows again and gives the threaded run's file.
+run(${mpirun} ${CLI} dataset --n 30 --seed 4 --eval-time-limit-s 1e-9 --out failed.csv --json)
+string(JSON failed GET "${last_out}" failed)
+string(JSON unstable GET "${last_out}" unstable)
+if(NOT failed EQUAL 30 OR NOT unstable EQUAL 0)
+  message(FATAL_ERROR "expected 30 failed and 0 unstable rows, got ${failed} and ${unstable}")
+endif()
+file(STRINGS ${WORKDIR}/failed.csv reasons REGEX ",nan,0,[0-9]+,failed: wall-clock limit 1e-09 s")
+list(LENGTH reasons reason_count)
+if(NOT reason_count EQUAL 30)
+  message(FATAL_ERROR "expected 30 rows 'nan,0,...,failed: wall-clock limit', got ${reason_count}")
+endif()
+run(${CLI} dataset --n 30 --seed 4 --threads 1 --out fresh.csv)
+run(${mpirun} ${CLI} dataset --n 30 --seed 4 --retry-failed --out failed.csv --json)
+string(JSON retried GET "${last_out}" retried_failed_rows)
+string(JSON resumed GET "${last_out}" resumed)
+if(NOT retried EQUAL 30 OR NOT resumed EQUAL 0)
+  message(FATAL_ERROR "expected 30 rows retried and none resumed, got ${retried} and ${resumed}")
+endif()
+same(fresh.csv failed.csv)

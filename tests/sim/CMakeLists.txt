@@ -24,6 +24,9 @@ flextune_add_test(test_time_domain_metrics integration test_time_domain_metrics.
 flextune_add_test(test_fast_oracle integration test_fast_oracle.cpp)
 flextune_add_test(test_fast_metrics integration test_fast_metrics.cpp)
 flextune_add_test(test_batch_oracle integration test_batch_oracle.cpp)
+# The per-run wall-clock limit on dop853, SUNDIALS and the batch's lanes: a failure with
+# its reason, not unstable (a limit of 1 ns, which has passed at the first check).
+flextune_add_test(test_wall_time_limit integration test_wall_time_limit.cpp)
 # The sweep's oracle names its integrator; an unknown one is refused before any run.
 flextune_add_cli_failure_test(cli_sweep_bad_integrator unit
   "--integrator: bogus not in \\{dop853,arkode-erk,cvode-adams,cvode-bdf\\}"

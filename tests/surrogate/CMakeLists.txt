@@ -61,6 +61,20 @@ flextune_add_cli_failure_test(cli_dataset_bad_domain unit "'kvc' has range \\[5,
   dataset --n 10 --domain ${D}/bad_domain.json --out never.csv)
 flextune_add_cli_failure_test(cli_dataset_resume_mismatch unit "cannot resume: 'seed'"
   dataset --n 60 --seed 999 --out ${D}/small.csv)
+# A run past its wall-clock limit is a failed row, not unstable (1 ns: passed at the first
+# check whatever the load); the summary counts it and names --retry-failed.
+flextune_add_cli_test(cli_dataset_eval_time_limit integration
+  "wrote cli_failed.csv: 4 patterns \\(0 unstable, 4 failed\\).*4 failed evaluations .*--retry-failed"
+  dataset --n 4 --seed 2 --eval-time-limit-s 1e-9 --retries 1 --out cli_failed.csv --threads 1)
+flextune_add_cli_test(cli_dataset_eval_time_limit_json integration
+  "\"failed\":4,.*\"retried_failed_rows\":0,"
+  dataset --n 4 --seed 2 --eval-time-limit-s 1e-9 --out cli_failed_json.csv --threads 1 --json)
+flextune_add_cli_failure_test(cli_dataset_bad_eval_time_limit unit
+  "--eval-time-limit-s: '0' must be a finite number > 0"
+  dataset --n 4 --eval-time-limit-s 0 --out never.csv)
+flextune_add_cli_failure_test(cli_dataset_bad_retries unit
+  "--retries: '101' must be an integer in 0..100"
+  dataset --n 4 --retries 101 --out never.csv)
 flextune_add_cli_failure_test(cli_train_bad_output_margin unit "output_bound_margin = -1: must be >= 0"
   train --data ${D}/small.csv --out never.json --output-margin -1)
 

@@ -18,6 +18,38 @@ std::size_t Dataset::stable_count() const {
   return static_cast<std::size_t>(std::count(stable.begin(), stable.end(), 1));
 }
 
+bool Dataset::failed(std::size_t r) const {
+  return r < criterion.size() && std::isnan(criterion[r]);
+}
+
+std::size_t Dataset::failed_count() const {
+  return static_cast<std::size_t>(
+      std::count_if(criterion.begin(), criterion.end(), [](double c) { return std::isnan(c); }));
+}
+
+Dataset without_failed(const Dataset& d) {
+  if (d.failed_count() == 0) return d;
+  Dataset out = d;
+  out.inputs.clear();
+  out.criterion.clear();
+  out.stable.clear();
+  out.index.clear();
+  out.reason.clear();
+  for (auto& column : out.metric_values) column.clear();
+  for (std::size_t r = 0; r < d.size(); ++r) {
+    if (d.failed(r)) continue;
+    out.inputs.push_back(d.inputs[r]);
+    out.criterion.push_back(d.criterion[r]);
+    out.stable.push_back(d.stable[r]);
+    if (r < d.index.size()) out.index.push_back(d.index[r]);
+    if (r < d.reason.size()) out.reason.push_back(d.reason[r]);
+    for (std::size_t m = 0; m < d.metric_values.size(); ++m) {
+      out.metric_values[m].push_back(d.metric_values[m][r]);
+    }
+  }
+  return out;
+}
+
 std::size_t Dataset::missing_rows() const {
   if (!provenance.is_object() || !provenance.contains("n") || !provenance["n"].is_number_integer())
     return 0;
@@ -204,7 +236,7 @@ Dataset parse_dataset(const std::string& csv_text, const nlohmann::json& sidecar
     const std::string where = source + ": line " + std::to_string(r + 2);
     std::vector<double> x(names.size());
     for (std::size_t k = 0; k < names.size(); ++k) x[k] = table.number(r, input_cols[k]);
-    const double c = table.number_or_infinity(r, c_col);
+    const double c = table.any_number(r, c_col);
     const std::string& s_text = table.rows[r][s_col];
     if (s_text != "0" && s_text != "1") {
       throw std::invalid_argument(where + ", column 'stable': '" + s_text + "' is not 0 or 1");
@@ -214,7 +246,15 @@ Dataset parse_dataset(const std::string& csv_text, const nlohmann::json& sidecar
       throw std::invalid_argument(where + ", column 'criterion': a stable row needs a finite " +
                                   "criterion >= 0, got '" + table.rows[r][c_col] + "'");
     }
-    if (!stable && !(std::isinf(c) && c > 0)) {
+    const bool failed = std::isnan(c);
+    if (failed &&
+        !(has_reason && std::string_view(table.rows[r][r_col]).substr(0, kFailedPrefix.size()) ==
+                            kFailedPrefix)) {
+      throw std::invalid_argument(where + ", column 'criterion': 'nan' marks a failed " +
+                                  "evaluation, whose reason must start with '" +
+                                  std::string(kFailedPrefix) + "'");
+    }
+    if (!stable && !failed && !(std::isinf(c) && c > 0)) {
       throw std::invalid_argument(where + ", column 'criterion': an unstable row has criterion " +
                                   "inf, got '" + table.rows[r][c_col] + "'");
     }

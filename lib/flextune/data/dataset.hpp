@@ -7,6 +7,9 @@
 // integral_delta_sq, ..., peak_tip_deflection_m, every DESIGN §9 metric but the criterion),
 // then any others (flextune writes index, the design index, and reason, why an unstable run
 // ended: diverged, or the solver failed). Unstable rows are kept: criterion "inf", stable 0.
+// A failed evaluation (its wall-clock limit passed) is a third state: criterion "nan",
+// stable 0, reason "failed: ..." (kFailedPrefix); kept so that a resume does not recompute
+// it unless asked (GenerateOptions::retry_failed), and never trained on.
 //
 // Format version 2 (the sidecar's format_version) added the metric columns and the actuator
 // limit: a flextune of version 1 would have resumed such a file with runs that record
@@ -27,6 +30,10 @@
 
 namespace flextune::data {
 
+/// The reason of a failed row (an evaluation that did not finish, e.g. past its wall-clock
+/// limit) starts with this; such a row has criterion NaN and stable 0.
+inline constexpr std::string_view kFailedPrefix = "failed: ";
+
 /// Version written into a data set's sidecar; version 1 is read as well.
 inline constexpr int kDatasetFormatVersion = 2;
 /// flextune's version, recorded in provenance (the project's CMake version).
@@ -35,8 +42,8 @@ inline constexpr const char* kFlextuneVersion = "0.1.0";
 struct Dataset {
   Domain domain;                            ///< names and ranges of the inputs
   std::vector<std::vector<double>> inputs;  ///< one row per pattern, domain.size() values
-  std::vector<double> criterion;            ///< +inf where unstable
-  std::vector<char> stable;                 ///< 1 stable, 0 diverged
+  std::vector<double> criterion;            ///< +inf where unstable, NaN where failed
+  std::vector<char> stable;                 ///< 1 stable, 0 diverged or failed
   std::vector<std::int64_t> index;          ///< design index per row (-1 when unknown)
   /// Per row: "" when stable, else why the run ended ("" when unknown: files written
   /// before the column existed, or tables assembled by hand). Empty vector: none known.
@@ -56,12 +63,22 @@ struct Dataset {
 
   std::size_t size() const { return inputs.size(); }
   std::size_t stable_count() const;
+  /// Row r is a failed evaluation (criterion NaN, reason kFailedPrefix ...): neither stable
+  /// nor unstable, never a training pattern.
+  bool failed(std::size_t r) const;
+  std::size_t failed_count() const;
+  /// Rows that are neither stable nor failed: the runs that diverged.
+  std::size_t unstable_count() const { return size() - stable_count() - failed_count(); }
   /// Rows the sidecar promises (n, or a shard's rows) minus rows present; 0 without a
   /// sidecar.
   std::size_t missing_rows() const;
   /// The values of the metric column `name` (one per row), or nullptr when there is none.
   const std::vector<double>* metric_column(std::string_view name) const;
 };
+
+/// The data set without its failed rows (the trainers' view: a failed evaluation says
+/// nothing about the map learnt).
+Dataset without_failed(const Dataset& data);
 
 /// A sidecar as the current format has it: a version-1 sidecar gains metrics [] and
 /// u_max_V null (version 1 recorded neither, and had neither) and format_version 2; a

@@ -16,9 +16,12 @@ struct GenerateOptions;
 
 /// One oracle run as a data set row records it.
 struct PatternResult {
-  double criterion = 0;  ///< +inf when unstable
+  double criterion = 0;  ///< +inf when unstable, NaN when failed
   bool stable = false;
-  std::string reason;           ///< why an unstable run ended; "" when stable
+  /// The evaluation failed (its wall-clock limit passed, after every retry): neither stable
+  /// nor unstable; stable is false, criterion NaN, reason "failed: ..." (kFailedPrefix).
+  bool failed = false;
+  std::string reason;  ///< why an unstable run ended or the evaluation failed; "" when stable
   std::vector<double> metrics;  ///< recorded_metrics() order; empty unless recorded
 };
 
@@ -36,7 +39,9 @@ using ChunkEvaluator = std::function<std::vector<PatternResult>(
 /// The chunk evaluated with `evaluator` (empty: evaluate_chunk), losing no row to a
 /// failing one: when the chunk throws, its points are evaluated one at a time up to the
 /// one that throws. Returns the results before the failure (all, when none) and sets
-/// `*failure` to the exception (null when none).
+/// `*failure` to the exception (null when none). A failed evaluation (PatternResult::failed)
+/// is re-run alone up to options.retries times; the first attempt that does not fail is
+/// kept, else the last failure, its reason ending "(k attempts)" when retried.
 std::vector<PatternResult> evaluate_keeping_rows(const GenerateOptions& options,
                                                  const ChunkEvaluator& evaluator,
                                                  const std::vector<std::vector<double>>& points,

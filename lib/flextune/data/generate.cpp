@@ -58,6 +58,14 @@ void GenerateOptions::validate() const {
                                 "]: must not contain 0 when the metrics are recorded (they are "
                                 "relative to the step)");
   }
+  if (!(eval_time_limit_s > 0)) {
+    throw std::invalid_argument("eval_time_limit_s = " + util::number_text(eval_time_limit_s) +
+                                ": must be > 0 (infinity: no limit)");
+  }
+  if (retries > kMaxRetries) {
+    throw std::invalid_argument("retries = " + std::to_string(retries) + ": at most " +
+                                std::to_string(kMaxRetries));
+  }
   if (!(checkpoint_interval_s > 0)) {
     throw std::invalid_argument(
         "checkpoint_interval_s = " + util::number_text(checkpoint_interval_s) + ": must be > 0");
@@ -237,6 +245,7 @@ std::vector<PatternResult> evaluate_chunk(const GenerateOptions& o,
     so.t_final_s = o.t_final_s;
     so.max_abs_command_V = o.max_abs_command_V;
     so.secondary_criteria = false;
+    so.wall_time_limit_s = o.eval_time_limit_s;
     if (o.record_metrics) sim::enable_metrics(so, sim::all_metrics());
     tasks.push_back({nullptr, laws.back().get(), so});
   }
@@ -250,6 +259,11 @@ std::vector<PatternResult> evaluate_chunk(const GenerateOptions& o,
     row.stable = r.stable && std::isfinite(r.criteria.criterion);
     row.criterion = row.stable ? r.criteria.criterion : std::numeric_limits<double>::infinity();
     if (!row.stable) row.reason = r.stable ? "non-finite criterion" : r.reason;
+    if (r.failed) {
+      row.failed = true;
+      row.criterion = std::numeric_limits<double>::quiet_NaN();
+      row.reason = std::string(kFailedPrefix) + r.reason;
+    }
     if (o.record_metrics) {
       for (sim::Metric m : recorded_metrics()) {
         row.metrics.push_back(sim::metric_value(r.criteria, m));
@@ -267,9 +281,26 @@ std::vector<PatternResult> evaluate_keeping_rows(const GenerateOptions& o,
   const auto run = [&](const std::vector<std::vector<double>>& x) {
     return evaluator ? evaluator(o, x) : evaluate_chunk(o, x);
   };
+  // Each failed evaluation alone again, up to o.retries times; an exception here is the
+  // chunk's failure as any other.
+  const auto retry = [&](std::vector<PatternResult> results,
+                         const std::vector<std::vector<double>>& x) {
+    for (std::size_t k = 0; k < results.size() && o.retries > 0; ++k) {
+      unsigned attempts = 1;
+      while (results[k].failed && attempts <= o.retries) {
+        std::vector<PatternResult> again = run({x[k]});
+        ++attempts;
+        results[k] = std::move(again.at(0));
+      }
+      if (results[k].failed) {
+        results[k].reason += " (" + std::to_string(attempts) + " attempts)";
+      }
+    }
+    return results;
+  };
   *failure = nullptr;
   try {
-    return run(points);
+    return retry(run(points), points);
   } catch (...) {
     if (points.size() == 1) {
       *failure = std::current_exception();
@@ -281,7 +312,7 @@ std::vector<PatternResult> evaluate_keeping_rows(const GenerateOptions& o,
   std::vector<PatternResult> kept;
   for (const auto& x : points) {
     try {
-      std::vector<PatternResult> one = run({x});
+      std::vector<PatternResult> one = retry(run({x}), {x});
       kept.push_back(std::move(one.at(0)));
     } catch (...) {
       *failure = std::current_exception();
@@ -315,7 +346,10 @@ class RunQueue final : public ChunkQueue {
            std::vector<Row>& rows, std::size_t ranks)
       : todo_(std::move(todo)), points_(points), rows_(rows) {
     per_rank.assign(ranks, 0);
-    for (const Row& r : rows_) unstable += (r.done && !r.stable) ? 1 : 0;
+    for (const Row& r : rows_) {
+      if (r.done && r.failed) ++failed;
+      if (r.done && !r.stable && !r.failed) ++unstable;
+    }
   }
 
   std::vector<std::size_t> take(std::size_t max_size) override {
@@ -340,7 +374,8 @@ class RunQueue final : public ChunkQueue {
       static_cast<PatternResult&>(row) = std::move(results[k]);
       row.done = true;
       ++finished;
-      if (!row.stable) ++unstable;
+      if (row.failed) ++failed;
+      if (!row.stable && !row.failed) ++unstable;
       if (worker < per_rank.size()) ++per_rank[worker];
     }
     changed.notify_all();
@@ -361,6 +396,7 @@ class RunQueue final : public ChunkQueue {
   std::atomic<bool> stop{false};
   std::size_t finished = 0;  // guarded by mutex, as are the three below
   std::size_t unstable = 0;
+  std::size_t failed = 0;
   std::vector<std::size_t> per_rank;
   std::exception_ptr failure;
 
@@ -394,6 +430,7 @@ Dataset evaluate_points(const GenerateOptions& o, const std::vector<std::vector<
   std::size_t later_rows = 0;  // rows of a later stage (later_rows_allowed only)
 
   std::size_t resumed = 0;
+  std::vector<char> retried(n, 0);  // saved failed rows computed again (retry_failed)
   const bool to_disk = !o.out.empty();
   if (to_disk) {
     const auto meta = sidecar_path(o.out);
@@ -436,8 +473,13 @@ Dataset evaluate_points(const GenerateOptions& o, const std::vector<std::vector<
                                       " (the file was edited or made by another version)");
         }
         Row& row = rows[static_cast<std::size_t>(idx)];
+        if (o.retry_failed && old.failed(r)) {
+          retried[static_cast<std::size_t>(idx)] = 1;  // left to compute, its place empty
+          continue;
+        }
         row.criterion = old.criterion[r];
         row.stable = old.stable[r] == 1;
+        row.failed = old.failed(r);
         row.reason = old.reason[r];
         row.done = true;
         // The sidecar listed these metrics (check_resumable), so the file has them.
@@ -469,6 +511,7 @@ Dataset evaluate_points(const GenerateOptions& o, const std::vector<std::vector<
     if (summary) {
       *summary = GenerateSummary{};
       summary->resumed_rows = resumed;
+      summary->failed_rows = result.failed_count();
       summary->complete = true;
       summary->ranks = ranks;
       summary->patterns_per_rank.assign(ranks, 0);
@@ -549,7 +592,8 @@ Dataset evaluate_points(const GenerateOptions& o, const std::vector<std::vector<
       const bool all_done = queue.finished == queue.size();
       if (queue.finished != reported && progress) {
         reported = queue.finished;
-        const Progress p{resumed + queue.finished, part_size, resumed, queue.unstable, elapsed()};
+        const Progress p{resumed + queue.finished, part_size,    resumed,
+                         queue.unstable,           queue.failed, elapsed()};
         lock.unlock();
         const bool go_on = progress(p);
         lock.lock();
@@ -599,6 +643,9 @@ Dataset evaluate_points(const GenerateOptions& o, const std::vector<std::vector<
   if (summary) {
     summary->resumed_rows = resumed;
     summary->computed_rows = queue.finished;
+    summary->retried_rows = 0;
+    for (std::size_t i = 0; i < n; ++i) summary->retried_rows += retried[i] && rows[i].done;
+    summary->failed_rows = result.failed_count();
     summary->complete = result.size() == part_size;
     summary->wall_time_s = elapsed();
     summary->threads = threads;

@@ -41,6 +41,19 @@ struct GenerateOptions {
   bool record_metrics = false;
   /// Actuator saturation |u| ≤ u_max applied in the plant (V), > 0; infinity: none.
   double max_abs_command_V = std::numeric_limits<double>::infinity();
+  /// Wall-clock limit of each oracle run (s), > 0; infinity (the default): none. A run past
+  /// it is a failed row (Dataset::failed), never unstable. Off by default: a row must not
+  /// depend on the machine's load, and a dop853 run is bounded by its step budget anyway
+  /// (sim::SimulationOptions::wall_time_limit_s). In the batch oracle a run's wall time is
+  /// its pack's (8 runs advance together), so allow ~8 runs' time. Not part of the recipe.
+  double eval_time_limit_s = std::numeric_limits<double>::infinity();
+  /// Re-runs of a failed evaluation, 0 to kMaxRetries (Dakota's failure capture "retry");
+  /// the first attempt that does not fail is kept. Not part of the recipe.
+  unsigned retries = 0;
+  static constexpr unsigned kMaxRetries = 100;
+  /// On resume: the saved failed rows are computed again (with `retries`) instead of kept.
+  /// Saved rows that did not fail (stable or unstable) are never recomputed.
+  bool retry_failed = false;
   /// Worker threads; 0: std::thread::hardware_concurrency() (at least 1).
   unsigned threads = 0;
   /// The part of the design this run computes (job arrays): shard.first(n) ... shard.end(n)
@@ -79,7 +92,8 @@ struct Progress {
   std::size_t done = 0;      ///< rows available (resumed + computed)
   std::size_t total = 0;     ///< n (a shard: its rows)
   std::size_t resumed = 0;   ///< rows taken from an earlier run
-  std::size_t unstable = 0;  ///< among done
+  std::size_t unstable = 0;  ///< among done (diverged; failed rows not counted)
+  std::size_t failed = 0;    ///< among done: failed evaluations
   double elapsed_s = 0;
 };
 /// Called from the coordinating thread after each finished pattern; returning false
@@ -89,7 +103,13 @@ using ProgressCallback = std::function<bool(const Progress&)>;
 struct GenerateSummary {
   std::size_t resumed_rows = 0;
   std::size_t computed_rows = 0;
-  bool complete = false;  ///< every row of the run (all n, or the shard's) present
+  /// Rows recomputed because they had failed (retry_failed); among computed_rows.
+  std::size_t retried_rows = 0;
+  /// Failed rows in the data set at the end (resumed or computed): not training patterns.
+  std::size_t failed_rows = 0;
+  /// Every row of the run (all n, or the shard's) present; failed rows count as present
+  /// (a rerun with retry_failed computes them again).
+  bool complete = false;
   double wall_time_s = 0;
   unsigned threads = 0;
   std::size_t ranks = 1;  ///< 1 + options.farm->workers(); 1 without a farm

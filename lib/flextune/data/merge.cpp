@@ -175,7 +175,7 @@ MergeSummary merge(const MergeOptions& o) {
   MergeSummary s;
   s.parts = o.parts.size();
   s.rows = whole.size();
-  s.unstable = whole.size() - whole.stable_count();
+  s.unstable = whole.unstable_count();  // failed rows are not unstable
   return s;
 }
 

@@ -206,7 +206,9 @@ void MpiFarm::serve(data::ChunkQueue& queue, const data::GenerateOptions& /*opti
     }
     std::vector<data::PatternResult> results(count);
     for (data::PatternResult& p : results) {
-      p.stable = r.get<std::uint8_t>() != 0;
+      const auto state = r.get<std::uint8_t>();  // 0 unstable, 1 stable, 2 failed
+      p.stable = state == 1;
+      p.failed = state == 2;
       p.criterion = r.get<double>();
       p.reason = r.get_string();
       p.metrics.resize(r.get<std::uint64_t>());
@@ -278,7 +280,7 @@ std::size_t serve_worker(const data::GenerateOptions& options, const std::string
     }
     answer.put<std::uint64_t>(results.size());
     for (const data::PatternResult& p : results) {
-      answer.put<std::uint8_t>(p.stable ? 1 : 0);
+      answer.put<std::uint8_t>(p.failed ? 2 : p.stable ? 1 : 0);
       answer.put(p.criterion);
       answer.put_string(p.reason);
       answer.put<std::uint64_t>(p.metrics.size());

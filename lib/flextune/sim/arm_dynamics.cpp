@@ -52,6 +52,8 @@ double ArmDynamics::command(double t, const double* y) const {
 }
 
 int ArmDynamics::rhs(double t, const double* y, double* y_dot) {
+  // Fatal (< 0): the solver stops at once; run_sundials tells it from a solver failure.
+  if (deadline_ != nullptr && deadline_->passed()) return -1;
   const int n = dof_;
   const double* x = y;
   const double* v = y + n;

@@ -11,6 +11,7 @@
 #include <flextune/control/law.hpp>
 #include <flextune/plant/arm.hpp>
 #include <flextune/plant/mode_shapes.hpp>
+#include <flextune/sim/deadline.hpp>
 #include <flextune/util/ode.hpp>
 
 #include <array>
@@ -45,8 +46,11 @@ class ArmDynamics final : public ode::System {
   /// The saturated command at state y.
   double command(double t, const double* y) const;
   int dof() const { return dof_; }
+  /// The run's wall-clock limit, checked in rhs() (null: none); must outlive the run.
+  void set_deadline(Deadline* deadline) { deadline_ = deadline; }
 
  private:
+  Deadline* deadline_ = nullptr;
   static constexpr int kMaxDof = plant::kMaxModes + 1;
   const plant::ArmModel& model_;
   const control::ControlLaw& law_;

@@ -68,6 +68,7 @@ class Lanes {
     bool cross_last = false;
     int event = -1;
     double h_after = 0;  // the step size after the redo
+    Deadline deadline;   // the run's wall-clock limit, from its load
   };
 
   LaneState<dof> s_;
@@ -130,6 +131,7 @@ class Lanes {
     s_.max_error[l] = r.max_error_;
     s_.max_deflection[l] = r.max_deflection_;
     L.max_steps = o.integrator.max_steps;
+    L.deadline = Deadline(o.wall_time_limit_s);
 
     V y{};
     for (int i = 0; i < n; ++i) {
@@ -153,11 +155,13 @@ class Lanes {
   }
 
   // The run in lane l has ended: its result, then the next run.
-  void finish(int l, Queue& queue, bool stable, bool solver_failure, std::string reason) {
+  void finish(int l, Queue& queue, bool stable, bool solver_failure, std::string reason,
+              bool time_limit = false) {
     Lane& L = lane_[l];
     fast::Outcome out;
     out.stable = stable;
     out.solver_failure = solver_failure;
+    out.time_limit = time_limit;
     out.stop_reason = std::move(reason);
     out.t_end_s = s_.t[l];
     const V y = lane_of(s_.y, l);
@@ -178,6 +182,11 @@ class Lanes {
     Lane& L = lane_[l];
     if (s_.t[l] >= s_.t_final[l]) {
       finish(l, queue, true, false, "");
+      return;
+    }
+    // As Runner::run checks it: at every pass, rejected steps included.
+    if (L.deadline.passed()) {
+      finish(l, queue, false, false, L.deadline.reason(s_.t[l], s_.t_final[l]), true);
       return;
     }
     if (L.steps >= L.max_steps) {

@@ -90,6 +90,8 @@ struct Outcome {
   /// bound", "solver failure (...)", ...), to be worded by the caller.
   std::string stop_reason;
   bool solver_failure = false;
+  /// The wall-clock limit passed (stop_reason says where): a failure, not unstable.
+  bool time_limit = false;
   double t_end_s = 0;
   std::vector<double> state;  ///< [θ, q.., θ̇, q̇..] at t_end
   /// ∫δ²eᵗ, then (secondary criteria only) ∫δ², ∫tδ², ∫e², ∫t|e|; over [0, t_end].

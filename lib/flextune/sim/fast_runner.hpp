@@ -6,6 +6,7 @@
 #pragma once
 
 #include <flextune/sim/arm_law.hpp>
+#include <flextune/sim/deadline.hpp>
 #include <flextune/sim/fast_oracle.hpp>
 #include <flextune/sim/simulator.hpp>
 #include <flextune/util/dop853.hpp>
@@ -256,7 +257,16 @@ class Runner {
       return dense_ready;
     };
 
+    Deadline deadline(o.wall_time_limit_s);
     while (t < t_final) {
+      // Every pass, rejected steps and redone ones included: a run that only rejects
+      // is still bounded.
+      if (deadline.passed()) {
+        out.stable = false;
+        out.time_limit = true;
+        out.stop_reason = deadline.reason(t, t_final);
+        break;
+      }
       if (out.steps >= max_steps) {
         out.stable = false;
         out.solver_failure = true;

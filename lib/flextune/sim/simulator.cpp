@@ -97,6 +97,8 @@ void SimulationOptions::validate(const plant::ArmModel& model) const {
   // The criterion's weight e^t overflows a double beyond t = 709.78 s; a longer horizon
   // would fail in the solver and read as an unstable run.
   require(t_final_s <= 700, "t_final_s", t_final_s, "<= 700 s (the weight e^t overflows)");
+  require(wall_time_limit_s > 0, "wall_time_limit_s", wall_time_limit_s,
+          "> 0 (infinity: no limit)");
   require(max_abs_error_rad > 0, "max_abs_error_rad", max_abs_error_rad, "> 0");
   require(max_abs_deflection_fraction_of_length > 0, "max_abs_deflection_fraction_of_length",
           max_abs_deflection_fraction_of_length, "> 0");
@@ -251,6 +253,8 @@ void run_sundials(ArmDynamics& dynamics, const IntegratorSettings& settings,
   }
   ode_options.max_steps = settings.max_steps;
   ode_options.stop_time_s = options.t_final_s;
+  Deadline deadline(options.wall_time_limit_s);
+  dynamics.set_deadline(&deadline);
   ode::Integrator integrator(dynamics, 0.0, y0, ode_options);
 
   const double t_final = options.t_final_s;
@@ -265,6 +269,10 @@ void run_sundials(ArmDynamics& dynamics, const IntegratorSettings& settings,
     if (step.outcome == ode::Outcome::failure) {
       result.stable = false;
       result.reason = "solver failure (" + step.message + ")";
+      if (deadline.has_passed()) {
+        result.failed = true;
+        result.reason = deadline.reason(t, t_final);
+      }
       break;
     }
     if (!all_finite(integrator.state(), dynamics.size())) {
@@ -312,6 +320,25 @@ void run_sundials(ArmDynamics& dynamics, const IntegratorSettings& settings,
   const ode::Statistics stats = integrator.statistics();
   result.rhs_evaluations = stats.rhs_evaluations;
   result.steps = stats.steps;
+  dynamics.set_deadline(nullptr);
+}
+
+}  // namespace
+
+namespace {
+
+// A run stopped by its wall-clock limit: no verdict, no criteria (they would be those of a
+// partial run, and a partial ∫δ²eᵗ looks like a good gain).
+SimulationResult failed_result(SimulationResult result, std::string reason, double t_end_s) {
+  result.stable = false;
+  result.settled = false;
+  result.failed = true;
+  result.reason = std::move(reason);
+  result.t_end_s = t_end_s;
+  Criteria nan;
+  nan.criterion = std::numeric_limits<double>::quiet_NaN();
+  result.criteria = nan;
+  return result;
 }
 
 }  // namespace
@@ -326,6 +353,7 @@ SimulationResult fast::criterion_result(Outcome out, const SimulationOptions& op
   }
   result.rhs_evaluations = out.rhs_evaluations;
   result.steps = out.steps;
+  if (out.time_limit) return failed_result(std::move(result), out.stop_reason, out.t_end_s);
   Criteria& c = result.criteria;
   c.criterion =
       result.stable ? out.integrals[kWeightedDeltaSq] : std::numeric_limits<double>::infinity();
@@ -434,6 +462,14 @@ SimulationResult simulate(const plant::ArmModel& model, const control::ControlLa
     fast::Outcome out =
         fast::run(model, *fast_gains, options, y0, metrics || store ? &observation : nullptr);
     t = out.t_end_s;
+    if (out.time_limit) {
+      result.rhs_evaluations = out.rhs_evaluations;
+      result.steps = out.steps;
+      result = failed_result(std::move(result), out.stop_reason, t);
+      result.wall_time_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      return result;
+    }
     if (!out.stable) {
       result.stable = false;
       result.reason = out.solver_failure ? "solver failure (" + out.stop_reason + ")"
@@ -451,6 +487,13 @@ SimulationResult simulate(const plant::ArmModel& model, const control::ControlLa
                                             : options.integrator;
     run_sundials(dynamics, settings, options, y0, next_target, observe, result, t, y_end,
                  integrals);
+    if (result.failed) {
+      std::string why = result.reason;
+      result = failed_result(std::move(result), std::move(why), t);
+      result.wall_time_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      return result;
+    }
   }
 
   const double* y = y_end.data();

@@ -71,6 +71,13 @@ struct SimulationOptions {
   std::vector<double> initial_positions;
   std::vector<double> initial_rates;
   IntegratorSettings integrator;
+  /// Wall-clock limit of the run (s), > 0; infinity (the default): none. A run still going
+  /// when it passes ends as a failure (SimulationResult::failed, its reason naming the limit
+  /// and the simulated time reached), checked every sim::Deadline::kCheckEvery steps (or
+  /// right-hand sides on SUNDIALS). Off by default because a result must not depend on the
+  /// machine's speed and load, and a dop853 run is bounded anyway by max_steps (1e6 steps,
+  /// about a second); it bounds a SUNDIALS run (a user's law) or an oracle of one's own.
+  double wall_time_limit_s = std::numeric_limits<double>::infinity();
 
   /// Throws std::invalid_argument naming the offending option.
   void validate(const plant::ArmModel& model) const;
@@ -112,6 +119,9 @@ struct SimulationResult {
   /// |θ − θref| ≤ band·|θref|. So it is decided from the final state, at no cost, with or
   /// without time_domain_metrics. False when θref = 0 (no step, no band).
   bool settled = false;
+  /// The evaluation failed (its wall-clock limit passed): no verdict on the closed loop.
+  /// stable and settled are then false and the criteria NaN; never train on such a run.
+  bool failed = false;
   std::string reason;  ///< "completed", or why the run diverged or failed
   double t_end_s = 0;
   Criteria criteria;

@@ -397,8 +397,14 @@ ClassMetrics evaluate_classifier(const Model& model, const data::Dataset& d,
   return m;
 }
 
-TrainSummary train(const data::Dataset& d, const TrainOptions& o) {
+TrainSummary train(const data::Dataset& all, const TrainOptions& o) {
   const auto t_start = Clock::now();
+  // A failed evaluation (its wall-clock limit) is neither a value nor a censored one.
+  const data::Dataset d = data::without_failed(all);
+  if (d.size() == 0) {
+    throw std::invalid_argument((all.source.empty() ? std::string("data set") : all.source) +
+                                ": every row is a failed evaluation; nothing to train on");
+  }
   o.validate();
   d.domain.validate();
   const std::size_t N = d.size();
