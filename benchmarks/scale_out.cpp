@@ -123,20 +123,39 @@ int main(int argc, char** argv) {
     (void)farm::serve_worker(o, "", o.evaluator, &worker);
   }
   // Per rank: process CPU, and (workers) CPU outside the evaluations: the farm's overhead.
-  const double mine[2] = {cpu_s(), worker.messaging_cpu_s};
-  std::vector<double> all(2 * static_cast<std::size_t>(size), 0.0);
+  const double mine[5] = {cpu_s(), worker.messaging_cpu_s, worker.evaluating_cpu_s,
+                          static_cast<double>(worker.patterns), worker.waiting_cpu_s};
+  std::vector<double> all(5 * static_cast<std::size_t>(size), 0.0);
   all[0] = mine[0];
-  if (mpi) MPI_Gather(mine, 2, MPI_DOUBLE, all.data(), 2, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+  if (mpi) MPI_Gather(mine, 5, MPI_DOUBLE, all.data(), 5, MPI_DOUBLE, 0, MPI_COMM_WORLD);
   if (rank == 0) {
     std::vector<double> cpus, messaging;
     double overhead_s =
         f ? report["scheduling_cpu_s"].get<double>() + report["polling_cpu_s"].get<double>() : 0.0;
+    double oracle_s = 0, oracle_patterns = 0, idle_s = 0;
     for (int r = 0; r < size; ++r) {
-      cpus.push_back(all[2 * r]);
+      cpus.push_back(all[5 * r]);
       if (r > 0) {
-        messaging.push_back(all[2 * r + 1]);
-        overhead_s += all[2 * r + 1];
+        messaging.push_back(all[5 * r + 1]);
+        overhead_s += all[5 * r + 1];
+        oracle_s += all[5 * r + 2];
+        oracle_patterns += all[5 * r + 3];
+        idle_s += all[5 * r + 4];
       }
+    }
+    // Per pattern, as a share of the oracle's CPU per pattern on the workers (the ≤ 2 %
+    // goal): the farm's CPU as a whole, and its part that the evaluations cause (rank 0's
+    // message handling, the workers' messaging but for their idle waiting, which scales
+    // with the time they have nothing to do: start-up, the end, the warm-up run).
+    if (oracle_patterns > 0 && f) {
+      const double per_pattern_us = 1e6 * oracle_s / oracle_patterns;
+      const double per_eval_s = overhead_s - idle_s;
+      report["oracle_cpu_per_pattern_us"] = per_pattern_us;
+      report["worker_idle_wait_cpu_s"] = idle_s;
+      report["farm_overhead_percent_of_oracle"] =
+          100.0 * (1e6 * overhead_s / static_cast<double>(n)) / per_pattern_us;
+      report["farm_overhead_without_idle_wait_percent_of_oracle"] =
+          100.0 * (1e6 * per_eval_s / static_cast<double>(n)) / per_pattern_us;
     }
     report["cpu_s_per_rank"] = cpus;
     report["worker_messaging_cpu_s"] = messaging;

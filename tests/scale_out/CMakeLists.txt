@@ -42,6 +42,9 @@ add_test(NAME so_job_array
 set_tests_properties(so_job_array PROPERTIES LABELS integration TIMEOUT 300)
 
 if(FLEXTUNE_WITH_MPI)
+  # The farm's chunk bounds from the measured time per pattern (no MPI run).
+  flextune_add_test(test_chunk_bound unit test_chunk_bound.cpp)
+  target_link_libraries(test_chunk_bound PRIVATE flextune_mpi)
   # mpirun from the MPI that was found (Debian: /usr/bin/mpiexec of Open MPI).
   find_program(FLEXTUNE_MPIEXEC NAMES mpiexec mpirun HINTS ${MPIEXEC_EXECUTABLE} REQUIRED)
   # 3 ranks on this machine's 2 cores, oversubscribed: a few seconds.

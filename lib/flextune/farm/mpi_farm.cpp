@@ -6,9 +6,12 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <deque>
+#include <memory>
 #include <stdexcept>
 #include <thread>
 #include <vector>
@@ -73,11 +76,43 @@ void send(const std::vector<char>& bytes, int to, int tag) {
         "MPI_Send");
 }
 
+// A message on its way: MPI_Isend of a buffer kept alive here until it completes. A blocking
+// MPI_Send over Open MPI's shared-memory transport (vader) spins until the receiver has
+// taken the fragment, i.e. until its next poll: a busy or sleeping receiver made every send
+// cost rank 0 milliseconds of CPU (perf: 28 % of rank 0's samples in mca_pml_ob1_send,
+// 3.5–5 ms of CPU per chunk at P = 2, 0.1 ms over TCP; docs/scale-out.md).
+class Outgoing {
+ public:
+  Outgoing() = default;
+  Outgoing(const Outgoing&) = delete;
+  Outgoing& operator=(const Outgoing&) = delete;
+  ~Outgoing() {
+    if (request_ != MPI_REQUEST_NULL) MPI_Wait(&request_, MPI_STATUS_IGNORE);
+  }
+  /// Completes the previous message (the receiver has answered it by then, so this does not
+  /// wait in practice) and starts this one.
+  void start(std::vector<char> bytes, int to, int tag) {
+    complete();
+    bytes_ = std::move(bytes);
+    check(MPI_Isend(bytes_.data(), static_cast<int>(bytes_.size()), MPI_BYTE, to, tag,
+                    MPI_COMM_WORLD, &request_),
+          "MPI_Isend");
+  }
+  void complete() {
+    if (request_ != MPI_REQUEST_NULL) check(MPI_Wait(&request_, MPI_STATUS_IGNORE), "MPI_Wait");
+  }
+
+ private:
+  std::vector<char> bytes_;
+  MPI_Request request_ = MPI_REQUEST_NULL;
+};
+
 // Waits for a message by polling with short sleeps: a blocking MPI_Recv spins, and would
 // take a core from the oracle runs on this rank (rank 0 evaluates too) or on a shared node.
-// The sleep doubles from 20 µs to 1 ms while nothing comes: a message waits at most about
-// 1 ms (against a chunk of several millisecond runs), and a rank waiting long costs little.
-MPI_Status wait_for_message(int source) {
+// The sleep doubles from 20 µs to `max_pause` while nothing comes: a message waits at most
+// about that long, and a rank waiting long costs little.
+MPI_Status wait_for_message(int source,
+                            std::chrono::microseconds max_pause = std::chrono::microseconds(1000)) {
   MPI_Status status;
   int flag = 0;
   std::chrono::microseconds pause(20);
@@ -85,7 +120,7 @@ MPI_Status wait_for_message(int source) {
     check(MPI_Iprobe(source, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &status), "MPI_Iprobe");
     if (flag) return status;
     std::this_thread::sleep_for(pause);
-    pause = std::min(pause * 2, std::chrono::microseconds(1000));
+    pause = std::min(pause * 2, max_pause);
   }
 }
 
@@ -154,17 +189,60 @@ void MpiFarm::finish() {
   for (std::size_t w = 1; w <= workers_; ++w) send({}, static_cast<int>(w), kStop);
 }
 
+std::size_t chunk_bound(double chunk_s, double seconds_per_pattern, std::size_t fallback) {
+  if (!(seconds_per_pattern > 0)) return fallback;
+  const double n = std::ceil(chunk_s / seconds_per_pattern);
+  return static_cast<std::size_t>(std::clamp(n, 1.0, 1e7));
+}
+
+namespace {
+
+// How long rank 0 may sleep between polls: a quarter of the work of the smallest chunk a
+// worker is evaluating (its oldest), between 1 and 10 ms. A result then waits at most a
+// quarter of a chunk, while the worker, which holds its next chunk, goes on; and rank 0
+// wakes up far less often than every 1 ms (each wake-up, MPI_Iprobe and a sleep, cost it
+// 10–50 µs of CPU on this loaded VM: at 1 ms pauses more than the messages themselves).
+// A chunk a worker holds, with its message, which has certainly arrived once its results
+// come back.
+struct Flight {
+  std::vector<std::size_t> indices;
+  std::unique_ptr<Outgoing> message;
+};
+
+template <class Flights>
+std::chrono::microseconds poll_pause(const Flights& in_flight, double wall_s,
+                                     std::size_t patterns) {
+  if (patterns == 0) return std::chrono::microseconds(1000);
+  std::size_t smallest = 0;
+  for (const auto& w : in_flight) {
+    if (!w.empty() && (smallest == 0 || w.front().indices.size() < smallest)) {
+      smallest = w.front().indices.size();
+    }
+  }
+  const double us = 0.25e6 * static_cast<double>(smallest) * wall_s / static_cast<double>(patterns);
+  return std::chrono::microseconds(static_cast<long>(std::clamp(us, 1000.0, 10000.0)));
+}
+
+}  // namespace
+
 void MpiFarm::serve(data::ChunkQueue& queue, const data::GenerateOptions& /*options*/) {
   using clock = std::chrono::steady_clock;
   const auto serve_start = clock::now();
   const double cpu_start = thread_cpu_s();
   double waiting_cpu_s = 0;
-  // in_flight[w]: the chunk rank w is evaluating (empty: idle).
-  std::vector<std::vector<std::size_t>> in_flight(workers_ + 1);
+  // in_flight[w]: the chunks rank w holds, oldest (the one it evaluates) first, each with
+  // its message, which has certainly arrived once its results come back.
+  std::vector<std::deque<Flight>> in_flight(workers_ + 1);
   std::size_t busy = 0;
+  // The oracle's wall time per pattern as the workers measure it (0 until the first results).
+  double evaluated_wall_s = 0;
+  std::size_t evaluated_patterns = 0;
   const auto hand_out = [&](std::size_t w) {
-    const std::size_t size =
-        std::min(kMaxChunk, data::guided_chunk_size(queue.remaining(), ranks(), kMinChunk));
+    const double per_pattern_s =
+        evaluated_patterns ? evaluated_wall_s / static_cast<double>(evaluated_patterns) : 0.0;
+    const std::size_t lo = std::max(kMinChunk, chunk_bound(kMinChunk_s, per_pattern_s, kMinChunk));
+    const std::size_t hi = std::max(lo, chunk_bound(kMaxChunk_s, per_pattern_s, kMaxChunk));
+    const std::size_t size = std::min(hi, data::guided_chunk_size(queue.remaining(), ranks(), lo));
     std::vector<std::size_t> chunk = queue.take(size);
     if (chunk.empty()) return;
     Writer m;
@@ -175,17 +253,23 @@ void MpiFarm::serve(data::ChunkQueue& queue, const data::GenerateOptions& /*opti
       m.put<std::uint64_t>(x.size());
       for (double v : x) m.put(v);
     }
-    send(m.bytes, static_cast<int>(w), kChunk);
-    in_flight[w] = std::move(chunk);
+    Flight f{std::move(chunk), std::make_unique<Outgoing>()};
+    f.message->start(std::move(m.bytes), static_cast<int>(w), kChunk);
     ++busy;
     ++stats_.chunks;
-    stats_.patterns += in_flight[w].size();
+    stats_.patterns += f.indices.size();
+    in_flight[w].push_back(std::move(f));
   };
-  for (std::size_t w = 1; w <= workers_; ++w) hand_out(w);
+  // kChunksAhead chunks per worker: the next one is there when a chunk is done, so a
+  // worker never waits for rank 0's answer (its poll, the message's way).
+  for (std::size_t k = 0; k < kChunksAhead; ++k) {
+    for (std::size_t w = 1; w <= workers_; ++w) hand_out(w);
+  }
   std::string failure;
   while (busy > 0) {
     const double wait_start = thread_cpu_s();
-    const MPI_Status status = wait_for_message(MPI_ANY_SOURCE);
+    const MPI_Status status = wait_for_message(
+        MPI_ANY_SOURCE, poll_pause(in_flight, evaluated_wall_s, evaluated_patterns));
     waiting_cpu_s += thread_cpu_s() - wait_start;
     const auto w = static_cast<std::size_t>(status.MPI_SOURCE);
     const std::vector<char> bytes = receive(status);
@@ -197,12 +281,17 @@ void MpiFarm::serve(data::ChunkQueue& queue, const data::GenerateOptions& /*opti
       throw std::runtime_error("MPI farm: unexpected message tag " +
                                std::to_string(status.MPI_TAG) + " from rank " + std::to_string(w));
     }
-    // The rows of the chunk before any failure, then the failure ("" for none).
+    // Messages between two ranks arrive in order: these are the oldest chunk's results.
+    Flight done = std::move(in_flight[w].front());
+    in_flight[w].pop_front();
+    done.message->complete();
+    // The rows of the chunk before any failure, the wall time they took, then the failure
+    // ("" for none).
     const auto count = r.get<std::uint64_t>();
-    if (count > in_flight[w].size()) {
+    if (count > done.indices.size()) {
       throw std::runtime_error("MPI farm: rank " + std::to_string(w) + " sent " +
                                std::to_string(count) + " results for a chunk of " +
-                               std::to_string(in_flight[w].size()));
+                               std::to_string(done.indices.size()));
     }
     std::vector<data::PatternResult> results(count);
     for (data::PatternResult& p : results) {
@@ -214,16 +303,20 @@ void MpiFarm::serve(data::ChunkQueue& queue, const data::GenerateOptions& /*opti
       p.metrics.resize(r.get<std::uint64_t>());
       for (double& v : p.metrics) v = r.get<double>();
     }
-    queue.deliver(in_flight[w], std::move(results), w);
+    const double chunk_wall_s = r.get<double>();
+    if (count > 0 && chunk_wall_s > 0) {
+      evaluated_wall_s += chunk_wall_s;
+      evaluated_patterns += count;
+    }
+    queue.deliver(done.indices, std::move(results), w);
     const std::string error = r.get_string();
     if (!error.empty() && failure.empty()) {
       failure = "rank " + std::to_string(w) + ": " + error;
-    } else if (error.empty() && count != in_flight[w].size()) {
+    } else if (error.empty() && count != done.indices.size()) {
       throw std::runtime_error("MPI farm: rank " + std::to_string(w) + " sent " +
                                std::to_string(count) + " results for a chunk of " +
-                               std::to_string(in_flight[w].size()));
+                               std::to_string(done.indices.size()));
     }
-    in_flight[w].clear();
     --busy;
     // After a failure the chunks in flight are collected (their rows are kept), no more
     // are handed out.
@@ -242,19 +335,26 @@ std::size_t serve_worker(const data::GenerateOptions& options, const std::string
   std::size_t evaluated = 0;
   const double cpu_start = thread_cpu_s();
   double evaluating_s = 0;
+  double waiting_s = 0;
+  Outgoing reply;  // the last results, on their way while the next chunk is evaluated
   while (true) {
+    const double wait_start = thread_cpu_s();
     const MPI_Status status = wait_for_message(0);
+    waiting_s += thread_cpu_s() - wait_start;
     const std::vector<char> bytes = receive(status);
     if (status.MPI_TAG == kStop) {
+      reply.complete();
       if (stats) {
         stats->patterns = evaluated;
         stats->evaluating_cpu_s = evaluating_s;
         stats->messaging_cpu_s = thread_cpu_s() - cpu_start - evaluating_s;
+        stats->waiting_cpu_s = waiting_s;
       }
       return evaluated;
     }
     Writer answer;
     std::vector<data::PatternResult> results;
+    double chunk_wall_s = 0;
     std::string error = options_error;
     try {
       if (status.MPI_TAG != kChunk) {
@@ -271,7 +371,12 @@ std::size_t serve_worker(const data::GenerateOptions& options, const std::string
       if (error.empty()) {
         std::exception_ptr failure;
         const double t0 = thread_cpu_s();
+        const auto wall0 = std::chrono::steady_clock::now();
         results = data::evaluate_keeping_rows(options, evaluator, points, &failure);
+        // Wall time sizes the chunks: what a worker's share of the run takes (an oracle
+        // that waits, on I/O or another process, costs little CPU but as much time).
+        chunk_wall_s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
         evaluating_s += thread_cpu_s() - t0;
         if (failure) std::rethrow_exception(failure);
       }
@@ -286,9 +391,10 @@ std::size_t serve_worker(const data::GenerateOptions& options, const std::string
       answer.put<std::uint64_t>(p.metrics.size());
       for (double v : p.metrics) answer.put(v);
     }
+    answer.put(chunk_wall_s);
     answer.put_string(error);
     evaluated += results.size();
-    send(answer.bytes, 0, kResults);
+    reply.start(std::move(answer.bytes), 0, kResults);
   }
 }
 

@@ -2,10 +2,12 @@
 // rank 0 runs generate() as usual, with an MpiFarm beside its threads, and alone reads and
 // writes files; ranks 1 … P-1 run serve_worker(), which evaluates the chunks rank 0 sends.
 //
-// Scheduling is dynamic (self-scheduling): each worker gets a chunk of
-// data::guided_chunk_size(remaining, P, kMinChunk) indices, capped at kMaxChunk, and the
-// next one when it sends back its results, so a slow rank simply takes fewer chunks. The
-// results are rows by design index, so the file does not depend on P or the schedule.
+// Scheduling is dynamic (self-scheduling): each worker holds kChunksAhead chunks of
+// data::guided_chunk_size(remaining, P, lo) indices, between bounds lo and hi sized from the
+// oracle's measured time per pattern (below), and gets the next one when it sends back the
+// results of the oldest, so a slow rank simply takes fewer chunks and none waits for rank 0's
+// answer. Every message is sent non-blocking (mpi_farm.cpp says why). The results are rows
+// by design index, so the file does not depend on P or the schedule.
 //
 // A rank that dies ends the job (Open MPI 4 has no fault tolerance): rank 0's last
 // checkpoint stays, and the rerun resumes from it without recomputing its rows.
@@ -41,12 +43,22 @@ class MpiSession {
   int size_ = 1;
 };
 
-/// Chunk bounds of the farm: at least kMinChunk patterns per message while that many
-/// remain (a message costs about as much as a few µs; an oracle run, milliseconds), at
-/// most kMaxChunk (a chunk's rows reach rank 0 together, and a checkpoint holds only rows
-/// that arrived).
+/// Chunk bounds of the farm, sized from the oracle's measured wall time per pattern t (the
+/// workers report it with each chunk's results): at least kMinChunk_s / t patterns per
+/// message while that many remain, so that a message's cost (~0.1 ms of CPU on both sides)
+/// stays under 2 % of the chunk's work, and at most kMaxChunk_s / t (a chunk's rows reach
+/// rank 0 together, and a checkpoint holds only rows that arrived). Before any results:
+/// kMinChunk to kMaxChunk patterns. With the batch oracle's ~60 µs a run that is 84 to
+/// 1 667 patterns; with a 3 ms oracle 4 to 34, the fixed bounds of before.
 inline constexpr std::size_t kMinChunk = 4;
 inline constexpr std::size_t kMaxChunk = 32;
+inline constexpr double kMinChunk_s = 0.005;
+inline constexpr double kMaxChunk_s = 0.1;
+/// Chunks each worker holds at once (the one it evaluates and the next).
+inline constexpr std::size_t kChunksAhead = 2;
+/// Chunk size bound for `chunk_s` of work at `seconds_per_pattern` (≥ 1); `fallback` when
+/// the latter is not known yet (≤ 0).
+std::size_t chunk_bound(double chunk_s, double seconds_per_pattern, std::size_t fallback);
 
 /// What rank 0's scheduling cost, for the benchmark's model of large rank counts.
 struct FarmStats {
@@ -82,6 +94,10 @@ struct WorkerStats {
   std::size_t patterns = 0;
   double evaluating_cpu_s = 0;  ///< in the evaluator
   double messaging_cpu_s = 0;   ///< everything else: waiting (polling), decoding, encoding, sending
+  /// Of messaging_cpu_s: waiting for a message (polling and its sleeps). It scales with the
+  /// time a worker has nothing to do (before the first chunk, after the last, between
+  /// runs), not with the evaluations.
+  double waiting_cpu_s = 0;
 };
 
 /// A worker rank's loop: evaluates every chunk rank 0 sends with data::evaluate_chunk(
