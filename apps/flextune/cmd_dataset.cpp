@@ -65,6 +65,13 @@ data::GenerateOptions generate_options(const DatasetOptions& opt) {
   g.threads = opt.threads;
   g.out = opt.out;
   g.checkpoint_interval_s = opt.checkpoint_interval_s;
+  if (adaptive && opt.retry_failed) {
+    // Each stage was chosen from the rows before it, failed ones included: recomputing
+    // them would leave the later stages chosen from other data.
+    throw std::invalid_argument(
+        "--retry-failed: applies to lhs, sobol and random designs (an adaptive design chose "
+        "its later stages from the rows it has, failed ones included)");
+  }
   if (!opt.shard.empty()) {
     if (adaptive) {
       throw std::invalid_argument(

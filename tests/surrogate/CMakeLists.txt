@@ -72,6 +72,9 @@ flextune_add_cli_test(cli_dataset_eval_time_limit_json integration
 flextune_add_cli_failure_test(cli_dataset_bad_eval_time_limit unit
   "--eval-time-limit-s: '0' must be a finite number > 0"
   dataset --n 4 --eval-time-limit-s 0 --out never.csv)
+flextune_add_cli_failure_test(cli_dataset_retry_failed_adaptive unit
+  "--retry-failed: applies to lhs, sobol and random designs"
+  dataset --n 40 --design adaptive --retry-failed --out never.csv)
 flextune_add_cli_failure_test(cli_dataset_bad_retries unit
   "--retries: '101' must be an integer in 0..100"
   dataset --n 4 --retries 101 --out never.csv)
