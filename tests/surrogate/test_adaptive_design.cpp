@@ -3,6 +3,7 @@
 //    larger share of unstable or steep (top of the stable range) patterns than the LHS;
 //  - it is deterministic: an interrupted run, resumed, gives exactly the uninterrupted
 //    file, and a complete one resumes without computing anything;
+//  - a weighted committee disagreement moves the choice to where the members disagree;
 //  - bad options are refused by name.
 #include <flextune/data/generate.hpp>
 #include <flextune/io/atomic_file.hpp>
@@ -124,6 +125,46 @@ int main() {
     CHECK(flextune::io::read_file(p.out) == flextune::io::read_file(o.out));
   }
 
+  // The committee's disagreement, when weighted, pulls the choice to where the screening
+  // members disagree most on log C (the spread is computed here from the members).
+  {
+    surrogate::TrainOptions screening = surrogate::AdaptiveDesignOptions::default_screening();
+    screening.threads = 2;
+    const surrogate::Model m = surrogate::train(full, screening).model;
+    const auto spread = [&](const std::vector<double>& x) {
+      const surrogate::Output& c = m.outputs().front();
+      std::vector<double> u(m.input_count());
+      m.scale_inputs(x.data(), u.data());
+      std::vector<double> z;
+      for (const auto& member : c.committee) {
+        z.push_back(c.scaling.mean + c.scaling.std * member.evaluate(u.data(), nullptr));
+      }
+      double mean = 0, var = 0;
+      for (double v : z) mean += v / static_cast<double>(z.size());
+      for (double v : z) var += (v - mean) * (v - mean) / static_cast<double>(z.size());
+      return std::sqrt(var);
+    };
+    std::vector<std::vector<double>> candidates;
+    for (const auto& u : data::unit_design(data::DesignKind::sobol, 400, 5, 9)) {
+      candidates.push_back(o.domain.from_unit(u));
+    }
+    const auto mean_spread = [&](double weight) {
+      double sum = 0;
+      const auto chosen =
+          surrogate::choose_points(m, candidates, full.inputs, o.domain, top, 10, weight);
+      for (std::size_t c : chosen) sum += spread(candidates[c]) / 10.0;
+      return sum;
+    };
+    const double without = mean_spread(0.0), with = mean_spread(100.0);
+    std::fprintf(stderr, "committee spread of the chosen points: weight 0 %.3f, 100 %.3f\n",
+                 without, with);
+    CHECK(with > 1.5 * without);
+    CHECK(!a.to_json().contains("disagreement_weight"));  // the files of before still resume
+    surrogate::AdaptiveDesignOptions weighted = a;
+    weighted.disagreement_weight = 2;
+    CHECK(weighted.to_json().at("disagreement_weight") == 2.0);
+  }
+
   // Another recipe does not resume this file.
   {
     surrogate::AdaptiveDesignOptions other = a;
@@ -142,6 +183,9 @@ int main() {
     bad = a;
     bad.screening.committee = 0;
     CHECK_THROWS_WITH(bad.validate(), "screening: invalid training option committee = 0");
+    bad = a;
+    bad.disagreement_weight = -1;
+    CHECK_THROWS_WITH(bad.validate(), "disagreement_weight = -1: must be finite and >= 0");
   }
 
   fs::remove_all(dir);

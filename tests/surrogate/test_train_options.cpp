@@ -6,6 +6,7 @@
 #include "smooth_data.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 using namespace flextune;
@@ -42,6 +43,16 @@ int main() {
   o = {};
   o.max_patterns = 0;
   CHECK_THROWS_WITH(o.validate(), "max_patterns = 0: must be >= 1");
+  o = {};
+  o.weight_decay = -1e-3;
+  CHECK_THROWS_WITH(o.validate(), "weight_decay = -0.001: must be finite and >= 0");
+  o = {};
+  o.weight_decay = std::nan("");
+  CHECK_THROWS_WITH(o.validate(), "weight_decay = nan: must be finite and >= 0");
+  o = {};
+  o.weight_decay = 0.01;
+  o.trainer = Trainer::lm;  // lm_fit has no decay term: it would be ignored silently
+  CHECK_THROWS_WITH(o.validate(), "weight_decay = 0.01: only the scg trainer applies it");
 
   const data::Dataset d = flextune_test::smooth_dataset(120, data::DesignKind::lhs, 1, true);
   TrainOptions t;
@@ -62,5 +73,19 @@ int main() {
   CHECK(cls["kind"] == "mlp");
   CHECK(cls["iterations"].get<int>() <= 5);
   CHECK(r.model.info()["trainer"]["iterations"].get<int>() <= 5);
+
+  // The regressor's weight decay is applied: a strong one shrinks the fitted weights (no
+  // early stopping here, so the decay alone separates the two fits).
+  TrainOptions w = t;
+  w.max_iterations = 300;
+  w.validation_fraction = 0;
+  w.test_fraction = 0;
+  const double free_norm = train(d, w).model.regressor().weights.squaredNorm();
+  w.weight_decay = 1.0;
+  const TrainSummary decayed = train(d, w);
+  const double decayed_norm = decayed.model.regressor().weights.squaredNorm();
+  std::printf("regressor |w|^2: %.4g without decay, %.4g with decay 1\n", free_norm, decayed_norm);
+  CHECK(decayed_norm < 0.5 * free_norm);
+  CHECK(decayed.model.info()["trainer"]["weight_decay"] == 1.0);
   return flextune_test::report();
 }

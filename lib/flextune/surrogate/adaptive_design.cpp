@@ -32,6 +32,10 @@ void AdaptiveDesignOptions::validate() const {
     fail("candidates_per_point = " + std::to_string(candidates_per_point) + ": must be in 1.." +
          std::to_string(kMaxCandidatesPerPoint));
   }
+  if (!(disagreement_weight >= 0 && std::isfinite(disagreement_weight))) {
+    fail("disagreement_weight = " + util::number_text(disagreement_weight) +
+         ": must be finite and >= 0");
+  }
   try {
     screening.validate();
   } catch (const std::invalid_argument& e) {
@@ -40,17 +44,20 @@ void AdaptiveDesignOptions::validate() const {
 }
 
 nlohmann::json AdaptiveDesignOptions::to_json() const {
-  return {{"initial_design", "lhs"},
-          {"initial_fraction", initial_fraction},
-          {"rounds", rounds},
-          {"candidates_per_point", candidates_per_point},
-          {"screening",
-           {{"hidden", screening.hidden},
-            {"trainer", trainer_name(screening.trainer)},
-            {"committee", screening.committee},
-            {"restarts", screening.restarts},
-            {"max_iterations", screening.max_iterations},
-            {"patience", screening.patience}}}};
+  nlohmann::json j = {{"initial_design", "lhs"},
+                      {"initial_fraction", initial_fraction},
+                      {"rounds", rounds},
+                      {"candidates_per_point", candidates_per_point},
+                      {"screening",
+                       {{"hidden", screening.hidden},
+                        {"trainer", trainer_name(screening.trainer)},
+                        {"committee", screening.committee},
+                        {"restarts", screening.restarts},
+                        {"max_iterations", screening.max_iterations},
+                        {"patience", screening.patience}}}};
+  // Recorded only when used, so that the data sets made before it existed still resume.
+  if (disagreement_weight > 0) j["disagreement_weight"] = disagreement_weight;
+  return j;
 }
 
 nlohmann::json adaptive_provenance(const data::GenerateOptions& options,
@@ -81,15 +88,32 @@ std::vector<std::size_t> choose_points(const Model& screening,
                                        const std::vector<std::vector<double>>& candidates,
                                        const std::vector<std::vector<double>>& existing,
                                        const data::Domain& domain, double top_log_c,
-                                       std::size_t count) {
+                                       std::size_t count, double disagreement_weight) {
   count = std::min(count, candidates.size());
   // Score: 1 at predicted stability 1/2 falling to 0 at certainty, plus how far the
   // predicted log C reaches into the top 4 (e-folds) of the stable range seen so far.
   std::vector<double> score(candidates.size());
+  // Where the members disagree the data do not decide log C yet (query by committee):
+  // the standard deviation of their log C, unbounded, in e-folds.
+  const Output& criterion = screening.outputs().front();
+  std::vector<double> u(screening.input_count());
+  const auto spread = [&](std::size_t c) {
+    screening.scale_inputs(candidates[c].data(), u.data());
+    double sum = 0, sum2 = 0;
+    for (const Mlp& member : criterion.committee) {
+      const double z =
+          criterion.scaling.mean + criterion.scaling.std * member.evaluate(u.data(), nullptr);
+      sum += z;
+      sum2 += z * z;
+    }
+    const double n = static_cast<double>(criterion.committee.size());
+    return std::sqrt(std::max(0.0, sum2 / n - (sum / n) * (sum / n)));
+  };
   for (std::size_t c = 0; c < candidates.size(); ++c) {
     const double p = screening.stable_probability(candidates[c].data());
     const double log_c = screening.predict_log(candidates[c].data());
     score[c] = (1.0 - std::fabs(2.0 * p - 1.0)) + std::max(0.0, (log_c - (top_log_c - 4.0)) / 4.0);
+    if (disagreement_weight > 0) score[c] += disagreement_weight * spread(c);
   }
   // A shortlist of the best scored, then greedy maximin among them (the shortlist keeps
   // the spread from pulling in unremarkable points; the weight from taking clusters).
@@ -215,8 +239,8 @@ data::Dataset generate_adaptive(const data::GenerateOptions& options,
         scaled(data::unit_design(data::DesignKind::sobol, pool, options.domain.size(),
                                  options.seed * 1000003ULL + r + 1),
                options.domain);
-    for (std::size_t c :
-         choose_points(screen.model, candidates, points, options.domain, top, count)) {
+    for (std::size_t c : choose_points(screen.model, candidates, points, options.domain, top, count,
+                                       adaptive.disagreement_weight)) {
       points.push_back(candidates[c]);
     }
     d = data::evaluate_points(stage_options, points, provenance, true, stage_progress, &stage);

@@ -35,6 +35,10 @@ struct AdaptiveDesignOptions {
   /// Candidates scored per point to choose (a Sobol' set of this many times the stage's
   /// size, at least 2000); the screening model costs about 1 µs a candidate.
   std::size_t candidates_per_point = 100;  ///< 1..kMaxCandidatesPerPoint
+  /// Weight (per e-fold, ≥ 0, finite) of the screening committee's disagreement in a
+  /// candidate's score: the standard deviation of its members' log C. 0: not used (the
+  /// score is stability uncertainty and closeness to the top of the stable range only).
+  double disagreement_weight = 0.0;
   /// The screening model: a smaller committee, fewer restarts and iterations than the
   /// default model, which choose the same points at a third of the training time.
   TrainOptions screening = default_screening();
@@ -59,13 +63,13 @@ nlohmann::json adaptive_provenance(const data::GenerateOptions& options,
 
 /// Chooses `count` of the `candidates` (physical units) for the oracle: scored by the
 /// model (uncertain stability, or log C within 4 of `top_log_c`, the largest stable
-/// log C so far), then greedily the one farthest (in the unit box of `domain`) from
-/// `existing` and the points already chosen, distance weighted by 0.5 + score.
-/// Returns indices into `candidates`.
+/// log C so far; plus disagreement_weight × the spread of its committee's log C), then greedily the
+/// one farthest (in the unit box of `domain`) from `existing` and the points already chosen,
+/// distance weighted by 0.5 + score. Returns indices into `candidates`.
 std::vector<std::size_t> choose_points(const Model& screening,
                                        const std::vector<std::vector<double>>& candidates,
                                        const std::vector<std::vector<double>>& existing,
                                        const data::Domain& domain, double top_log_c,
-                                       std::size_t count);
+                                       std::size_t count, double disagreement_weight = 0.0);
 
 }  // namespace flextune::surrogate

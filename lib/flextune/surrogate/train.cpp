@@ -84,6 +84,10 @@ RestartResult fit_regressor(const std::vector<int>& sizes, unsigned long long se
       net.forward(U, cache);
       const Eigen::RowVectorXd residual = residuals(cache.a.back(), t, md.c);
       net.backward(cache, residual, grad);
+      if (o.weight_decay > 0) {
+        grad += o.weight_decay * w;
+        return 0.5 * residual.squaredNorm() + 0.5 * o.weight_decay * w.squaredNorm();
+      }
       return 0.5 * residual.squaredNorm();
     };
     double best = std::numeric_limits<double>::infinity();
@@ -219,6 +223,10 @@ void TrainOptions::validate() const {
     out << "lm_patience = " << lm_patience << ": must be >= 1";
   } else if (!(gradient_tolerance >= 0 && std::isfinite(gradient_tolerance))) {
     out << "gradient_tolerance = " << gradient_tolerance << ": must be finite and >= 0";
+  } else if (!(weight_decay >= 0 && std::isfinite(weight_decay))) {
+    out << "weight_decay = " << weight_decay << ": must be finite and >= 0";
+  } else if (weight_decay > 0 && trainer == Trainer::lm) {
+    out << "weight_decay = " << weight_decay << ": only the scg trainer applies it";
   } else if (!(output_bound_margin >= 0)) {
     out << "output_bound_margin = " << output_bound_margin << ": must be >= 0";
   } else if (classifier_hidden.empty() ||
@@ -739,6 +747,7 @@ TrainSummary train(const data::Dataset& all, const TrainOptions& o) {
         {"termination", output_info[0]["termination"]},
         {"max_iterations", o.max_iterations},
         {"patience", o.patience},
+        {"weight_decay", o.weight_decay},
         {"test_fraction", o.test_fraction},
         {"validation_fraction", o.validation_fraction},
         {"log_offsets", log_offsets},

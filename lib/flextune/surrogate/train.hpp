@@ -117,6 +117,10 @@ struct TrainOptions {
   int lm_patience = 10;
   /// SCG stops when |E'| falls below this (E is ½ Σ of squared standardised errors).
   double gradient_tolerance = 1e-8;
+  /// L2 weight decay of the regressors: E + ½ α |w|² is minimised (α ≥ 0, finite; early
+  /// stopping and restart selection still judge the validation error alone). SCG only
+  /// (Levenberg–Marquardt with α > 0 is refused). 0: none.
+  double weight_decay = 0.0;
   /// Inputs scaled as log(x + offset) instead of linearly, by name; names not in the
   /// data are ignored. Default: Kvc, whose effect on C is roughly logarithmic.
   std::map<std::string, double> log_offsets = {{"kvc", 2e4}, {"theta_ref_deg", 0.0}};

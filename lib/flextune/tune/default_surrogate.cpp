@@ -92,6 +92,7 @@ nlohmann::json training_recipe(const surrogate::TrainOptions& t) {
           {"patience", t.patience},
           {"lm_patience", t.lm_patience},
           {"gradient_tolerance", t.gradient_tolerance},
+          {"weight_decay", t.weight_decay},
           {"log_offsets", t.log_offsets},
           {"censored_unstable", t.censored_unstable},
           {"output_bound_margin", t.output_bound_margin},
