@@ -207,6 +207,12 @@ void add_dataset_command(CLI::App& app) {
                       "adaptive: candidates scored per point chosen")
           ->check(unsigned_in(std::numeric_limits<std::size_t>::max()))
           ->capture_default_str();
+  CLI::Option* disagreement =
+      cmd->add_option("--disagreement-weight", opt->adaptive.disagreement_weight,
+                      "adaptive: weight of the screening committee's spread of log C (per "
+                      "e-fold) in a candidate's score")
+          ->check(finite_number())
+          ->capture_default_str();
   cmd->add_option("--seed", opt->seed, "seed of the design")
       ->check(unsigned_in(std::numeric_limits<std::uint64_t>::max()))
       ->capture_default_str();
@@ -249,13 +255,13 @@ void add_dataset_command(CLI::App& app) {
                 "on resume, compute the saved failed rows again (saved results are kept)");
   cmd->add_flag("--json", opt->json, "print a JSON summary");
   add_plant_options(*cmd, opt->plant);
-  cmd->callback([opt, fraction, rounds, candidates, threads] {
+  cmd->callback([opt, fraction, rounds, candidates, disagreement, threads] {
     opt->threads_given = threads->count() > 0;
     if (opt->design != "adaptive" &&
-        (fraction->count() + rounds->count() + candidates->count()) > 0) {
+        (fraction->count() + rounds->count() + candidates->count() + disagreement->count()) > 0) {
       throw std::invalid_argument(
-          "--initial-fraction, --rounds and --candidates-per-point apply to --design adaptive "
-          "only");
+          "--initial-fraction, --rounds, --candidates-per-point and --disagreement-weight apply "
+          "to --design adaptive only");
     }
     run_dataset(*opt);
   });

@@ -151,8 +151,14 @@ flextune_add_cli_failure_test(cli_dataset_adaptive_bad_fraction unit
   "adaptive design: initial_fraction = 1.5: must be in \\(0, 1\\]"
   dataset --n 40 --design adaptive --initial-fraction 1.5 --out never.csv)
 flextune_add_cli_failure_test(cli_dataset_rounds_without_adaptive unit
-  "--rounds and --candidates-per-point apply to --design adaptive only"
+  "--rounds, --candidates-per-point and --disagreement-weight apply to --design adaptive only"
   dataset --n 40 --design lhs --rounds 3 --out never.csv)
+flextune_add_cli_failure_test(cli_dataset_disagreement_without_adaptive unit
+  "--disagreement-weight apply to --design adaptive only"
+  dataset --n 40 --design lhs --disagreement-weight 3 --out never.csv)
+flextune_add_cli_failure_test(cli_dataset_adaptive_bad_disagreement unit
+  "adaptive design: disagreement_weight = -1: must be finite and >= 0"
+  dataset --n 40 --design adaptive --disagreement-weight -1 --out never.csv)
 
 # One domain rule: every prediction call refuses outside the model's domain.
 flextune_add_test(test_model_domain unit test_model_domain.cpp)
