@@ -6,10 +6,12 @@
 // predicted stability near 1/2, or predicted log C near the top of the stable range; a
 // greedy maximin choice keeps the points apart.
 //
-// Measured (220 patterns, default domain, eight seeds, 1000 fresh uniform-random test
-// patterns; docs/surrogate.md): the default model's NMSE on log C, mean 0.0099 and
-// worst 0.013 (on LHS designs 0.022 and 0.053); 23–24 of the 24 unstable test patterns
-// flagged (LHS 11–24) and at most 6 of the 976 stable ones (LHS up to 29).
+// Measured on fresh data (220 patterns, default domain, eight designs, seeds 41-48, each
+// scored on eight independent sets of 205 uniform-random patterns, seeds 7101-7108, drawn
+// after the options were chosen; benchmarks/surrogate_accuracy, docs/surrogate.md): the
+// default model's NMSE on log C, mean 0.0064, per set 0.0045-0.0091 (on LHS designs
+// 0.040, 0.026-0.054); without the committee-disagreement term and with 2 restarts it was
+// 0.0101.
 //
 // Deterministic for a seed (training is), so an interrupted run resumes: completed stages
 // are replayed from the file, the selection of the next stage comes out the same.
@@ -38,7 +40,14 @@ struct AdaptiveDesignOptions {
   /// Weight (per e-fold, ≥ 0, finite) of the screening committee's disagreement in a
   /// candidate's score: the standard deviation of its members' log C. 0: not used (the
   /// score is stability uncertainty and closeness to the top of the stable range only).
-  double disagreement_weight = 0.0;
+  /// Default 3: the default model (restarts 2) on eight 220-pattern designs (seeds 21-28),
+  /// scored on four validation sets (seeds 5001-5004, ~200 stable uniform-random patterns
+  /// each, never used for reporting), mean NMSE of log C 0.0105 without, 0.0095 with 1,
+  /// 0.0086 with 3, 0.0087 with 10 (worst design-set pair 0.018 and 0.022, 0.030, 0.017,
+  /// 0.035); with 4 restarts 0.0089 without, 0.0078 with 3. The largest errors of the
+  /// model without it sat at low and middle Kvc (1e4-1e5), away from the cliff the other
+  /// two terms look for, where 220 patterns leave the committee's members free to differ.
+  double disagreement_weight = 3.0;
   /// The screening model: a smaller committee, fewer restarts and iterations than the
   /// default model, which choose the same points at a third of the training time.
   TrainOptions screening = default_screening();

@@ -88,8 +88,14 @@ struct TrainOptions {
   Trainer trainer = Trainer::scg;
   unsigned seed = 1;
   /// Random initialisations; the one with the lowest validation error is kept. ≥ 1.
-  /// Default 2 (with a committee of 10; see `committee`).
-  int restarts = 2;
+  /// Default 4 (with a committee of 10; see `committee`): on eight 220-pattern adaptive
+  /// designs (seeds 21-28) scored on four independent validation sets of ~200 stable
+  /// uniform-random patterns (seeds 5001-5004; never used for reporting), mean NMSE of
+  /// log C 0.0105 with 2 (two sets of initial weights: 0.0109, 0.0101), 0.0089 with 4
+  /// (0.0088, 0.0090), for twice the training time; a committee of 20 × 2 0.0097 (twice
+  /// the prediction cost too), patience 1200 0.0106, weight decay 1e-3 0.0118
+  /// (benchmarks/surrogate_accuracy; docs/surrogate.md).
+  int restarts = 4;
   /// Fraction of the patterns held out for the test report, in [0, 0.9].
   double test_fraction = 0.2;
   /// Fraction of the remaining patterns used for early stopping and choosing among
@@ -100,11 +106,12 @@ struct TrainOptions {
   /// unused), each with `restarts` initialisations; the model averages their log C. Every
   /// pattern is fitted by K − 1 members, and averaging cancels much of the error that a
   /// single network makes where the data are thin (the stability cliff).
-  /// Default 10 × 2 restarts, by measurement on eight 220-pattern adaptive designs
-  /// (surrogate/adaptive_design.hpp) against 1000 fresh random patterns, mean NMSE of
+  /// Default 10, by measurement on eight 220-pattern adaptive designs
+  /// (surrogate/adaptive_design.hpp) against one set of 1000 random patterns, mean NMSE of
   /// log C: a single 8-8-8 0.03, committee 5 × 4 restarts 0.0130, 10 × 4 0.0102,
-  /// 10 × 2 0.0099 (and less training time than 5 × 4), 16 × 2 0.0112. On LHS designs the
-  /// committee of 5 already halved a single network's error.
+  /// 10 × 2 0.0099, 16 × 2 0.0112 (that set also reported the figures, which flatters
+  /// them; the fresh-set figures are in docs/surrogate.md). On LHS designs the committee
+  /// of 5 already halved a single network's error.
   int committee = 10;
   /// Per restart: iteration cap (1..kMaxIterations; it caps the classifier's fits too),
   /// and stop after this many iterations without a new best validation error (≥ 1; 600
