@@ -159,7 +159,10 @@ int main() {
     std::fprintf(stderr, "committee spread of the chosen points: weight 0 %.3f, 100 %.3f\n",
                  without, with);
     CHECK(with > 1.5 * without);
-    CHECK(!a.to_json().contains("disagreement_weight"));  // the files of before still resume
+    // Absent when 0, so the files made before the option existed still resume.
+    surrogate::AdaptiveDesignOptions unweighted = a;
+    unweighted.disagreement_weight = 0;
+    CHECK(!unweighted.to_json().contains("disagreement_weight"));
     surrogate::AdaptiveDesignOptions weighted = a;
     weighted.disagreement_weight = 2;
     CHECK(weighted.to_json().at("disagreement_weight") == 2.0);
