@@ -125,6 +125,16 @@ void test_lookup_and_partial_key() {
     const std::string bytes = key(1).bytes();
     CHECK(!a.find(std::string_view(bytes).substr(0, bytes.size() - 1)).has_value());
     CHECK(a.find(key(1)).has_value());
+    // A run stopped by its wall-clock limit is not kept (it would be served as the run's
+    // result to a later study with a longer limit).
+    sim::SimulationResult stopped = result(2);
+    stopped.failed = true;
+    a.add(key(2), stopped);
+    CHECK(!a.find(key(2)).has_value());
+    // The key does not depend on the limit: a completed run is the same under any.
+    archive::RunKey limited = key(1);
+    limited.options.wall_time_limit_s = 5;
+    CHECK(limited.bytes() == key(1).bytes());
   }
   remove_archive(p);
 }

@@ -324,8 +324,14 @@ void Archive::refresh() {
   }
 }
 
-void Archive::add_all(const std::vector<std::pair<std::string, sim::SimulationResult>>& runs) {
+void Archive::add_all(const std::vector<std::pair<std::string, sim::SimulationResult>>& all) {
   if (options_.read_only) throw std::logic_error("archive opened read-only");
+  // A run stopped by its wall-clock limit says how fast this machine was, not what the
+  // closed loop does: it is not kept, so a rerun (with a longer limit) runs it again.
+  std::vector<std::pair<std::string, sim::SimulationResult>> runs;
+  for (const auto& r : all) {
+    if (!r.second.failed) runs.push_back(r);
+  }
   if (runs.empty()) return;
   std::lock_guard<std::mutex> guard(write_mutex_);
   const WriteLock lock(*this);

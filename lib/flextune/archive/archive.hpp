@@ -86,7 +86,9 @@ class Archive {
   /// The stored result of exactly this run (every key byte equal), if any.
   std::optional<sim::SimulationResult> find(std::string_view key_bytes) const;
   std::optional<sim::SimulationResult> find(const RunKey& key) const { return find(key.bytes()); }
-  /// Stores runs (key bytes, result), in one write; keys already held are skipped.
+  /// Stores runs (key bytes, result), in one write; keys already held are skipped, and so
+  /// is a run its wall-clock limit stopped (SimulationResult::failed: not a result of the
+  /// closed loop).
   void add_all(const std::vector<std::pair<std::string, sim::SimulationResult>>& runs);
   void add(const RunKey& key, const sim::SimulationResult& result) {
     add_all({{key.bytes(), result}});

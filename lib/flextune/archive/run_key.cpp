@@ -18,7 +18,9 @@ static_assert(sizeof(plant::ArmParams) == 80, "ArmParams changed: update RunKey:
 static_assert(sizeof(control::Gains) == 24, "Gains changed: update RunKey::bytes()");
 static_assert(sizeof(sim::IntegratorSettings) == 64,
               "IntegratorSettings changed: update RunKey::bytes()");
-static_assert(sizeof(sim::SimulationOptions) == 184,
+// SimulationOptions::wall_time_limit_s is not in the key: a run that completes is the same
+// run under any limit, and one the limit stopped is never archived (Archive::add_all).
+static_assert(sizeof(sim::SimulationOptions) == 192,
               "SimulationOptions changed: update RunKey::bytes()");
 #endif
 

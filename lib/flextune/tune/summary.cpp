@@ -95,8 +95,13 @@ std::string TuneSummary::stages_text() const {
         text += std::string(stage_name(r.stage)) + "/";
       text += std::string(optimizer_name(r.optimizer));
     }
-    text += " " + std::to_string(r.evaluations) + " (" +
-            std::string(termination_name(r.termination)) + ")";
+    // Appended piece by piece: `" " + std::to_string(...)` draws a false -Wrestrict from
+    // GCC 12's inlined basic_string::insert.
+    text += ' ';
+    text += std::to_string(r.evaluations);
+    text += " (";
+    text += termination_name(r.termination);
+    text += ')';
   }
   return text;
 }
