@@ -8,7 +8,10 @@
 #include "../check.hpp"
 #include "../dense_optimum.hpp"
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
 #include <mutex>
 #include <vector>
 
@@ -197,6 +200,48 @@ void tunes_the_arm() {
   CHECK_THROWS_WITH(tune::tune(bad), "learn_batch = 65");
 }
 
+// Resume: a loop cut short (here by its budget, as a kill would cut it: every run it made
+// is in the archive) and then run whole repeats none of those runs, and answers exactly as
+// a whole run without an archive. The loop's path depends only on the runs' results and
+// the seed, so the rerun asks for the same points and the archive answers them.
+void resumes_from_the_archive() {
+  const std::filesystem::path path =
+      std::filesystem::temp_directory_path() /
+      ("flextune_test_learn_" + std::to_string(::getpid()) + ".ftarc");
+  std::filesystem::remove(path);
+  tune::TuneRequest r;
+  r.task.theta_ref_rad = 12 * M_PI / 180;
+  r.task.payload_mass_kg = 0.3;
+  r.strategy = tune::Strategy::learn;
+  const tune::TuneSummary whole = tune::tune(r);
+  {
+    archive::Archive a({path});
+    tune::TuneRequest cut = r;
+    cut.oracle_budget = 5;
+    cut.archive = &a;
+    const tune::TuneSummary first = tune::tune(cut);
+    CHECK(first.oracle_runs == 5 + 1);  // and the metrics run
+    CHECK(first.learn->stop == tune::LearnStop::budget);
+  }
+  archive::Archive a({path});
+  tune::TuneRequest again = r;
+  again.archive = &a;
+  const tune::TuneSummary resumed = tune::tune(again);
+  // The cut run's 5 loop runs, and its metrics run: the loop's 6th run did not beat its
+  // best, so the report's all-metrics run is at the same gains (measured: 6 hits, 1 run).
+  CHECK(resumed.archive_hits == 6);
+  CHECK(resumed.oracle_runs + resumed.archive_hits == whole.oracle_evaluations);
+  CHECK(resumed.gains == whole.gains);
+  CHECK(resumed.objective_oracle == whole.objective_oracle);
+  CHECK(resumed.learn->stop == whole.learn->stop);
+  // Once more: everything is in the archive.
+  const tune::TuneSummary third = tune::tune(again);
+  CHECK(third.oracle_runs == 0);
+  CHECK(third.gains == whole.gains);
+  std::filesystem::remove(path);
+  std::filesystem::remove(path.string() + ".lock");
+}
+
 }  // namespace
 
 int main() {
@@ -207,5 +252,6 @@ int main() {
   budget_and_seed();
   batches();
   tunes_the_arm();
+  resumes_from_the_archive();
   return flextune_test::report();
 }
