@@ -138,3 +138,13 @@ target_compile_definitions(test_schedule_build PRIVATE
 # The learning loop: analytic objectives, the cliff, a requirement, budget, seed, the arm.
 flextune_add_test(test_learn unit test_learn.cpp)
 target_include_directories(test_learn PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+# The learn strategy from the command line: the default task, its loop's report (3 initial
+# runs; measured: 11 loop runs, stopped converged at Kvc 222 597), and misuse refused.
+flextune_add_cli_test(cli_tune_learn integration
+  "\"learn\":\\{\"global_steps\":[0-9]+,\"initial_points\":3,.*\"stop\":\"converged\".*\"stages\":\\[\\{\"evaluations\":11,\"evaluator\":\"oracle\",\"optimizer\":null,\"stage\":\"learning-loop\",\"termination\":\"converged\"\\}\\].*\"strategy\":\"learn\""
+  tune --strategy learn --json)
+flextune_add_cli_failure_test(cli_tune_learn_batch_elsewhere unit
+  "--learn-batch applies to --strategy learn only" tune --strategy oracle --learn-batch 2)
+flextune_add_cli_failure_test(cli_tune_learn_optimizer unit
+  "--optimizer bobyqa: the learn strategy chooses its points itself"
+  tune --strategy learn --optimizer bobyqa)
