@@ -3,7 +3,8 @@
 //   ./build/benchmarks/tune_requirements [--problems 12] [--seed 7] [--reference-runs 2000]
 //       [--oracle-budgets 30,60,120,240] [--no-surrogate] [--threads 2]
 //       [--problems-file F] [--penalty 10] [--corrections 8] [--refine-budget 24]
-//       [--only K] [--verbose]
+//       [--only K] [--verbose] [--learn]
+// --learn adds the learn strategy (its automatic budget: 40 runs per gain);
 // --oracle-budgets none skips the oracle strategy; --only K runs the strategies on problem K
 // alone (the set is still drawn whole, so K is the same problem as in a full run).
 // --problems-file keeps the drawn problems and their reference in F (JSON) and reads them
@@ -255,7 +256,7 @@ int main(int argc, char** argv) {
   unsigned threads = 2;
   std::vector<int> budgets = {30, 60, 120, 240};
   std::string problems_file;
-  bool surrogates = true, verbose = false;
+  bool surrogates = true, verbose = false, learn = false;
   int only = -1;
   double penalty = tune::MinimizeOptions{}.violation_penalty;
   int corrections = tune::TuneRequest{}.corrections, refine_budget = 0;
@@ -272,6 +273,8 @@ int main(int argc, char** argv) {
       threads = static_cast<unsigned>(std::max(1, std::atoi(argv[++i])));
     } else if (a == "--verbose") {
       verbose = true;
+    } else if (a == "--learn") {
+      learn = true;
     } else if (a == "--no-surrogate") {
       surrogates = false;
     } else if (a == "--problems-file" && has_value) {
@@ -358,6 +361,15 @@ int main(int argc, char** argv) {
       outcomes[k] = judge(set[k], tune::tune(r));
     });
     print_row("oracle, budget " + std::to_string(budget), outcomes);
+  }
+  if (learn) {
+    std::vector<Outcome> outcomes(problems);
+    parallel(problems, threads, [&](int k) {
+      tune::TuneRequest r = set[k].request;
+      r.strategy = tune::Strategy::learn;
+      outcomes[k] = judge(set[k], tune::tune(r));
+    });
+    print_row("learn", outcomes);
   }
   if (surrogates) {
     // One default surrogate for every problem: the default domain, with an output for each
