@@ -11,6 +11,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace flextune::tune {
 
@@ -510,14 +511,11 @@ class Loop {
   // Dakota's ratio test on the last trust-region step.
   void update_radius() {
     if (!pending_step_.valid) return;
-    const Run& r = runs_[runs_.size() - static_cast<std::size_t>(1)];
-    Step step = pending_step_;
-    pending_step_ = Step{};
-    // The step's run is the first of the batch evaluated after it was chosen.
-    const Run* run = &r;
-    for (const Run& x : runs_) {
-      if (x.s == step.s) run = &x;
-    }
+    const Step step = std::exchange(pending_step_, Step{});
+    // The step's point was the first of the batch just run (the liars come after it).
+    const auto run =
+        std::find_if(runs_.rbegin(), runs_.rend(), [&](const Run& x) { return x.s == step.s; });
+    if (run == runs_.rend()) return;
     const double actual = run->accepted ? step.centre_f - run->f : -kInf;
     const double ratio = step.predicted > 0 ? actual / step.predicted : -kInf;
     if (ratio < 0.25) {
