@@ -16,6 +16,7 @@
 #include <flextune/tune/tune.hpp>
 
 #include "dense_optimum.hpp"
+#include "random_task.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -129,17 +130,13 @@ int main(int argc, char** argv) {
     others.push_back({"sweep (40 points)", tune::Strategy::sweep, 0, {}, {}, {}});
   }
   std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> unit(0, 1);
   std::vector<double> regret, spent, to_one_percent;
   int within = 0;
   double wall_s = 0;
   for (int k = 0; k < tasks; ++k) {
     tune::TuneRequest base;
-    const double theta_deg = 5 + 20 * unit(rng);
-    base.task.theta_ref_rad = theta_deg * M_PI / 180;
-    base.task.payload_mass_kg = 0.25 + 0.25 * unit(rng);
-    base.task.gains.kp_V_per_rad = 300 + 500 * unit(rng);
-    base.task.gains.kd_V_s_per_rad = 100 + 300 * unit(rng);
+    double theta_deg = 0;
+    base.task = flextune_bench::random_task(rng, &theta_deg);
     if (only >= 0 && k != only) continue;
     const tune::OracleObjective oracle(base.arm, base.task, {"kvc"}, base.law,
                                        base.simulation_options());

@@ -13,6 +13,7 @@
 #include <flextune/tune/tune.hpp>
 
 #include "dense_optimum.hpp"
+#include "random_task.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -111,16 +112,12 @@ int main(int argc, char** argv) {
   }
 
   std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> unit(0, 1);
   double reference_wall_s = 0;
   long reference_evaluations = 0;
   for (int k = 0; k < tasks; ++k) {
     tune::TuneRequest base;
-    const double theta_deg = 5 + 20 * unit(rng);
-    base.task.theta_ref_rad = theta_deg * M_PI / 180;
-    base.task.payload_mass_kg = 0.25 + 0.25 * unit(rng);
-    base.task.gains.kp_V_per_rad = 300 + 500 * unit(rng);
-    base.task.gains.kd_V_s_per_rad = 100 + 300 * unit(rng);
+    double theta_deg = 0;
+    base.task = flextune_bench::random_task(rng, &theta_deg);
     const tune::OracleObjective oracle(base.arm, base.task, {"kvc"});
     double kvc_star = 0;
     const auto t0 = std::chrono::steady_clock::now();
