@@ -2,7 +2,8 @@
 # archive (0 oracle runs, the same answer); list, export and clear; --no-archive and
 # $FLEXTUNE_ARCHIVE; export refuses to write over the archive it reads.
 #   cmake -DCLI=flextune -DWORK=dir -P archive_cli.cmake
-include(${CMAKE_CURRENT_LIST_DIR}/archive_steps.cmake)
+set(STEP_TIMEOUT_S 240)
+include(${CMAKE_CURRENT_LIST_DIR}/../script_steps.cmake)
 set(a ${WORK}/cli.ftarc)
 set(csv ${WORK}/cli_export.csv)
 set(env_archive ${WORK}/cli_env.ftarc)

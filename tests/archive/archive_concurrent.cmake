@@ -3,7 +3,8 @@
 # execute_process runs its COMMANDs together (as a pipeline), so both writers start at
 # once; how their appends interleave does not matter to the verdict.
 #   cmake -DTOOL=archive_tool -DWORK=dir -P archive_concurrent.cmake
-include(${CMAKE_CURRENT_LIST_DIR}/archive_steps.cmake)
+set(STEP_TIMEOUT_S 240)
+include(${CMAKE_CURRENT_LIST_DIR}/../script_steps.cmake)
 set(a ${WORK}/concurrent.ftarc)
 file(REMOVE ${a})
 run(${TOOL} write ${a} 1 0)  # created first, so that neither writer creates it

@@ -4,7 +4,8 @@
 # bit for bit. The kill comes when the archive holds K records (kill_when_archived polls
 # it), so the verdict is on what was archived, not on when the kill fell.
 #   cmake -DCLI=flextune -DKILLER=kill_when_archived -DWORK=dir -P archive_kill_resume.cmake
-include(${CMAKE_CURRENT_LIST_DIR}/archive_steps.cmake)
+set(STEP_TIMEOUT_S 240)
+include(${CMAKE_CURRENT_LIST_DIR}/../script_steps.cmake)
 set(full ${WORK}/kill_full.ftarc)
 set(killed ${WORK}/kill_resumed.ftarc)
 file(REMOVE ${full} ${killed})

@@ -6,7 +6,7 @@ set(args --n 37 --seed 4 --design sobol)
 file(REMOVE_RECURSE ${WORKDIR})
 file(MAKE_DIRECTORY ${WORKDIR})
 
-include(${CMAKE_CURRENT_LIST_DIR}/scale_out_steps.cmake)
+include(${CMAKE_CURRENT_LIST_DIR}/../script_steps.cmake)
 
 run(${CLI} dataset ${args} --threads 2 --out whole.csv)
 run(${CMAKE_COMMAND} -E env FLEXTUNE=${CLI} JOBS=2 bash ${SCRIPT} 4 merged.csv ${args})

@@ -10,7 +10,7 @@ file(MAKE_DIRECTORY ${WORKDIR})
 set(mpirun ${CMAKE_COMMAND} -E env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
     ${MPIEXEC} --oversubscribe -np 3)
 
-include(${CMAKE_CURRENT_LIST_DIR}/scale_out_steps.cmake)
+include(${CMAKE_CURRENT_LIST_DIR}/../script_steps.cmake)
 
 run(${CLI} dataset ${args} --threads 1 --out threaded.csv)
 run(${mpirun} ${CLI} dataset ${args} --out mpi.csv --json)
