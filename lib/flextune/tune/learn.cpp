@@ -70,9 +70,10 @@ class Loop {
         requirement_models_(m_) {}
 
   LearnResult run() {
-    const int initial = o_.initial_points > 0 ? o_.initial_points : initial_design_size(n_);
-    evaluate(latin_hypercube(std::min(initial, o_.budget)));
     LearnResult result;
+    result.initial_points =
+        std::min(o_.initial_points > 0 ? o_.initial_points : initial_design_size(n_), o_.budget);
+    evaluate(latin_hypercube(result.initial_points));
     int without_progress = 0;
     while (true) {
       if (spent() >= static_cast<std::size_t>(o_.budget)) {
@@ -155,7 +156,6 @@ class Loop {
   struct Step {
     std::vector<double> s;
     double predicted = 0;  ///< predicted decrease of f from the centre
-    double spread = 0;     ///< the committee's spread at s
     double centre_f = 0;
     bool on_edge = false;  ///< s on the trust region's boundary
     bool valid = false;
@@ -457,7 +457,6 @@ class Loop {
     value = corrected_merit(s.data(), shift, shifts);
     step.s = s;
     step.predicted = c.f - value;
-    step.spread = predict(model_, s.data()).std;
     for (std::size_t i = 0; i < n_; ++i) {
       const bool inside_cube = s[i] > 0 && s[i] < 1;
       if (inside_cube && (s[i] <= lo[i] + 1e-6 || s[i] >= hi[i] - 1e-6)) step.on_edge = true;

@@ -87,13 +87,14 @@ std::string_view learn_stop_description(LearnStop stop);
 struct LearnResult {
   MinimizeResult best;  ///< the best accepted run (or the least violating one)
   LearnStop stop = LearnStop::budget;
+  int initial_points = 0;                ///< runs of the initial design
   int iterations = 0;                    ///< infill iterations after the initial design
   int global_steps = 0;                  ///< points chosen by expected improvement
   int local_steps = 0;                   ///< trust-region steps
   double last_expected_improvement = 0;  ///< the largest, at the last iteration (log J)
   double radius = 0;                     ///< the trust region's at the end
-  /// Per oracle run, in order: how many runs the best accepted J had after it (for the
-  /// convergence history: best_after[k] is the best J after k + 1 runs; +∞ before any).
+  /// The convergence history, one entry per oracle run: best_after[k] is the best accepted
+  /// J after k + 1 runs (+∞ while none is accepted).
   std::vector<double> best_after;
 };
 

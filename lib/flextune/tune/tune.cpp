@@ -192,9 +192,7 @@ class Tuning {
         {Stage::learning_loop, Evaluator::oracle, Optimizer::direct_l, r.best.evaluations, t});
     LearnReport report;
     report.stop = r.stop;
-    report.initial_points = o.initial_points > 0
-                                ? o.initial_points
-                                : std::min(initial_design_size(base_.lower.size()), o.budget);
+    report.initial_points = r.initial_points;
     report.iterations = r.iterations;
     report.global_steps = r.global_steps;
     report.local_steps = r.local_steps;
