@@ -350,20 +350,25 @@ class Loop {
     const std::vector<double> lo(n_, 0.0), hi(n_, 1.0);
     std::vector<double> s(n_, 0.5);
     double value = 0;
-    {
-      nlopt::opt g(nlopt::GN_DIRECT_L, static_cast<unsigned>(n_));
-      g.set_lower_bounds(lo);
-      g.set_upper_bounds(hi);
-      g.set_min_objective(f, &data);
-      g.set_maxeval(static_cast<int>(300 * n_));
-      try {
-        g.optimize(s, value);
-      } catch (const std::exception&) {
-        // NLopt's roundoff/forced stops keep the best point in s.
-      }
-    }
+    direct_l(f, &data, lo, hi, static_cast<int>(300 * n_), s, value);
     polish(f, &data, s, lo, hi);
     return s;
+  }
+
+  // NLopt's DIRECT-L on f in [lo, hi]; x and value receive its best point. Its roundoff-
+  // limited and forced stops are not failures here: they keep the best point found.
+  static void direct_l(nlopt::func f, void* data, const std::vector<double>& lo,
+                       const std::vector<double>& hi, int max_evaluations, std::vector<double>& x,
+                       double& value) {
+    nlopt::opt g(nlopt::GN_DIRECT_L, static_cast<unsigned>(x.size()));
+    g.set_lower_bounds(lo);
+    g.set_upper_bounds(hi);
+    g.set_min_objective(f, data);
+    g.set_maxeval(max_evaluations);
+    try {
+      g.optimize(x, value);
+    } catch (const std::exception&) {
+    }
   }
 
   static void polish(nlopt::func f, void* data, std::vector<double>& s,
@@ -399,17 +404,10 @@ class Loop {
       }
       return -nearest;
     };
-    nlopt::opt g(nlopt::GN_DIRECT_L, static_cast<unsigned>(n_));
-    g.set_lower_bounds(std::vector<double>(n_, 0.0));
-    g.set_upper_bounds(std::vector<double>(n_, 1.0));
-    g.set_min_objective(f, const_cast<std::vector<Run>*>(&runs_));
-    g.set_maxeval(static_cast<int>(300 * n_));
     std::vector<double> s(n_, 0.5);
     double value = 0;
-    try {
-      g.optimize(s, value);
-    } catch (const std::exception&) {
-    }
+    direct_l(f, const_cast<std::vector<Run>*>(&runs_), std::vector<double>(n_, 0.0),
+             std::vector<double>(n_, 1.0), static_cast<int>(300 * n_), s, value);
     return s;
   }
 
@@ -440,17 +438,9 @@ class Loop {
     std::vector<double> s = c.s;
     double value = corrected_merit(s.data(), shift, shifts);
     {
-      nlopt::opt g(nlopt::GN_DIRECT_L, static_cast<unsigned>(n_));
-      g.set_lower_bounds(lo);
-      g.set_upper_bounds(hi);
-      g.set_min_objective(f, &data);
-      g.set_maxeval(static_cast<int>(200 * n_));
       std::vector<double> t = s;
       double v = 0;
-      try {
-        g.optimize(t, v);
-      } catch (const std::exception&) {
-      }
+      direct_l(f, &data, lo, hi, static_cast<int>(200 * n_), t, v);
       if (v < value) s = t, value = v;
     }
     polish(f, &data, s, lo, hi);
@@ -481,18 +471,10 @@ class Loop {
       const Loop& loop = *static_cast<const Loop*>(d);
       return -loop.predict(loop.model_, s).std;
     };
-    nlopt::opt g(nlopt::GN_DIRECT_L, static_cast<unsigned>(n_));
-    g.set_lower_bounds(lo);
-    g.set_upper_bounds(hi);
-    g.set_min_objective(f, const_cast<Loop*>(this));
-    g.set_maxeval(static_cast<int>(200 * n_));
     Probe p;
     p.s = c.s;
     double v = 0;
-    try {
-      g.optimize(p.s, v);
-    } catch (const std::exception&) {
-    }
+    direct_l(f, const_cast<Loop*>(this), lo, hi, static_cast<int>(200 * n_), p.s, v);
     p.spread = predict(model_, p.s.data()).std;
     return p;
   }
