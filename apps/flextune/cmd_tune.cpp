@@ -183,6 +183,7 @@ void add_tune_command(CLI::App& app) {
   CLI::Option* learn_seed =
       cmd->add_option("--learn-seed", o->learn_seed,
                       "the learn strategy's seed (initial design and committee)")
+          ->check(integer_in(0, 2147483647))  // the study file's learn_seed range
           ->capture_default_str();
   cmd->add_option("--plot", o->plot_path,
                   "responses with Kvc = 0, tuned and too large; with --study, tuned and untuned "

@@ -145,6 +145,8 @@ flextune_add_cli_test(cli_tune_learn integration
   tune --strategy learn --json)
 flextune_add_cli_failure_test(cli_tune_learn_batch_elsewhere unit
   "--learn-batch applies to --strategy learn only" tune --strategy oracle --learn-batch 2)
+flextune_add_cli_failure_test(cli_tune_learn_negative_seed unit
+  "--learn-seed: '-1' must be an integer in 0..2147483647" tune --strategy learn --learn-seed -1)
 flextune_add_cli_failure_test(cli_tune_learn_optimizer unit
   "--optimizer bobyqa: the learn strategy chooses its points itself"
   tune --strategy learn --optimizer bobyqa)
