@@ -150,3 +150,4 @@ flextune_add_cli_failure_test(cli_tune_learn_negative_seed unit
 flextune_add_cli_failure_test(cli_tune_learn_optimizer unit
   "--optimizer bobyqa: the learn strategy chooses its points itself"
   tune --strategy learn --optimizer bobyqa)
+flextune_add_test(test_run_farm unit test_run_farm.cpp)

@@ -1,5 +1,6 @@
 #include <flextune/sim/batch_oracle.hpp>
 #include <flextune/tune/objective.hpp>
+#include <flextune/tune/run_farm.hpp>
 #include <flextune/util/joined.hpp>
 #include <flextune/util/units.hpp>
 
@@ -97,6 +98,9 @@ Evaluation OracleObjective::evaluate(const double* gains) const {
 
 sim::SimulationResult OracleObjective::run(const double* gains) const {
   count();
+  if (RunFarm* farm = run_farm(); farm != nullptr && options_.sample_interval_s == 0) {
+    return farm->run({run_key(gains)}).front();
+  }
   const auto law = control::make_law(law_, gains_at(gains));
   return sim::simulate(model_, *law, options_);
 }
@@ -120,17 +124,27 @@ archive::RunKey OracleObjective::run_key(const double* gains, bool all_metrics) 
 
 std::vector<sim::SimulationResult> OracleObjective::run_all(
     const std::vector<std::vector<double>>& points) const {
-  std::vector<std::unique_ptr<control::ControlLaw>> laws;
-  std::vector<sim::SimulationTask> tasks;
   for (const auto& x : points) {
     if (x.size() != dimension()) {
       throw std::invalid_argument("evaluate_all: a point has " + std::to_string(x.size()) +
                                   " gains, the objective takes " + std::to_string(dimension()));
     }
-    laws.push_back(control::make_law(law_, gains_at(x.data())));
-    tasks.push_back({&model_, laws.back().get(), options_});
   }
-  std::vector<sim::SimulationResult> runs = sim::simulate_batch(tasks, sim::BatchOptions{0});
+  std::vector<sim::SimulationResult> runs;
+  if (RunFarm* farm = run_farm(); farm != nullptr && options_.sample_interval_s == 0) {
+    std::vector<archive::RunKey> keys;
+    keys.reserve(points.size());
+    for (const auto& x : points) keys.push_back(run_key(x.data()));
+    runs = farm->run(keys);
+  } else {
+    std::vector<std::unique_ptr<control::ControlLaw>> laws;
+    std::vector<sim::SimulationTask> tasks;
+    for (const auto& x : points) {
+      laws.push_back(control::make_law(law_, gains_at(x.data())));
+      tasks.push_back({&model_, laws.back().get(), options_});
+    }
+    runs = sim::simulate_batch(tasks, sim::BatchOptions{0});
+  }
   for (std::size_t i = 0; i < runs.size(); ++i) count();
   return runs;
 }
@@ -175,6 +189,9 @@ sim::SimulationOptions OracleObjective::all_metrics_options() const {
 
 sim::SimulationResult OracleObjective::simulate_all_metrics(const double* gains) const {
   count();
+  if (RunFarm* farm = run_farm(); farm != nullptr && options_.sample_interval_s == 0) {
+    return farm->run({run_key(gains, true)}).front();
+  }
   const auto law = control::make_law(law_, gains_at(gains));
   return sim::simulate(model_, *law, all_metrics_options());
 }

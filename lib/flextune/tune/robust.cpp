@@ -4,6 +4,7 @@
 #include <flextune/tune/archived_objective.hpp>
 #include <flextune/tune/refinement.hpp>
 #include <flextune/tune/robust.hpp>
+#include <flextune/tune/run_farm.hpp>
 #include <flextune/util/number_text.hpp>
 #include <flextune/util/parallel_for.hpp>
 
@@ -94,7 +95,7 @@ class FoldedObjective final : public Objective {
         parallel_(parallel) {}
   std::vector<Evaluation> each(const double* gains) const {
     std::vector<Evaluation> out(samples_.size());
-    util::parallel_for(samples_.size(), parallel_ ? 0U : 1U,
+    util::parallel_for(samples_.size(), parallel_ ? oracle_threads() : 1U,
                        [&](std::size_t i) { out[i] = samples_[i]->evaluate(gains); });
     return out;
   }
@@ -541,7 +542,7 @@ class RobustTuning {
   std::vector<Evaluation> mixed_each(const std::vector<double>& gains,
                                      const std::vector<bool>& active) const {
     std::vector<Evaluation> out(samples_.size());
-    util::parallel_for(samples_.size(), 0, [&](std::size_t i) {
+    util::parallel_for(samples_.size(), oracle_threads(), [&](std::size_t i) {
       if (active[i]) {
         out[i] = samples_[i]->oracle->evaluate(gains.data());
       } else {
@@ -1056,7 +1057,7 @@ RobustCurve curve_for(const RobustRequest& r, const std::vector<double>& gains) 
   c.oracle.resize(n);
   c.surrogate.assign(n, kNaN);
   const TuneRequest& nominal = r.nominal;
-  util::parallel_for(static_cast<std::size_t>(n), 0, [&](std::size_t k) {
+  util::parallel_for(static_cast<std::size_t>(n), oracle_threads(), [&](std::size_t k) {
     const double value = n == 1 ? p.lower : p.lower + (p.upper - p.lower) * k / (n - 1);
     c.values[k] = value;
     const Evaluation e =

@@ -3,6 +3,7 @@
 #include <flextune/io/csv.hpp>
 #include <flextune/io/json_file.hpp>
 #include <flextune/io/plot.hpp>
+#include <flextune/tune/run_farm.hpp>
 #include <flextune/tune/schedule.hpp>
 #include <flextune/util/joined.hpp>
 #include <flextune/util/named.hpp>
@@ -832,7 +833,7 @@ Schedule build_schedule(const Study& study, const ScheduleGrid& grid,
   const std::size_t n = grid.size();
   s.points.resize(n);
   const std::vector<double> th = grid.theta_ref_deg.points(), mt = grid.payload_kg.points();
-  unsigned threads = options.threads != 0 ? options.threads : std::thread::hardware_concurrency();
+  unsigned threads = options.threads != 0 ? options.threads : oracle_threads();
   threads = static_cast<unsigned>(std::clamp<std::size_t>(threads, 1, n));
   s.threads = threads;
 

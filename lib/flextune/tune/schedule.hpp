@@ -104,8 +104,8 @@ enum class Refinement { every_point, where_disagree };
 std::string_view refinement_name(Refinement refinement);
 
 struct ScheduleOptions {
-  /// Threads tuning grid points at once; 0: std::thread::hardware_concurrency(), and never
-  /// more than there are points. ≤ 256.
+  /// Threads tuning grid points at once; 0: tune::oracle_threads() (the hardware's, or an
+  /// installed run farm's capacity), and never more than there are points. ≤ 256.
   unsigned threads = 0;
   /// Only for a study whose strategy is surrogate-then-oracle (others run as they are).
   Refinement refinement = Refinement::every_point;

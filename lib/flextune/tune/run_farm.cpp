@@ -1,0 +1,74 @@
+#include <flextune/sim/batch_oracle.hpp>
+#include <flextune/tune/run_farm.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <cstring>
+#include <memory>
+#include <stdexcept>
+#include <thread>
+
+namespace flextune::tune {
+
+namespace {
+
+std::atomic<RunFarm*> installed{nullptr};
+
+// Bit for bit, so that a plant differing in the last bit of one parameter gets its own
+// model, as it would in a run of its own.
+bool same_arm(const plant::ArmParams& a, const plant::ArmParams& b) {
+  const double da[] = {a.link_length_m,     a.flexural_rigidity_N_m2, a.mass_per_length_kg_m,
+                       a.hub_inertia_kg_m2, a.hub_damping_N_m_s,      a.torque_gain_N_m_per_V,
+                       a.payload_mass_kg,   a.payload_inertia_kg_m2,  a.modal_damping_ratio};
+  const double db[] = {b.link_length_m,     b.flexural_rigidity_N_m2, b.mass_per_length_kg_m,
+                       b.hub_inertia_kg_m2, b.hub_damping_N_m_s,      b.torque_gain_N_m_per_V,
+                       b.payload_mass_kg,   b.payload_inertia_kg_m2,  b.modal_damping_ratio};
+  return a.modes == b.modes && std::memcmp(da, db, sizeof da) == 0;
+}
+
+}  // namespace
+
+void set_run_farm(RunFarm* farm) {
+  installed.store(farm);
+}
+
+RunFarm* run_farm() {
+  return installed.load();
+}
+
+unsigned oracle_threads() {
+  const unsigned cores = std::max(1U, std::thread::hardware_concurrency());
+  const RunFarm* farm = run_farm();
+  if (farm == nullptr) return cores;
+  return static_cast<unsigned>(std::clamp<std::size_t>(farm->capacity(), cores, 4096));
+}
+
+std::vector<sim::SimulationResult> run_locally(const std::vector<archive::RunKey>& keys,
+                                               unsigned threads) {
+  // A batch usually shares one plant (a sweep, a data set chunk) or a few (a robust set):
+  // each distinct plant is assembled once.
+  std::vector<std::unique_ptr<plant::ArmModel>> models;
+  std::vector<std::unique_ptr<control::ControlLaw>> laws;
+  std::vector<sim::SimulationTask> tasks;
+  tasks.reserve(keys.size());
+  for (const archive::RunKey& key : keys) {
+    if (!key.archivable()) {
+      throw std::invalid_argument("run_locally: a run that records a trajectory has no key");
+    }
+    const auto model = std::find_if(
+        models.begin(), models.end(),
+        [&](const std::unique_ptr<plant::ArmModel>& m) { return same_arm(m->params, key.arm); });
+    const plant::ArmModel* m = nullptr;
+    if (model != models.end()) {
+      m = model->get();
+    } else {
+      models.push_back(std::make_unique<plant::ArmModel>(plant::build_arm(key.arm)));
+      m = models.back().get();
+    }
+    laws.push_back(control::make_law(key.law, key.gains));
+    tasks.push_back({m, laws.back().get(), key.options});
+  }
+  return sim::simulate_batch(tasks, sim::BatchOptions{threads});
+}
+
+}  // namespace flextune::tune
