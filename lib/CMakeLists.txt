@@ -44,7 +44,8 @@ set_property(SOURCE ${flextune_lane_sources} APPEND PROPERTY COMPILE_OPTIONS -Wn
 # The MPI evaluation farm, a library of its own so that the core library (and everything
 # built against the installed package) needs no MPI.
 if(FLEXTUNE_WITH_MPI)
-  add_library(flextune_mpi STATIC ${CMAKE_CURRENT_SOURCE_DIR}/flextune/farm/mpi_farm.cpp)
+  add_library(flextune_mpi STATIC ${CMAKE_CURRENT_SOURCE_DIR}/flextune/farm/mpi_farm.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/flextune/farm/mpi_run_farm.cpp)
   target_compile_options(flextune_mpi PRIVATE -Wall -Wextra)
   target_link_libraries(flextune_mpi PUBLIC flextune MPI::MPI_CXX)
   target_compile_definitions(flextune_mpi PUBLIC FLEXTUNE_WITH_MPI=1)

@@ -1,4 +1,5 @@
 #include "cli_common.hpp"
+#include "cli_mpi.hpp"
 
 #include <flextune/io/json_file.hpp>
 #include <flextune/io/plant_file.hpp>
@@ -198,6 +199,13 @@ plant::ArmParams arm_params(const PlantOptions& plant, double payload_kg) {
 void print_json(const nlohmann::json& j) {
   // NaN and infinity are not JSON: nlohmann writes them as null, which is what a
   // reader should see for "not computed" and "diverged" respectively.
+  // Under mpirun, where the oracle runs went (cli_mpi.hpp), in every command's report.
+  if (const nlohmann::json mpi = mpi_report(); !mpi.is_null() && j.is_object()) {
+    nlohmann::json out = j;
+    out.update(mpi);  // top-level, as dataset's ranks and patterns_per_rank
+    std::cout << out.dump() << std::endl;
+    return;
+  }
   std::cout << j.dump() << std::endl;
 }
 

@@ -4,6 +4,7 @@ namespace flextune::cli {
 
 namespace {
 MpiPlace place;
+std::function<std::vector<std::size_t>()> runs_per_rank;
 }  // namespace
 
 const MpiPlace& mpi_place() {
@@ -13,8 +14,26 @@ void set_mpi_place(const MpiPlace& p) {
   place = p;
 }
 
-bool farms_over_mpi(const std::string& command) {
-  return command == "dataset";
+MpiUse mpi_use(const std::string& command) {
+  if (command == "dataset") return MpiUse::dataset;
+  for (const char* c : {"sweep", "tune", "schedule"}) {
+    if (command == c) return MpiUse::oracle_runs;
+  }
+  return MpiUse::refused;
+}
+
+std::string mpi_commands() {
+  return "'dataset', 'sweep', 'tune' and 'schedule'";
+}
+
+void set_runs_per_rank(std::function<std::vector<std::size_t>()> counts) {
+  runs_per_rank = std::move(counts);
+}
+
+nlohmann::json mpi_report() {
+  if (!runs_per_rank) return nullptr;
+  const std::vector<std::size_t> counts = runs_per_rank();
+  return {{"ranks", counts.size()}, {"runs_per_rank", counts}};
 }
 
 }  // namespace flextune::cli

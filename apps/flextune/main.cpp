@@ -7,6 +7,7 @@
 
 #ifdef FLEXTUNE_WITH_MPI
 #include <flextune/farm/mpi_farm.hpp>
+#include <flextune/farm/mpi_run_farm.hpp>
 #endif
 
 #include <algorithm>
@@ -86,6 +87,22 @@ std::optional<int> check_command_line(CLI::App& app, int argc, char** argv) {
   return std::nullopt;
 }
 
+#ifdef FLEXTUNE_WITH_MPI
+// Rank 0's farm of oracle runs, installed for the command (every OracleObjective run goes
+// to it), its counts reported in the command's JSON.
+class RunFarmInstalled {
+ public:
+  RunFarmInstalled() : install_(&farm_) {
+    flextune::cli::set_runs_per_rank([this] { return farm_.runs_per_rank(); });
+  }
+  ~RunFarmInstalled() { flextune::cli::set_runs_per_rank({}); }
+
+ private:
+  flextune::farm::MpiRunFarm farm_;
+  flextune::tune::ScopedRunFarm install_;
+};
+#endif
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -93,6 +110,8 @@ int main(int argc, char** argv) {
   // Only under a launcher: a plain run never starts MPI (which costs time and, as a
   // singleton, may start a daemon).
   std::optional<flextune::farm::MpiSession> mpi;
+  // After mpi: destroyed first, so that the workers are released before MPI_Finalize.
+  std::optional<RunFarmInstalled> run_farm;
   if (flextune::farm::launched_by_mpi()) {
     try {
       mpi.emplace(&argc, &argv);
@@ -101,14 +120,29 @@ int main(int argc, char** argv) {
       return 1;
     }
     flextune::cli::set_mpi_place({mpi->rank(), mpi->size()});
-    if (mpi->size() > 1 && (argc < 2 || !flextune::cli::farms_over_mpi(argv[1]))) {
+    const flextune::cli::MpiUse use =
+        argc < 2 ? flextune::cli::MpiUse::refused : flextune::cli::mpi_use(argv[1]);
+    if (mpi->size() > 1 && use == flextune::cli::MpiUse::refused) {
       if (mpi->rank() == 0) {
         std::fprintf(stderr,
-                     "flextune: error: under mpirun with %d ranks only 'dataset' runs (on all "
-                     "ranks together); run '%s' without mpirun\n",
-                     mpi->size(), argc < 2 ? "" : argv[1]);
+                     "flextune: error: under mpirun with %d ranks only %s run (on all ranks "
+                     "together); run '%s' without mpirun\n",
+                     mpi->size(), flextune::cli::mpi_commands().c_str(), argc < 2 ? "" : argv[1]);
       }
       return 2;
+    }
+    if (mpi->size() > 1 && use == flextune::cli::MpiUse::oracle_runs) {
+      if (mpi->rank() != 0) {
+        // A worker needs nothing of the command line: each chunk carries whole run keys.
+        try {
+          (void)flextune::farm::serve_run_worker();
+          return 0;
+        } catch (const std::exception& e) {
+          std::fprintf(stderr, "flextune: error: rank %d: %s\n", mpi->rank(), e.what());
+          return 1;
+        }
+      }
+      run_farm.emplace();
     }
   }
 #endif

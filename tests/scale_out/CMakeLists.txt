@@ -60,13 +60,18 @@ if(FLEXTUNE_WITH_MPI)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_kill_resume.sh ${FLEXTUNE_CLI}
             ${FLEXTUNE_MPIEXEC} ${work}/mpi_kill --n 3000 --seed 2 --modes 5
             --checkpoint-interval-s 0.2)
-  set_tests_properties(so_mpi_identical so_mpi_kill_resume PROPERTIES LABELS "integration;mpi"
+  # sweep, tune (learning loop, robust study) and schedule with their oracle runs farmed.
+  add_test(NAME so_mpi_oracle_runs
+    COMMAND ${CMAKE_COMMAND} -DCLI=${FLEXTUNE_CLI} -DMPIEXEC=${FLEXTUNE_MPIEXEC}
+            -DWORKDIR=${work}/mpi_oracle_runs -DSTUDIES=${PROJECT_SOURCE_DIR}/tests/cli/data/studies
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/mpi_oracle_runs.cmake)
+  set_tests_properties(so_mpi_identical so_mpi_kill_resume so_mpi_oracle_runs PROPERTIES LABELS "integration;mpi"
     TIMEOUT 300 RUN_SERIAL TRUE)
   set_tests_properties(so_mpi_kill_resume PROPERTIES PASS_REGULAR_EXPRESSION "PASS")
   if(FLEXTUNE_SANITIZE)
     # Open MPI keeps allocations from MPI_Init to exit, which LeakSanitizer reports as
     # leaks of every rank; address and undefined-behaviour checks stay on.
-    set_tests_properties(so_mpi_identical so_mpi_kill_resume PROPERTIES
+    set_tests_properties(so_mpi_identical so_mpi_kill_resume so_mpi_oracle_runs PROPERTIES
       ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
   endif()
 endif()
