@@ -3,8 +3,7 @@
 # schedule give the threaded run's results exactly — every JSON field but the wall times,
 # the thread count and the MPI counts; the schedule's CSV but its wall-time column — and
 # --json reports 3 ranks and the runs each evaluated, summing to the command's oracle
-# runs (at least those of a robust study's report), ranks 1 and 2 among them (workers are
-# served first). -DCLI, -DMPIEXEC, -DWORKDIR,
+# runs, ranks 1 and 2 among them (workers are served first). -DCLI, -DMPIEXEC, -DWORKDIR,
 # -DSTUDIES (tests/cli/data/studies).
 file(REMOVE_RECURSE ${WORKDIR})
 file(MAKE_DIRECTORY ${WORKDIR})
@@ -38,13 +37,7 @@ function(check_counts what json runs)
       message(FATAL_ERROR "${what}: rank ${r} evaluated nothing")
     endif()
   endforeach()
-  if(ARGV3 STREQUAL "at_least")
-    if(sum LESS runs)
-      message(FATAL_ERROR "${what}: ${sum} runs over the ranks, fewer than the ${runs} reported")
-    endif()
-  else()
-    expect_equal("${what}: runs over the ranks" "${sum}" "${runs}")
-  endif()
+  expect_equal("${what}: runs over the ranks" "${sum}" "${runs}")
 endfunction()
 
 function(same_report what threaded mpi)
@@ -83,10 +76,9 @@ run(${CLI} ${robust})
 set(threaded "${last_out}")
 run(${mpirun} ${CLI} ${robust})
 same_report(robust "${threaded}" "${last_out}")
-# The report's oracle_runs are the robust tuning's; the nominal comparison's and the
-# curves' runs (farmed too) are not in it.
-json_field(runs "${last_out}" oracle_runs)
-check_counts(robust "${last_out}" ${runs} at_least)
+# Every run of the call: the robust tuning's, the nominal comparison's and the curves'.
+json_field(runs "${last_out}" total_oracle_evaluations)
+check_counts(robust "${last_out}" ${runs})
 
 # A schedule over 2 grid points (oracle strategy).
 set(schedule schedule --study ${STUDIES}/schedule_key.json --json --no-archive)

@@ -201,7 +201,8 @@ void test_strategies_through_the_farm() {
   CHECK(robust_got.verification.size() == robust_want.verification.size());
   // The sweep's 7 × 4 runs, the verification set, the nominal point and the curve: every one
   // the robust tuning counts went to the farm.
-  CHECK(robust_farm.runs() == robust_got.tuned.oracle_evaluations + 5);
+  CHECK(robust_got.report_oracle_evaluations == 5);  // the curve's points
+  CHECK(robust_farm.runs() == robust_got.total_oracle_evaluations());
   CHECK(robust_farm.runs() > 7 * 4 + static_cast<long>(robust_got.verification.size()));
 }
 

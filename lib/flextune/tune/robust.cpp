@@ -1156,6 +1156,7 @@ RobustSummary tune_robust(const RobustRequest& request) {
                               request.nominal)
                          ->evaluate(summary.nominal.gains.data()));
     }
+    summary.report_oracle_evaluations += static_cast<long>(each.size());
     summary.nominal_robust_objective_oracle = fold(request.robust, each, 0).objective;
     summary.price_of_robustness =
         summary.tuned.objective_oracle / summary.nominal.objective_oracle - 1;
@@ -1163,6 +1164,8 @@ RobustSummary tune_robust(const RobustRequest& request) {
   if (request.curve_points > 0) {
     summary.robust_curve = curve_for(request, summary.tuned.gains);
     if (summary.has_nominal) summary.nominal_curve = curve_for(request, summary.nominal.gains);
+    summary.report_oracle_evaluations +=
+        static_cast<long>(summary.robust_curve.values.size() + summary.nominal_curve.values.size());
   }
   return summary;
 }

@@ -136,12 +136,22 @@ struct RobustSummary {
   /// J at the nominal point: robust gains / nominal gains − 1 (the price of robustness).
   double price_of_robustness = 0;
   RobustCurve robust_curve, nominal_curve;  ///< across the first parameter
+  /// Oracle evaluations of the report beside the tuning's (tuned.oracle_evaluations) and
+  /// the nominal tune()'s: the nominal gains over the final set and the curves' points.
+  long report_oracle_evaluations = 0;
+  /// Every oracle evaluation of the call: the tuning's, the nominal tune()'s and the
+  /// report's (archive hits included, as in oracle_evaluations).
+  long total_oracle_evaluations() const {
+    return tuned.oracle_evaluations + (has_nominal ? nominal.oracle_evaluations : 0) +
+           report_oracle_evaluations;
+  }
 
   std::string full_report() const;
   /// tune()'s JSON with `robust` (the measure), `uncertain` (names and ranges),
   /// `robust_objective_oracle`, `robust_objective_surrogate`, `worst_case` ({parameters:
   /// name → value, objective}), `samples`, `rounds`, and `nominal` ({gains,
-  /// objective_oracle, robust_objective_oracle, price_of_robustness}) when compared.
+  /// objective_oracle, robust_objective_oracle, price_of_robustness}) when compared, and
+  /// `total_oracle_evaluations` (total_oracle_evaluations()).
   nlohmann::json to_json() const;
 };
 

@@ -113,6 +113,7 @@ nlohmann::json RobustSummary::to_json() const {
                     {"price_of_robustness", io::json_number(price_of_robustness)},
                     {"oracle_evaluations", nominal.oracle_evaluations}};
   }
+  j["total_oracle_evaluations"] = total_oracle_evaluations();
   if (!robust_curve.values.empty()) {
     j["curves"] = {{"robust", curve_json(robust_curve)}};
     if (!nominal_curve.values.empty()) j["curves"]["nominal"] = curve_json(nominal_curve);
