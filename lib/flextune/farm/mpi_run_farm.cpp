@@ -118,6 +118,10 @@ std::vector<sim::SimulationResult> MpiRunFarm::run(const std::vector<archive::Ru
   return std::move(request.results);
 }
 
+bool MpiRunFarm::lone_run_locked() const {
+  return queue_.size() == 1 && chunks_out_ == 0;
+}
+
 std::vector<MpiRunFarm::Item> MpiRunFarm::take_locked(std::size_t evaluators) {
   const double per_run_s =
       evaluated_runs_ ? evaluated_wall_s_ / static_cast<double>(evaluated_runs_) : 0.0;
@@ -142,8 +146,14 @@ void MpiRunFarm::evaluate_here() {
     {
       std::unique_lock<std::mutex> lock(mutex_);
       // Workers first: rank 0 takes a chunk only while every worker holds its
-      // kChunksAhead, so a remote rank never idles for want of work rank 0 kept.
-      work_.wait(lock, [&] { return (!queue_.empty() && workers_full_) || stopping_; });
+      // kChunksAhead, so a remote rank never idles for want of work rank 0 kept; but a
+      // lone run with nothing in flight (a sequential strategy's) is rank 0's, which
+      // spares it the round trip (a worker's poll: about 3 ms a run on a loaded machine).
+      evaluator_idle_ = true;
+      work_.wait(lock, [&] {
+        return (!queue_.empty() && (workers_full_ || lone_run_locked())) || stopping_;
+      });
+      evaluator_idle_ = false;
       if (queue_.empty()) return;
       items = take_locked(ranks());
       for (const Item& it : items) keys.push_back((*it.request->keys)[it.index]);
@@ -199,8 +209,9 @@ void MpiRunFarm::dispatch() {
           std::vector<const archive::RunKey*> keys;
           {
             const std::lock_guard<std::mutex> lock(mutex_);
-            if (queue_.empty()) break;
+            if (queue_.empty() || (evaluator_idle_ && lone_run_locked())) break;
             chunk.items = take_locked(ranks());
+            ++chunks_out_;
           }
           // The requests stay alive while their runs are not delivered: no lock needed.
           for (const Item& it : chunk.items) keys.push_back(&(*it.request->keys)[it.index]);
@@ -220,8 +231,11 @@ void MpiRunFarm::dispatch() {
       }
       if (busy == 0) {
         std::unique_lock<std::mutex> lock(mutex_);
-        work_.wait(lock, [&] { return !queue_.empty() || stopping_; });
-        if (queue_.empty()) break;  // stopping, nothing left
+        // Until there is work for the workers (a lone run is left to rank 0's evaluator).
+        work_.wait(lock, [&] {
+          return (!queue_.empty() && !(evaluator_idle_ && lone_run_locked())) || stopping_;
+        });
+        if (queue_.empty() && stopping_) break;  // nothing left
         continue;
       }
       int flag = 0;
@@ -266,6 +280,7 @@ void MpiRunFarm::dispatch() {
       }
       const double wall_s = r.f64();
       const std::lock_guard<std::mutex> lock(mutex_);
+      --chunks_out_;
       evaluated_wall_s_ += wall_s;
       evaluated_runs_ += count;
       runs_per_rank_[w] += count;
@@ -279,14 +294,15 @@ void MpiRunFarm::dispatch() {
       }
       done_.notify_all();
     }
-    for (std::size_t w = 1; w <= workers_; ++w) {
-      detail::check(MPI_Send(nullptr, 0, MPI_BYTE, static_cast<int>(w), kRunStop, MPI_COMM_WORLD),
-                    "MPI_Send");
-    }
   } catch (const std::exception& e) {
     // MPI itself failed (or a worker broke the protocol): the job cannot go on; every
-    // caller gets the error, and MPI_Finalize or the launcher ends the job.
+    // caller gets the error (the command fails), and the workers are told to stop below
+    // so that MPI_Finalize does not wait for them.
     fail_all(std::string("the farm failed: ") + e.what());
+  }
+  for (std::size_t w = 1; w <= workers_; ++w) {
+    // Best effort after a failure: a worker that is gone cannot be told.
+    (void)MPI_Send(nullptr, 0, MPI_BYTE, static_cast<int>(w), kRunStop, MPI_COMM_WORLD);
   }
 }
 

@@ -12,8 +12,10 @@
 // kChunksAhead per worker so that none waits for rank 0's answer, and an evaluator thread
 // on rank 0 takes chunks from the same queue once every worker holds its kChunksAhead:
 // rank 0 is one of the P evaluators, as its threads are in a data set's farm, and workers
-// come first (their chunks travel while rank 0 evaluates; the price is that a lone run,
-// from a sequential strategy, goes to a worker and waits for its poll, under 1 ms). Chunk sizes
+// come first (their chunks travel while rank 0 evaluates). A lone run with nothing at the
+// workers (a sequential strategy: DIRECT-L, BOBYQA, the grid) is rank 0's: a round trip
+// to a worker, its poll included, cost ~3 ms a run on this loaded machine against 0.3 ms
+// for the run. Chunk sizes
 // follow the data set farm's rule (guided self-scheduling between bounds sized from the measured
 // time per run, farm/mpi_farm.hpp). Chunks mix keys of different callers, so single runs asked for
 // by many threads at once (robust samples, schedule points) still travel several to a message.
@@ -64,6 +66,8 @@ class MpiRunFarm final : public tune::RunFarm {
   struct Chunk;
   /// The next chunk of the queue (mutex_ held), sized for `evaluators` ranks.
   std::vector<Item> take_locked(std::size_t evaluators);
+  /// One run queued and none at a worker (mutex_ held): rank 0's to evaluate.
+  bool lone_run_locked() const;
   void dispatch();       ///< the dispatcher thread: the workers' chunks, the only MPI calls
   void evaluate_here();  ///< rank 0's evaluator thread
 
@@ -75,7 +79,9 @@ class MpiRunFarm final : public tune::RunFarm {
   std::vector<std::size_t> runs_per_rank_;
   double evaluated_wall_s_ = 0;  ///< measured time of the runs evaluated, for chunk sizes
   std::size_t evaluated_runs_ = 0;
-  bool workers_full_ = false;  ///< every worker holds kChunksAhead chunks: rank 0 may take one
+  bool workers_full_ = false;    ///< every worker holds kChunksAhead chunks: rank 0 may take one
+  std::size_t chunks_out_ = 0;   ///< chunks at the workers
+  bool evaluator_idle_ = false;  ///< rank 0's evaluator is waiting for work
   bool stopping_ = false;
   bool finished_ = false;
   std::thread dispatcher_, evaluator_;
