@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -353,9 +354,29 @@ nlopt::algorithm algorithm_of(Optimizer o) {
   throw std::logic_error("not an NLopt optimizer");
 }
 
+// NLopt's C++ wrapper turns any other exception thrown in a callback into
+// std::runtime_error("nlopt failure") (an invalid_argument into "nlopt invalid argument"),
+// losing its message, and a failure is a termination here: a run farm that failed, or a
+// user objective that threw, would end the search quietly with a wrong answer. So the
+// callbacks keep the exception, stop NLopt, and it is rethrown after optimize().
 struct NloptContext {
   Search* search;
   bool constrained;
+  std::exception_ptr failure;
+
+  template <class F>
+  auto guarded(F&& f) -> decltype(f()) {
+    try {
+      return f();
+    } catch (const nlopt::forced_stop&) {
+      throw;
+    } catch (const nlopt::roundoff_limited&) {
+      throw;
+    } catch (...) {
+      if (!failure) failure = std::current_exception();
+      throw nlopt::forced_stop();
+    }
+  }
 };
 
 MinimizeResult run_nlopt(Search& search, bool use_gradient) {
@@ -383,17 +404,20 @@ MinimizeResult run_nlopt(Search& search, bool use_gradient) {
     local.set_maxeval(std::max(5, o.max_evaluations / 10));
     opt.set_local_optimizer(local);
   }
-  NloptContext context{&search,
-                       optimizer_takes_constraints(o.optimizer) && search.requirement_count() > 0};
+  NloptContext context{
+      &search, optimizer_takes_constraints(o.optimizer) && search.requirement_count() > 0, {}};
   auto callback = [](unsigned, const double* s, double* grad, void* data) {
     auto* c = static_cast<NloptContext*>(data);
-    return c->search->f(s, grad, !c->constrained);
+    return c->guarded([&] { return c->search->f(s, grad, !c->constrained); });
   };
   opt.set_min_objective(callback, &context);
   if (context.constrained) {
     auto constraints = [](unsigned, double* result, unsigned, const double* s, double*,
-                          void* data) { static_cast<Search*>(data)->constraints(s, result); };
-    opt.add_inequality_mconstraint(constraints, &search,
+                          void* data) {
+      auto* c = static_cast<NloptContext*>(data);
+      c->guarded([&] { c->search->constraints(s, result); });
+    };
+    opt.add_inequality_mconstraint(constraints, &context,
                                    std::vector<double>(search.requirement_count(), 1e-6));
   }
   std::vector<double> s = search.start();
@@ -411,6 +435,7 @@ MinimizeResult run_nlopt(Search& search, bool use_gradient) {
     if (std::string_view(e.what()).substr(0, 5) != "nlopt") throw;
     r = nlopt::FAILURE;
   }
+  if (context.failure) std::rethrow_exception(context.failure);
   return search.result(termination_of(r));
 }
 
