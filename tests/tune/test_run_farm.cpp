@@ -2,16 +2,23 @@
 // OracleObjective — single, batched, all-metrics — and so of tune(), the learning loop and
 // robust tuning, goes to the farm, and the results are the ones this process computes,
 // bit for bit. The farm here evaluates with run_locally() and records what it was sent.
+#include <flextune/archive/archive.hpp>
+#include <flextune/tune/archived_objective.hpp>
 #include <flextune/tune/robust.hpp>
 #include <flextune/tune/run_farm.hpp>
 #include <flextune/tune/tune.hpp>
 
 #include "../check.hpp"
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <mutex>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -206,9 +213,56 @@ void test_strategies_through_the_farm() {
   CHECK(robust_farm.runs() > 7 * 4 + static_cast<long>(robust_got.verification.size()));
 }
 
+// A farm that fails on its second call, as a killed rank ends an MPI job mid-batch.
+class FailingFarm final : public tune::RunFarm {
+ public:
+  std::vector<sim::SimulationResult> run(const std::vector<archive::RunKey>& keys) override {
+    if (++calls_ > 1) throw std::runtime_error("rank 1 is gone");
+    first_call_runs_ = static_cast<long>(keys.size());
+    return tune::run_locally(keys, 1);
+  }
+  std::size_t capacity() const override { return 1; }
+  long first_call_runs() const { return first_call_runs_; }
+
+ private:
+  int calls_ = 0;
+  long first_call_runs_ = 0;
+};
+
+// A large batch through the archive goes to the oracle in pieces, each stored as it comes
+// back: a batch cut short keeps every piece before the failure.
+void test_archived_batch_kept_in_pieces() {
+  const std::filesystem::path path =
+      std::filesystem::temp_directory_path() /
+      ("flextune_test_run_farm_" + std::to_string(::getpid()) + ".ftarc");
+  std::filesystem::remove(path);
+  const unsigned cores = std::max(1U, std::thread::hardware_concurrency());
+  const std::size_t n = 2 * 64 * std::max<std::size_t>(cores, 4) + 600;
+  std::vector<std::vector<double>> points;
+  for (std::size_t i = 0; i < n; ++i) points.push_back({1e6 * static_cast<double>(i) / n});
+  const tune::OracleObjective oracle({}, {}, {"kvc"});
+  FailingFarm farm;
+  {
+    archive::ArchiveOptions options;
+    options.path = path;
+    archive::Archive store(options);
+    const tune::ArchivedObjective archived(oracle, store);
+    const tune::ScopedRunFarm use(&farm);
+    CHECK_THROWS_WITH(archived.evaluate_all(points), "rank 1 is gone");
+  }
+  archive::ArchiveOptions options;
+  options.path = path;
+  options.read_only = true;
+  const archive::Archive reread(options);
+  CHECK(farm.first_call_runs() > 0 && farm.first_call_runs() < static_cast<long>(n));
+  CHECK(reread.size() == farm.first_call_runs());
+  std::filesystem::remove(path);
+}
+
 }  // namespace
 
 int main() {
+  test_archived_batch_kept_in_pieces();
   test_objective_runs_go_to_the_farm();
   test_run_locally();
   test_oracle_threads();

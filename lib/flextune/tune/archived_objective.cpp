@@ -1,5 +1,8 @@
 #include <flextune/tune/archived_objective.hpp>
+#include <flextune/tune/run_farm.hpp>
 
+#include <algorithm>
+#include <optional>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -73,14 +76,24 @@ std::vector<Evaluation> ArchivedObjective::evaluate_all(
     }
     from_run[i] = it->second;
   }
+  // The runs go in pieces, each stored as soon as it is back, so that an interrupted
+  // batch (a killed sweep of thousands of runs) keeps all but its last piece. A piece keeps
+  // every core or farm rank busy many times over (64 runs each), and at least 256 runs
+  // (~8 ms of the batch oracle on two cores) makes the archive's cost per piece negligible.
+  const std::size_t piece = std::max<std::size_t>(256, 64 * std::size_t{oracle_threads()});
   std::vector<sim::SimulationResult> runs;
-  if (!missing.empty()) {
-    runs = oracle_.run_all(missing);
-    runs_ += static_cast<long>(runs.size());
+  runs.reserve(missing.size());
+  for (std::size_t begin = 0; begin < missing.size(); begin += piece) {
+    const std::size_t end = std::min(missing.size(), begin + piece);
+    std::vector<sim::SimulationResult> got = oracle_.run_all(std::vector<std::vector<double>>(
+        missing.begin() + static_cast<long>(begin), missing.begin() + static_cast<long>(end)));
+    runs_ += static_cast<long>(got.size());
     std::vector<std::pair<std::string, sim::SimulationResult>> store;
-    store.reserve(runs.size());
-    for (std::size_t j = 0; j < runs.size(); ++j) store.emplace_back(missing_keys[j], runs[j]);
+    store.reserve(got.size());
+    for (std::size_t j = 0; j < got.size(); ++j)
+      store.emplace_back(missing_keys[begin + j], got[j]);
     archive_.add_all(store);
+    for (auto& r : got) runs.push_back(std::move(r));
   }
   std::vector<Evaluation> out;
   out.reserve(points.size());
