@@ -31,6 +31,12 @@ void report_archive_damage(const archive::Archive& a) {
   }
 }
 
+io::PathOption archive_input(const ArchiveCliOptions& o) {
+  const auto path = archive::choose_archive_path(
+      o.path.empty() ? std::nullopt : std::optional<std::filesystem::path>(o.path), o.disabled);
+  return {"--archive", path ? *path : std::filesystem::path()};
+}
+
 std::unique_ptr<archive::Archive> open_archive(const ArchiveCliOptions& o) {
   const auto path = archive::choose_archive_path(
       o.path.empty() ? std::nullopt : std::optional<std::filesystem::path>(o.path), o.disabled);

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <flextune/archive/archive.hpp>
+#include <flextune/io/atomic_file.hpp>
 
 #include <CLI/CLI.hpp>
 
@@ -22,6 +23,10 @@ void add_archive_options(CLI::App& cmd, ArchiveCliOptions& options);
 /// archive::Archive does (std::invalid_argument, exit code 2, for a file that is not an
 /// archive, naming the option; std::runtime_error, 1, for one that cannot be read).
 std::unique_ptr<archive::Archive> open_archive(const ArchiveCliOptions& options);
+
+/// The archive file the options choose, as an input of the command's check_outputs (an
+/// output written over it would destroy every run it holds); an empty path for none.
+io::PathOption archive_input(const ArchiveCliOptions& options);
 
 /// stderr notes of what the archive skipped: corrupt records, a torn tail.
 void report_archive_damage(const archive::Archive& archive);

@@ -68,8 +68,9 @@ int run_robust_study(const TuneStudyOptions& o, tune::Study& study) {
 }  // namespace
 
 int run_tune_study(const TuneStudyOptions& o) {
-  io::check_outputs({{"--plot", o.plot_path}},
-                    {{"--study", o.study_path}, {"--model", o.model_path}});
+  io::check_outputs(
+      {{"--plot", o.plot_path}},
+      {{"--study", o.study_path}, {"--model", o.model_path}, archive_input(o.archive)});
   if (!o.plot_path.empty()) io::check_plot_path(o.plot_path);
   tune::Study study = tune::load_study(o.study_path);
   tune::TuneRequest& request = study.request;

@@ -58,8 +58,9 @@ constexpr StudyKeyOfOption kStudyKeyOfOption[] = {
 };
 
 int run_tune(const TuneCliOptions& o) {
-  io::check_outputs({{"--plot", o.plot_path}},
-                    {{"--plant", o.plant.plant_file}, {"--model", o.model_path}});
+  io::check_outputs(
+      {{"--plot", o.plot_path}},
+      {{"--plant", o.plant.plant_file}, {"--model", o.model_path}, archive_input(o.archive)});
   if (!o.plot_path.empty()) io::check_plot_path(o.plot_path);
   const plant::ArmParams arm = arm_params(o.plant, o.task.payload_kg);
   tune::TuneRequest request;

@@ -63,3 +63,12 @@ flextune_add_cli_failure_test_code(archive_missing_folder unit 1
   "--archive: cannot create the archive /nonexistent-folder/a.ftarc: folder /nonexistent-folder does not exist"
   tune --strategy oracle --archive /nonexistent-folder/a.ftarc)
 set_property(TEST archive_is_a_folder archive_missing_folder APPEND PROPERTY LABELS archive)
+# An output is never written over the archive: refused before any work (exit 2), naming
+# both options (the archive would otherwise lose every run it holds).
+flextune_add_cli_failure_test(archive_not_an_output_schedule unit
+  "--out .*same.ftarc is the same file as --archive .*same.ftarc: an output must not overwrite an input"
+  schedule --study ${PROJECT_SOURCE_DIR}/tests/cli/data/studies/schedule_key.json
+  --out ${work}/same.ftarc --archive ${work}/same.ftarc)
+flextune_add_cli_failure_test(archive_not_an_output_tune unit
+  "--plot .*same.svg is the same file as --archive .*same.svg: an output must not overwrite an input"
+  tune --strategy oracle --plot ${work}/same.svg --archive ${work}/same.svg)

@@ -3,7 +3,8 @@
 # schedule give the threaded run's results exactly — every JSON field but the wall times,
 # the thread count and the MPI counts; the schedule's CSV but its wall-time column — and
 # --json reports 3 ranks and the runs each evaluated, summing to the command's oracle
-# runs, ranks 1 and 2 among them (workers are served first). -DCLI, -DMPIEXEC, -DWORKDIR,
+# runs, ranks 1 and 2 among them where whole batches are asked for (workers are served
+# first). -DCLI, -DMPIEXEC, -DWORKDIR,
 # -DSTUDIES (tests/cli/data/studies).
 file(REMOVE_RECURSE ${WORKDIR})
 file(MAKE_DIRECTORY ${WORKDIR})
@@ -23,7 +24,8 @@ function(stable_part var json)
   set(${var} "${s}" PARENT_SCOPE)
 endfunction()
 
-# ranks = 3, three counts summing to `runs`, ranks 1 and 2 each some.
+# ranks = 3, three counts summing to `runs`; with "spread", ranks 1 and 2 each some (whole
+# batches go to the workers first; single runs asked for one at a time may all be rank 0's).
 function(check_counts what json runs)
   json_field(ranks "${json}" ranks)
   expect_equal("${what}: ranks" "${ranks}" 3)
@@ -33,7 +35,7 @@ function(check_counts what json runs)
   foreach(r 0 1 2)
     json_field(c "${json}" runs_per_rank ${r})
     math(EXPR sum "${sum} + ${c}")
-    if(r GREATER 0 AND c EQUAL 0)
+    if(ARGV3 STREQUAL "spread" AND r GREATER 0 AND c EQUAL 0)
       message(FATAL_ERROR "${what}: rank ${r} evaluated nothing")
     endif()
   endforeach()
@@ -59,7 +61,7 @@ run(${CLI} ${sweep})
 set(threaded "${last_out}")
 run(${mpirun} ${CLI} ${sweep})
 same_report(sweep "${threaded}" "${last_out}")
-check_counts(sweep "${last_out}" 60)
+check_counts(sweep "${last_out}" 60 spread)
 
 # The learning loop in batches of 4.
 set(learn tune --strategy learn --learn-batch 4 --json --no-archive)
@@ -68,7 +70,7 @@ set(threaded "${last_out}")
 run(${mpirun} ${CLI} ${learn})
 same_report(learn "${threaded}" "${last_out}")
 json_field(runs "${last_out}" oracle_runs)
-check_counts(learn "${last_out}" ${runs})
+check_counts(learn "${last_out}" ${runs} spread)
 
 # A robust study: samples, the worst-point search, the verification set and the curves.
 set(robust tune --study ${STUDIES}/robust_oracle.json --json --no-archive)
