@@ -172,6 +172,23 @@ void test_sweep_matches_brute_force() {
   CHECK_NEAR(s.robust_objective_oracle, r.robust.aggregate(dense), 1e-9, 0);
 }
 
+// The curve's points span the range exactly: its last point is the upper end, not
+// lower + (upper − lower) · 25/25, which for [0.2, 0.6] is 0.6000000000000001 (outside a
+// network's domain, which then refused the whole study).
+void test_curve_ends_exactly() {
+  tune::RobustRequest r = problem(tune::Strategy::sweep);
+  r.nominal.sweep_points = 2;
+  r.uncertainty.parameters = {{"payload_kg", 0.2, 0.6}};
+  r.uncertainty.samples = 2;
+  r.curve_points = 26;  // the default
+  const tune::RobustSummary s = tune::tune_robust(r);
+  CHECK(s.robust_curve.values.size() == 26);
+  CHECK(s.robust_curve.values.front() == 0.2 && s.robust_curve.values.back() == 0.6);
+  for (double v : s.robust_curve.values) CHECK(v >= 0.2 && v <= 0.6);
+  volatile double k = 25;                   // the last point, as the formula had it
+  CHECK(0.2 + (0.6 - 0.2) * k / 25 > 0.6);  // the rounding the last point avoids
+}
+
 // Two LHS samples lie inside the range; J grows with the payload here (measured: 1.6e-5 at
 // 0.25 to 3.7e-5 at 0.5 kg, Kvc 5e5), so the worst case is at 0.5, which no sample covers.
 // The search finds it, it joins the set, and the reported worst case is J there.
@@ -303,6 +320,7 @@ int main() {
   test_measures();
   test_brent();
   test_sweep_matches_brute_force();
+  test_curve_ends_exactly();
   test_worst_point_search();
   test_requirements_every_sample();
   test_network_loop_regret();

@@ -1058,7 +1058,12 @@ RobustCurve curve_for(const RobustRequest& r, const std::vector<double>& gains) 
   c.surrogate.assign(n, kNaN);
   const TuneRequest& nominal = r.nominal;
   util::parallel_for(static_cast<std::size_t>(n), oracle_threads(), [&](std::size_t k) {
-    const double value = n == 1 ? p.lower : p.lower + (p.upper - p.lower) * k / (n - 1);
+    // The last point exactly the upper end: lower + (upper − lower) can round past it
+    // (0.2 + 0.4 = 0.6000000000000001), outside the set and a network's domain.
+    const double value = n == 1 ? p.lower
+                         : k + 1 == static_cast<std::size_t>(n)
+                             ? p.upper
+                             : std::min(p.upper, p.lower + (p.upper - p.lower) * k / (n - 1));
     c.values[k] = value;
     const Evaluation e =
         archived(oracle_at_point(nominal, {p}, {value}, {}), nominal)->evaluate(gains.data());

@@ -151,7 +151,7 @@ std::vector<std::vector<double>> sample_points(const UncertaintySet& set) {
     for (std::size_t k = 0; k < d; ++k) {
       const UncertainParameter& q = set.parameters[k];
       // Ends exactly: u = 1 gives upper, not lower + (upper − lower) rounded.
-      p[k] = u[k] >= 1 ? q.upper : q.lower + u[k] * (q.upper - q.lower);
+      p[k] = u[k] >= 1 ? q.upper : std::min(q.upper, q.lower + u[k] * (q.upper - q.lower));
     }
     return p;
   };
