@@ -16,6 +16,7 @@ void set_mpi_place(const MpiPlace& p) {
 
 MpiUse mpi_use(const std::string& command) {
   if (command == "dataset") return MpiUse::dataset;
+  if (command == "--version" || command == "--help" || command == "-h") return MpiUse::rank0_only;
   for (const char* c : {"sweep", "tune", "schedule"}) {
     if (command == c) return MpiUse::oracle_runs;
   }

@@ -33,6 +33,8 @@ enum class MpiUse {
   /// farmed
   /// (farm/mpi_run_farm.hpp); the other ranks only evaluate.
   oracle_runs,
+  /// --version, --help: rank 0 prints, the others end at once.
+  rank0_only,
 };
 MpiUse mpi_use(const std::string& command);
 /// The commands that run under mpirun, for the refusal's message.

@@ -122,12 +122,15 @@ int main(int argc, char** argv) {
     flextune::cli::set_mpi_place({mpi->rank(), mpi->size()});
     const flextune::cli::MpiUse use =
         argc < 2 ? flextune::cli::MpiUse::refused : flextune::cli::mpi_use(argv[1]);
-    if (mpi->size() > 1 && use == flextune::cli::MpiUse::refused) {
+    if (mpi->size() > 1 && use == flextune::cli::MpiUse::rank0_only) {
+      if (mpi->rank() != 0) return 0;  // --version, --help: printed once, by rank 0
+    } else if (mpi->size() > 1 && use == flextune::cli::MpiUse::refused) {
       if (mpi->rank() == 0) {
         std::fprintf(stderr,
                      "flextune: error: under mpirun with %d ranks only %s run (on all ranks "
                      "together); run '%s' without mpirun\n",
-                     mpi->size(), flextune::cli::mpi_commands().c_str(), argc < 2 ? "" : argv[1]);
+                     mpi->size(), flextune::cli::mpi_commands().c_str(),
+                     argc < 2 ? "flextune" : argv[1]);
       }
       return 2;
     }

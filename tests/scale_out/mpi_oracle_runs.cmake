@@ -106,3 +106,9 @@ message("simulate under mpirun: exit ${rc}\n${out}${err}")
 if(NOT rc EQUAL 2 OR NOT err MATCHES "only 'dataset', 'sweep', 'tune' and 'schedule' run")
   message(FATAL_ERROR "simulate under mpirun: expected exit code 2 and the refusal")
 endif()
+
+# --version under mpirun: printed once (by rank 0), exit 0.
+run(${mpirun} ${CLI} --version)
+string(REGEX MATCHALL "flextune [0-9]" versions "${last_out}")
+list(LENGTH versions version_count)
+expect_equal("--version lines under mpirun" "${version_count}" 1)
