@@ -35,7 +35,9 @@
 #include <flextune/control/law.hpp>
 #include <flextune/plant/arm.hpp>
 
+#include <cstddef>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -58,30 +60,37 @@ struct StepBounds {
   double abs_delta_hi_m = 0;
 };
 
-/// What an observer needs of a step, decided from its bounds.
-enum class StepUse {
-  observe,    ///< every observation time in it
-  skip,       ///< none (the times are passed by skip_before)
-  peak_only,  ///< none now; at the end of the run, deferred_peak() is offered the step
+/// One accepted step of a logged run (Observation::logged_steps): [t0, t_end] with t_end
+/// computed as t0 + h (the time a grid point at the step's end is reported at), its
+/// bounds, and for the step in which the run diverged the time it stopped (t_stop < t_end;
+/// +∞ for every other step).
+struct LoggedStep {
+  double t0_s = 0, t_end_s = 0;
+  double t_stop_s = std::numeric_limits<double>::infinity();
+  StepBounds bounds;
+};
+
+/// A logged run's states, valid during the logged_steps callback only: the step's end
+/// state (the integrator's, not its interpolant's) and its 7th-order interpolant at t in
+/// (t0, t_end), recomputed from the step's start with the signs it was taken with (the
+/// same arithmetic, so the same bits as if built then; 16 evaluations, the last step
+/// asked for kept).
+struct StepStates {
+  std::function<const double*(std::size_t step)> end_state;
+  std::function<const double*(std::size_t step, double t_s)> interpolant;
 };
 
 /// Where a run is observed between steps: next_time() is the next time wanted (+∞ when
 /// none), observe() receives the state [θ, q.., θ̇, q̇..] there (interpolated, 7th order,
-/// which costs 3 evaluations in each step observed). Optionally step_use() says from a
-/// step's bounds whether its times can change what is observed: skip_before(t) passes the
-/// times before t unobserved (the step's end, if an observation time, is still observed
-/// from the step's own state); a peak_only step is offered once the run has ended to
-/// deferred_peak(t0, t1, bounds, state_at), which may evaluate the recomputed step's
-/// interpolant at times in (t0, t1) (a θ that creeps up to θref sets a new peak in every
-/// step but only the last such step's samples are the peak).
+/// which costs 3 evaluations in each step observed). Or, with logged_steps set (then
+/// next_time and observe are not called), the run builds no interpolant: it logs each
+/// step (start state, signs, bounds) and offers the log once it has ended, with the means
+/// to recompute any step's states; the §9 metrics need only a few steps' grid points
+/// (sim/grid_metrics.hpp).
 struct Observation {
   std::function<double()> next_time;
   std::function<void(double t_s, const double* state)> observe;
-  std::function<StepUse(const StepBounds&)> step_use;
-  std::function<void(double t_s)> skip_before;
-  std::function<void(double t0_s, double t1_s, const StepBounds&,
-                     const std::function<const double*(double t_s)>& state_at)>
-      deferred_peak;
+  std::function<void(const std::vector<LoggedStep>&, const StepStates&)> logged_steps;
 };
 
 struct Outcome {

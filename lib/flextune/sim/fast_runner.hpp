@@ -25,6 +25,32 @@ namespace flextune::sim::fast::detail {
 
 namespace rk = ode::dop853;
 
+/// A logged run's storage, kept per thread from one run to the next: allocating and
+/// freeing its ~100 kB in every run made glibc give the heap's top back (brk, then a TLB
+/// flush) each time, 11 % of the metrics run's time. A run that starts while the thread's
+/// storage is in use (a run inside another's callback) takes local storage.
+struct StepLogStorage {
+  std::vector<LoggedStep> steps;
+  std::vector<double> replay;
+  bool in_use = false;
+
+  static StepLogStorage& acquire(bool logging, StepLogStorage& local) {
+    static thread_local StepLogStorage shared;
+    StepLogStorage& s = logging && !shared.in_use ? shared : local;
+    s.steps.clear();
+    s.replay.clear();
+    s.in_use = true;
+    return s;
+  }
+  struct Release {
+    StepLogStorage& s;
+    explicit Release(StepLogStorage& storage) : s(storage) {}
+    Release(const Release&) = delete;
+    Release& operator=(const Release&) = delete;
+    ~Release() { s.in_use = false; }
+  };
+};
+
 template <int dof, int Q>
 class Runner {
  public:
@@ -70,13 +96,19 @@ class Runner {
   // The law with σδ held (the command before saturation).
   double u_linear(const V& y) const { return linear_command<dof>(p_, sign_[kDelta], y); }
 
-  // Bounds over a step of θ, |u| and |δ| from its cubic Hermite interpolant (y, y_end, the
-  // end slopes), with its two higher terms counted twice as a margin for the 7th-order
-  // interpolant's remaining ones (those are of higher order in h, far smaller).
+  // Bounds over a step of θ, |u| and |δ| from the cubic Hermite interpolant of each (its
+  // values and slopes at the step's ends), with the cubic's two higher terms counted twice
+  // as a margin for the 7th-order interpolant's remaining ones (those are of higher order
+  // in h, far smaller), and 1e-12 of the values for rounding. u is the law with σδ held
+  // (the sign the step was taken with, that of δ throughout it): kp·e − kd·θ̇ + kvc·σδ·δδ̇,
+  // its slope −kp·θ̇ − kd·θ̈ + kvc·σδ·(δ̇² + δδ̈). Bounding u itself instead of summing
+  // bounds of its terms (kp·|e|max + kd·|θ̇|max + ...) made 4 steps of the default task's
+  // run candidates for the peak of |u| instead of 62.
   StepBounds bounds(double h, const V& y0, const V& y1, const V& f0, const V& f1) const {
     auto range = [&](double a0, double a1, double d0, double d1, double& lo, double& hi) {
       const double r1 = a1 - a0, r2 = h * d0 - r1, r3 = r1 - h * d1 - r2;
-      const double spread = 2.0 * (std::fabs(r2) + std::fabs(r3));
+      const double spread =
+          2.0 * (std::fabs(r2) + std::fabs(r3)) + 1e-12 * (std::fabs(a0) + std::fabs(a1));
       lo = std::min(a0, a1) - spread;
       hi = std::max(a0, a1) + spread;
     };
@@ -87,31 +119,24 @@ class Runner {
     };
     StepBounds b;
     range(y0[0], y1[0], f0[0], f1[0], b.theta_lo_rad, b.theta_hi_rad);
-    const double abs_e = std::max(std::fabs(p_.theta_ref - b.theta_lo_rad),
-                                  std::fabs(p_.theta_ref - b.theta_hi_rad));
-    const double abs_theta_dot = magnitude(y0[n], y1[n], f0[n], f1[n]);
-    double d[4] = {}, dd[4] = {};
+    // δ, δ̇ (= φ·q̇, the slope of δ) and δ̈ at both ends.
+    double d0 = 0, d1 = 0, dd0 = 0, dd1 = 0, ddd0 = 0, ddd1 = 0;
     for (int i = 0; i < n - 1; ++i) {
-      d[0] += p_.phi[i] * y0[1 + i];
-      d[1] += p_.phi[i] * y1[1 + i];
-      d[2] += p_.phi[i] * f0[1 + i];
-      d[3] += p_.phi[i] * f1[1 + i];
-      dd[0] += p_.phi[i] * y0[n + 1 + i];
-      dd[1] += p_.phi[i] * y1[n + 1 + i];
-      dd[2] += p_.phi[i] * f0[n + 1 + i];
-      dd[3] += p_.phi[i] * f1[n + 1 + i];
+      d0 += p_.phi[i] * y0[1 + i];
+      d1 += p_.phi[i] * y1[1 + i];
+      dd0 += p_.phi[i] * y0[n + 1 + i];
+      dd1 += p_.phi[i] * y1[n + 1 + i];
+      ddd0 += p_.phi[i] * f0[n + 1 + i];
+      ddd1 += p_.phi[i] * f1[n + 1 + i];
     }
-    b.abs_delta_hi_m = magnitude(d[0], d[1], d[2], d[3]);
-    const double abs_delta_dot = magnitude(dd[0], dd[1], dd[2], dd[3]);
-    b.abs_u_hi_V = std::min(p_.u_max, std::fabs(p_.kp) * abs_e + std::fabs(p_.kd) * abs_theta_dot +
-                                          std::fabs(p_.kvc) * b.abs_delta_hi_m * abs_delta_dot);
+    b.abs_delta_hi_m = magnitude(d0, d1, dd0, dd1);
+    const double kvc = p_.kvc * sign_[kDelta];
+    const double u0 = p_.kp * (p_.theta_ref - y0[0]) - p_.kd * y0[n] + kvc * d0 * dd0;
+    const double u1 = p_.kp * (p_.theta_ref - y1[0]) - p_.kd * y1[n] + kvc * d1 * dd1;
+    const double du0 = -p_.kp * y0[n] - p_.kd * f0[n] + kvc * (dd0 * dd0 + d0 * ddd0);
+    const double du1 = -p_.kp * y1[n] - p_.kd * f1[n] + kvc * (dd1 * dd1 + d1 * ddd1);
+    b.abs_u_hi_V = std::min(p_.u_max, magnitude(u0, u1, du0, du1));
     return b;
-  }
-
-  std::array<double, kSwitchCount> held_signs() const {
-    std::array<double, kSwitchCount> a{};
-    for (int j = 0; j < kSwitchCount; ++j) a[j] = sign_[j];
-    return a;
   }
 
   double switching(int which, const V& y) const {
@@ -220,26 +245,33 @@ class Runner {
     controller.beta = kControllerBeta;
     int flips_here = 0;  // sign corrections at the same step start (guards a flip-flop)
 
-    struct Deferred {
-      double t0, h;
-      V y0;
-      StepBounds bounds;
-      std::array<double, kSwitchCount> signs;
+    // Logged runs (Observation::logged_steps): each accepted step's public record, and
+    // what recomputing it takes in `replay` (per step: h, the signs held, the start state;
+    // its end state is the next step's start, or the final state).
+    constexpr std::size_t kReplay = 1 + kSwitchCount + S;
+    const bool logging = obs != nullptr && obs->logged_steps;
+    StepLogStorage local;
+    StepLogStorage& storage = StepLogStorage::acquire(logging, local);
+    const StepLogStorage::Release release(storage);
+    std::vector<LoggedStep>& log = storage.steps;
+    std::vector<double>& replay = storage.replay;
+    auto log_step = [&](double t0, double h_step, const V& y_end, double t_stop) {
+      log.push_back({t0, t0 + h_step, t_stop, bounds(h_step, y, y_end, st.k[0], st.k[12])});
+      replay.resize(replay.size() + kReplay);
+      double* r = &replay[replay.size() - kReplay];
+      r[0] = h_step;
+      for (int j = 0; j < kSwitchCount; ++j) r[1 + j] = sign_[j];
+      for (std::size_t i = 0; i < S; ++i) r[1 + kSwitchCount + i] = y[i];
     };
-    std::vector<Deferred> deferred;
     // Observes the grid times in (t, t_step_end] (t_step_end inclusive when `last`).
     auto observe_step = [&](double t0, double h_step, const V& y_end, bool dense_ready) {
       if (obs == nullptr) return dense_ready;
+      if (logging) {
+        log_step(t0, h_step, y_end, std::numeric_limits<double>::infinity());
+        return dense_ready;
+      }
       const double t_end = t0 + h_step;
       const double eps = 1e-9 * t_final;
-      if (obs->step_use && obs->next_time() < t_end - eps) {
-        const StepBounds b = bounds(h_step, y, y_end, st.k[0], st.k[12]);
-        const StepUse use = obs->step_use(b);
-        if (use != StepUse::observe) {
-          if (use == StepUse::peak_only) deferred.push_back({t0, h_step, y, b, held_signs()});
-          obs->skip_before(t_end - eps);
-        }
-      }
       while (true) {
         const double target = obs->next_time();
         if (!(target <= t_end + eps)) break;
@@ -370,7 +402,9 @@ class Runner {
         const double t_cross = t + earliest * h;
         // Observe the grid up to the crossing, then end there.
         const rk::Dense<S> step_dense = dense;
-        if (obs != nullptr) {
+        if (logging) {
+          log_step(t, h, y_new, t_cross);
+        } else if (obs != nullptr) {
           while (obs->next_time() < t_cross) {
             const double target = obs->next_time();
             step_dense.at(target, y_obs);
@@ -403,24 +437,31 @@ class Runner {
       // The step was accepted at h: it is the controller's proposal for the next one.
     }
 
-    // The deferred steps, recomputed with the signs they were taken with (the same
-    // arithmetic, so the same interpolant as if built then), latest first: the observer
-    // declines those that cannot beat the peak seen so far.
-    for (auto d = deferred.rbegin(); d != deferred.rend(); ++d) {
-      bool built = false;
-      auto state_at = [&](double t_s) -> const double* {
-        if (!built) {
-          for (int j = 0; j < kSwitchCount; ++j) sign_[j] = d->signs[j];
-          rhs(d->t0, d->y0, st.k[0]);
-          rk::step(f, d->t0, d->h, d->y0, st, y_new, err5, err3);
-          rhs(d->t0 + d->h, y_new, st.k[12]);
-          rk::dense(f, d->t0, d->h, d->y0, y_new, st, dense);
-          built = true;
+    if (logging) {
+      // The log's states: a step is recomputed from its start with the signs it was taken
+      // with (the same arithmetic as in the run); the last one asked for is kept.
+      std::size_t built = log.size();
+      V y0;
+      StepStates states;
+      states.end_state = [&](std::size_t i) -> const double* {
+        return i + 1 < log.size() ? &replay[(i + 1) * kReplay + 1 + kSwitchCount] : y.data();
+      };
+      states.interpolant = [&](std::size_t i, double t_s) -> const double* {
+        if (built != i) {
+          const double* r = &replay[i * kReplay];
+          const double t0 = log[i].t0_s, h_step = r[0];
+          for (int j = 0; j < kSwitchCount; ++j) sign_[j] = r[1 + j];
+          std::copy(r + 1 + kSwitchCount, r + kReplay, y0.begin());
+          rhs(t0, y0, st.k[0]);
+          rk::step(f, t0, h_step, y0, st, y_new, err5, err3);
+          rhs(t0 + h_step, y_new, st.k[12]);
+          rk::dense(f, t0, h_step, y0, y_new, st, dense);
+          built = i;
         }
         dense.at(t_s, y_obs);
         return y_obs.data();
       };
-      obs->deferred_peak(d->t0, d->t0 + d->h, d->bounds, state_at);
+      obs->logged_steps(log, states);
     }
 
     out.t_end_s = t;

@@ -1,6 +1,7 @@
 #include <flextune/criterion/step_metrics.hpp>
 #include <flextune/sim/arm_dynamics.hpp>
 #include <flextune/sim/fast_oracle.hpp>
+#include <flextune/sim/grid_metrics.hpp>
 #include <flextune/sim/simulator.hpp>
 
 #include <algorithm>
@@ -139,14 +140,7 @@ class Observer {
   void observe(double t, const double* y, bool metrics, bool store) {
     const control::Signals s = signals_of(model_, options_.theta_ref_rad, t, y);
     const double u = dynamics_.command(t, y);
-    if (metrics) {
-      metrics_->add(t, s.theta_rad, u, s.delta_m);
-      const double x = s.theta_rad / options_.theta_ref_rad;
-      peak_x_ = std::max(peak_x_, x);
-      peak_abs_u_ = std::max(peak_abs_u_, std::fabs(u));
-      peak_abs_delta_ = std::max(peak_abs_delta_, std::fabs(s.delta_m));
-      reached_90_ = reached_90_ || x >= 0.9;
-    }
+    if (metrics) metrics_->add(t, s.theta_rad, u, s.delta_m);
     if (store) {
       Trajectory& tr = result_.trajectory;
       tr.t_s.push_back(t);
@@ -162,35 +156,18 @@ class Observer {
     }
   }
 
-  /// What the samples of a step with these bounds can change: until the rise is complete
-  /// every sample counts (its time interpolates between neighbours); then a sample
-  /// outside the band or a new peak of |u| or |δ| needs the step observed, a new peak of
-  /// θ only its deferred look (fast::StepUse::peak_only); otherwise none.
-  fast::StepUse step_use(const fast::StepBounds& b) const {
-    if (!reached_90_) return fast::StepUse::observe;
-    const double ref = options_.theta_ref_rad;
-    const double band = options_.settling_band_fraction * std::fabs(ref);
-    if (std::fabs(ref - b.theta_lo_rad) > band || std::fabs(ref - b.theta_hi_rad) > band ||
-        b.abs_u_hi_V >= peak_abs_u_ || b.abs_delta_hi_m >= peak_abs_delta_) {
-      return fast::StepUse::observe;
-    }
-    return x_high(b) >= peak_x_ ? fast::StepUse::peak_only : fast::StepUse::skip;
+  /// What observe() would feed the metrics at (t, y).
+  detail::GridSample sample(double t, const double* y) const {
+    const control::Signals s = signals_of(model_, options_.theta_ref_rad, t, y);
+    return {s.theta_rad, dynamics_.command(t, y), s.delta_m};
   }
 
-  /// A deferred step's samples at `times` (in (t0, t1)), for the peak of θ only.
-  template <class Times>
-  void deferred_peak(const fast::StepBounds& b, const Times& times,
-                     const std::function<const double*(double)>& state_at) {
-    if (x_high(b) < peak_x_) return;
-    for (double t : times) peak_x_ = std::max(peak_x_, state_at(t)[0] / options_.theta_ref_rad);
-  }
+  /// The metrics of a logged run (sim/grid_metrics.hpp), instead of the observed points'.
+  void set_logged(const criterion::StepMetrics& m) { logged_ = m; }
 
   void finish(Criteria& c) const {
     if (!metrics_) return;
-    criterion::StepMetrics m = metrics_->finish();
-    // The peak with the deferred steps' samples (StepMetrics' own formulas).
-    m.peak_theta_rad = peak_x_ * options_.theta_ref_rad;
-    m.overshoot_percent = std::max(0.0, 100.0 * (peak_x_ - 1.0));
+    const criterion::StepMetrics m = logged_ ? *logged_ : metrics_->finish();
     c.settling_time_s = m.settling_time_s;
     c.overshoot_percent = m.overshoot_percent;
     c.rise_time_s = m.rise_time_s;
@@ -206,13 +183,7 @@ class Observer {
   const SimulationOptions& options_;
   SimulationResult& result_;
   std::optional<criterion::StepMetricsAccumulator> metrics_;
-  double peak_x_ = -std::numeric_limits<double>::infinity(), peak_abs_u_ = 0, peak_abs_delta_ = 0;
-  bool reached_90_ = false;
-
-  double x_high(const fast::StepBounds& b) const {
-    return std::max(b.theta_lo_rad / options_.theta_ref_rad,
-                    b.theta_hi_rad / options_.theta_ref_rad);
-  }
+  std::optional<criterion::StepMetrics> logged_;
 };
 
 bool all_finite(const double* y, int n) {
@@ -432,31 +403,26 @@ SimulationResult simulate(const plant::ArmModel& model, const control::ControlLa
   }
   if (fast_gains) {
     bool final_observed = false;
-    fast::Observation observation{[&] {
-                                    return final_observed || !(metrics || store)
-                                               ? std::numeric_limits<double>::infinity()
-                                               : next_target();
-                                  },
-                                  [&](double t_obs, const double* y) {
-                                    observe(t_obs, y);
-                                    if (t_obs >= t_final - time_eps) final_observed = true;
-                                  },
-                                  nullptr, nullptr, nullptr};
-    // Metrics alone (no stored trajectory): steps that cannot change them go unobserved,
-    // so a run costs about what the criterion alone does (10 000 grid points otherwise).
+    fast::Observation observation;
     if (metrics && !store) {
-      observation.step_use = [&](const fast::StepBounds& b) { return observer.step_use(b); };
-      observation.skip_before = [&](double t_s) {
-        while (metric_time(next_metric) < t_s) ++next_metric;
+      // Metrics alone: the run logs its steps and the metrics are found from the few grid
+      // points that decide them (sim/grid_metrics.hpp), bit for bit those of every point.
+      observation.logged_steps = [&](const std::vector<fast::LoggedStep>& steps,
+                                     const fast::StepStates& states) {
+        const detail::GridSpec grid{options.theta_ref_rad, options.settling_band_fraction,
+                                    options.metrics_interval_s, t_final};
+        observer.set_logged(detail::grid_metrics(
+            grid, y0.data(), steps, states,
+            [&](double t_s, const double* y) { return observer.sample(t_s, y); }));
       };
-      observation.deferred_peak = [&](double t0, double t1, const fast::StepBounds& b,
-                                      const std::function<const double*(double)>& state_at) {
-        std::vector<double> times;
-        const double dt = options.metrics_interval_s;
-        for (long i = static_cast<long>(std::floor(t0 / dt)); i * dt < t1 - time_eps; ++i) {
-          if (i * dt > t0 + time_eps) times.push_back(i * dt);
-        }
-        observer.deferred_peak(b, times, state_at);
+    } else {
+      observation.next_time = [&] {
+        return final_observed || !(metrics || store) ? std::numeric_limits<double>::infinity()
+                                                     : next_target();
+      };
+      observation.observe = [&](double t_obs, const double* y) {
+        observe(t_obs, y);
+        if (t_obs >= t_final - time_eps) final_observed = true;
       };
     }
     fast::Outcome out =
