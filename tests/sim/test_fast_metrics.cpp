@@ -138,10 +138,11 @@ void random_variants(unsigned seed, int count) {
     const double r = u(rng);
     o.t_final_s = r < 0.6 ? 10.0 : r < 0.8 ? 0.5 + 5 * u(rng) : 2.0005;
     if (u(rng) < 0.2) o.metrics_interval_s = 2.5e-3;
-    const std::string what = "variant " + std::to_string(i) + " (N = " + std::to_string(modes) +
-                             ", theta_ref " + std::to_string(sign * task.theta_ref_deg) +
-                             ", u_max " + std::to_string(u_max) + ", t_final " +
-                             std::to_string(o.t_final_s) + ")";
+    const std::string what = "seed " + std::to_string(seed) + " variant " + std::to_string(i) +
+                             " (N = " + std::to_string(modes) + ", theta_ref " +
+                             std::to_string(sign * task.theta_ref_deg) + ", u_max " +
+                             std::to_string(u_max) + ", t_final " + std::to_string(o.t_final_s) +
+                             ")";
     same_as_every_point(arm(task.payload_kg, modes), control::MpidLaw({task.kp, task.kd, task.kvc}),
                         o, what);
   }
@@ -222,5 +223,9 @@ int main() {
       worst.settling_s, worst.rise_s, worst.overshoot_pct, worst.peak_u_rel, worst.peak_delta_rel);
   special_runs();
   random_variants(6, 60);
+  // Variant 90 (N = 5): a 9.7 ms step (ω_max·h = 16) whose interpolant swings to |u| =
+  // 257 V between ends at 6–9 V; the end-value bounds missed it (fast_runner.hpp, the
+  // interpolant's own bounds above kStiffTurn_rad).
+  random_variants(107, 100);
   return flextune_test::report();
 }

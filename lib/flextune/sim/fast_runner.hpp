@@ -88,6 +88,7 @@ class Runner {
     // criterion's error reached 5e-5 at these tolerances (1e-3 on random tasks); with the
     // cap 5e-9 worst. With N ≥ 2 the faster modes keep the steps shorter anyway.
     h_max_ = kStepPerSlowestMode_rad / model.clamped_hub_frequencies_rad_s[0];
+    omega_max_ = model.clamped_hub_frequencies_rad_s[model.modes() - 1];
     rtol_ = o.integrator.relative_tolerance;
   }
 
@@ -136,6 +137,46 @@ class Runner {
     const double du0 = -p_.kp * y0[n] - p_.kd * f0[n] + kvc * (dd0 * dd0 + d0 * ddd0);
     const double du1 = -p_.kp * y1[n] - p_.kd * f1[n] + kvc * (dd1 * dd1 + d1 * ddd1);
     b.abs_u_hi_V = std::min(p_.u_max, magnitude(u0, u1, du0, du1));
+    return b;
+  }
+
+  // Bounds over a step from its 7th-order interpolant itself, for the steps in which the
+  // fastest mode turns more than kStiffTurn_rad (h·ω_max): there the interpolant between
+  // the ends can swing far beyond what the ends show (a step of 9.7 ms at N = 5, ω_max·h =
+  // 16: |u| 257 V on the interpolant, 6–9 V at its ends), and the bounds above missed it.
+  // Each term s^a·(1 − s)^b of the interpolant (dop853.hpp, Dense) counted at its largest
+  // value on [0, 1]; 1e-12 of the coefficients for rounding.
+  StepBounds bounds(const rk::Dense<S>& dense) const {
+    static constexpr double kTermMax[8] = {0,      0,        0.25,     4.0 / 27 + 1e-15,
+                                           0.0625, 0.034561, 0.015625, 0.0083934};
+    auto range = [&](const double* c, double& lo, double& hi) {
+      double e = 1e-12 * (std::fabs(c[0]) + std::fabs(c[1]));
+      for (int k = 2; k < 8; ++k) e += (kTermMax[k] + 1e-12) * std::fabs(c[k]);
+      lo = std::min(c[0], c[0] + c[1]) - e;
+      hi = std::max(c[0], c[0] + c[1]) + e;
+    };
+    auto magnitude = [&](const double* c) {
+      double lo, hi;
+      range(c, lo, hi);
+      return std::max(std::fabs(lo), std::fabs(hi));
+    };
+    double theta[8], delta[8], delta_dot[8], linear[8];
+    for (int k = 0; k < 8; ++k) {
+      const auto& r = dense.r[k];
+      theta[k] = r[0];
+      delta[k] = delta_dot[k] = 0;
+      for (int i = 0; i < n - 1; ++i) {
+        delta[k] += p_.phi[i] * r[1 + i];
+        delta_dot[k] += p_.phi[i] * r[n + 1 + i];
+      }
+      linear[k] = -p_.kp * r[0] - p_.kd * r[n];
+    }
+    linear[0] += p_.kp * p_.theta_ref;
+    StepBounds b;
+    range(theta, b.theta_lo_rad, b.theta_hi_rad);
+    b.abs_delta_hi_m = magnitude(delta);
+    b.abs_u_hi_V = std::min(
+        p_.u_max, magnitude(linear) + std::fabs(p_.kvc) * b.abs_delta_hi_m * magnitude(delta_dot));
     return b;
   }
 
@@ -255,8 +296,15 @@ class Runner {
     const StepLogStorage::Release release(storage);
     std::vector<LoggedStep>& log = storage.steps;
     std::vector<double>& replay = storage.replay;
-    auto log_step = [&](double t0, double h_step, const V& y_end, double t_stop) {
-      log.push_back({t0, t0 + h_step, t_stop, bounds(h_step, y, y_end, st.k[0], st.k[12])});
+    auto log_step = [&](double t0, double h_step, const V& y_end, double t_stop, bool dense_ready) {
+      StepBounds b;
+      if (h_step * omega_max_ > kStiffTurn_rad) {
+        if (!dense_ready) rk::dense(f, t0, h_step, y, y_end, st, dense);
+        b = bounds(dense);
+      } else {
+        b = bounds(h_step, y, y_end, st.k[0], st.k[12]);
+      }
+      log.push_back({t0, t0 + h_step, t_stop, b});
       replay.resize(replay.size() + kReplay);
       double* r = &replay[replay.size() - kReplay];
       r[0] = h_step;
@@ -267,7 +315,7 @@ class Runner {
     auto observe_step = [&](double t0, double h_step, const V& y_end, bool dense_ready) {
       if (obs == nullptr) return dense_ready;
       if (logging) {
-        log_step(t0, h_step, y_end, std::numeric_limits<double>::infinity());
+        log_step(t0, h_step, y_end, std::numeric_limits<double>::infinity(), dense_ready);
         return dense_ready;
       }
       const double t_end = t0 + h_step;
@@ -403,7 +451,7 @@ class Runner {
         // Observe the grid up to the crossing, then end there.
         const rk::Dense<S> step_dense = dense;
         if (logging) {
-          log_step(t, h, y_new, t_cross);
+          log_step(t, h, y_new, t_cross, true);
         } else if (obs != nullptr) {
           while (obs->next_time() < t_cross) {
             const double target = obs->next_time();
@@ -480,6 +528,7 @@ class Runner {
   double max_error_, max_deflection_;
   std::array<double, 2 * dof> atol_{};
   double h_max_ = 1e9;
+  double omega_max_ = 0;
   double rtol_ = 1e-8;
   bool active_[kSwitchCount] = {};
   double sign_[kSwitchCount] = {1, 1, 1, 1};
@@ -491,6 +540,11 @@ class Runner {
   // gave a worst error of 8.8e-8 at 8 800 evaluations, β = 0 2.4e-7 at 8 000.
   static constexpr double kControllerBeta = 0.06;
   static constexpr double kStepPerSlowestMode_rad = 0.25;
+  // Measured on 1 300 random runs (test_fast_metrics' variants, seeds 100-109 added): the
+  // end-value bounds let a metric differ from every grid point's in 1 run (N = 5) at any
+  // threshold above 8 rad, in none at 6 or 4; 6 leaves N = 1, 2 on the cheap bounds
+  // (ω_max·h ≤ 3.6 with the step cap).
+  static constexpr double kStiffTurn_rad = 6.0;
 };
 
 }  // namespace flextune::sim::fast::detail
