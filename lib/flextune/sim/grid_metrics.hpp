@@ -6,7 +6,8 @@
 // criterion-only run (N = 2: 0.73 against 0.27 ms), building an interpolant in every step
 // and sampling it; the online skip of steps after the rise still left the ~2 800 points
 // before settling. Each metric is decided by a few points, found from each step's bounds
-// (fast::StepBounds: its end values and slopes), once the run has ended:
+// (fast::StepBounds, fast_runner.hpp: from its end values and slopes, or from its own
+// interpolant where the fastest mode turns more than 6 rad in it), once the run has ended:
 //  - the peaks of θ/θref, |u| and |δ|: branch and bound, the step with the highest bound
 //    first, until no step left can exceed the peak found (a sample equal to it does not
 //    change it);
@@ -15,10 +16,13 @@
 //  - the settling time (the last grid point outside the band): backwards from the end,
 //    past the steps whose bounds stay inside the band.
 // A step is recomputed (16 evaluations) only when its grid points are needed; a grid point
-// at a step's end is that step's end state, as in the run. The grid and the times the
-// points are reported at are the runner's (fast_runner.hpp, observe_step): t_k = k·dt
-// (t_final included), a point within 1e-9·t_final of a step's end is reported at that end,
-// the step in which a run diverged has its points before the divergence only.
+// at a step's end is that step's end state, as in the run. Now 1.15× the criterion-only
+// run at N = 2 (docs/performance.md, "Metrics"). The end-value bounds are margins, not
+// proofs: test_fast_metrics checks the values against every grid point observed.
+// The grid and the times the points are reported at are the runner's (fast_runner.hpp,
+// observe_step): t_k = k·dt (t_final included), a point within 1e-9·t_final of a step's
+// end is reported at that end, the step in which a run diverged has its points before the
+// divergence only.
 #pragma once
 
 #include <flextune/criterion/step_metrics.hpp>
