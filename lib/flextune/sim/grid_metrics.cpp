@@ -62,7 +62,6 @@ class LoggedGrid {
     cache_.emplace_back(i, std::move(p));
     return cache_.back().second;
   }
-  std::size_t evaluated() const { return cache_.size(); }
 
  private:
   const GridSpec& grid_;
