@@ -1,3 +1,4 @@
+#include <flextune/data/design.hpp>
 #include <flextune/tune/learn.hpp>
 #include <flextune/util/named.hpp>
 #include <flextune/util/number_text.hpp>
@@ -7,8 +8,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numeric>
-#include <random>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -163,19 +162,11 @@ class Loop {
 
   std::size_t spent() const { return runs_.size(); }
 
+  // data::unit_design's Latin hypercube (the best of several by maximin) from the seed: the
+  // same points on every platform, where <random>'s distributions and std::shuffle are
+  // left to the standard library.
   std::vector<std::vector<double>> latin_hypercube(int points) const {
-    std::mt19937_64 rng(o_.seed);
-    std::uniform_real_distribution<double> unit(0, 1);
-    std::vector<std::vector<double>> s(static_cast<std::size_t>(points), std::vector<double>(n_));
-    for (std::size_t i = 0; i < n_; ++i) {
-      std::vector<int> perm(static_cast<std::size_t>(points));
-      std::iota(perm.begin(), perm.end(), 0);
-      std::shuffle(perm.begin(), perm.end(), rng);
-      for (std::size_t k = 0; k < s.size(); ++k) {
-        s[k][i] = (perm[k] + unit(rng)) / points;
-      }
-    }
-    return s;
+    return data::unit_design(data::DesignKind::lhs, static_cast<std::size_t>(points), n_, o_.seed);
   }
 
   void evaluate(const std::vector<std::vector<double>>& batch) {

@@ -2,7 +2,9 @@
 // as it can on one problem, with no surrogate built beforehand.
 //
 //   1. An initial design: a Latin hypercube of `initial_points` runs in the search's unit
-//      cube (SearchCoordinates: Kvc in its log coordinate).
+//      cube (SearchCoordinates: Kvc in its log coordinate), data::unit_design's (the best of
+//      several by maximin), drawn from `seed` by its portable generator: the same points
+//      with every standard library (<random>'s distributions are not specified bit for bit).
 //   2. Anchored committees (surrogate/anchored_committee.hpp) fitted on the runs so far:
 //      f = log J and each requirement's relative excess (≤ 0 holds) on the settled runs;
 //      once a run has not settled, one more on the label +1 settled / −1 not, whose mean
