@@ -1,6 +1,7 @@
 // The learning loop (tune/learn.hpp) and its committee (surrogate/anchored_committee.hpp):
 // analytic objectives with known minima, the stability cliff, a requirement, the
 // budget, no point run twice, the same answer from the same seed, the arm through tune().
+#include <flextune/data/design.hpp>
 #include <flextune/surrogate/anchored_committee.hpp>
 #include <flextune/tune/learn.hpp>
 #include <flextune/tune/tune.hpp>
@@ -20,7 +21,7 @@ using namespace flextune;
 namespace {
 
 // J(g) = 1 + (g − centre)² on one gain; infeasible (as an unstable run) above `cliff`;
-// requirement value g. Records every point it is asked for.
+// requirement value g.
 class Bowl final : public tune::Objective {
  public:
   Bowl(double centre, double cliff, bool requirement)
@@ -31,10 +32,6 @@ class Bowl final : public tune::Objective {
         requirement_(requirement) {}
   tune::Evaluation evaluate(const double* g) const override {
     count();
-    {
-      const std::lock_guard<std::mutex> lock(mutex_);
-      asked_.push_back(g[0]);
-    }
     tune::Evaluation e;
     e.feasible = g[0] <= cliff_;
     e.objective = e.feasible ? 1 + (g[0] - centre_) * (g[0] - centre_) : INFINITY;
@@ -42,13 +39,62 @@ class Bowl final : public tune::Objective {
     if (requirement_) e.requirement_values = {g[0]};
     return e;
   }
-  std::vector<double> asked() const { return asked_; }
 
  private:
   double centre_, cliff_;
   bool requirement_;
+};
+
+// J = 1 + shape(g) on one gain, settled only below `cliff`.
+class Shape final : public tune::Objective {
+ public:
+  Shape(double (*shape)(double), double cliff) : Objective({"kvc"}), shape_(shape), cliff_(cliff) {}
+  tune::Evaluation evaluate(const double* g) const override {
+    count();
+    tune::Evaluation e;
+    e.feasible = g[0] < cliff_;
+    e.objective = e.feasible ? 1 + shape_(g[0]) : INFINITY;
+    return e;
+  }
+
+ private:
+  double (*shape_)(double);
+  double cliff_;
+};
+
+// Passes every run to the objective it wraps, through whichever entry the loop calls
+// (evaluate or the batch's evaluate_all), and keeps every gains vector it was given, in
+// order: the oracle runs the loop asked for, counted outside the loop.
+class Counted final : public tune::Objective {
+ public:
+  explicit Counted(const tune::Objective& inner)
+      : Objective(inner.gain_names(), inner.requirement_names()), inner_(inner) {}
+  tune::Evaluation evaluate(const double* g) const override {
+    keep(g);
+    return inner_.evaluate(g);
+  }
+  std::vector<tune::Evaluation> evaluate_all(
+      const std::vector<std::vector<double>>& points) const override {
+    for (const auto& p : points) keep(p.data());
+    return inner_.evaluate_all(points);
+  }
+  const std::vector<std::vector<double>>& asked() const { return asked_; }
+  /// The first gain of each run, in order.
+  std::vector<double> first_gains() const {
+    std::vector<double> v;
+    for (const auto& g : asked_) v.push_back(g[0]);
+    return v;
+  }
+
+ private:
+  void keep(const double* g) const {
+    count();
+    const std::lock_guard<std::mutex> lock(mutex_);
+    asked_.emplace_back(g, g + dimension());
+  }
+  const tune::Objective& inner_;
   mutable std::mutex mutex_;
-  mutable std::vector<double> asked_;
+  mutable std::vector<std::vector<double>> asked_;
 };
 
 tune::LearnOptions unit_box() {
@@ -59,9 +105,22 @@ tune::LearnOptions unit_box() {
   return o;
 }
 
-bool all_distinct(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return std::adjacent_find(v.begin(), v.end()) == v.end();
+// No gains vector asked for twice: no two runs closer than 1e-9 of the box in every gain
+// (the loop's own test of "the same point", kSamePoint in learn.cpp, on the unit box).
+bool none_twice(const Counted& runs) {
+  const auto& a = runs.asked();
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    for (std::size_t j = i + 1; j < a.size(); ++j) {
+      double d = 0;
+      for (std::size_t k = 0; k < a[i].size(); ++k) d = std::max(d, std::fabs(a[i][k] - a[j][k]));
+      if (d < 1e-9) {
+        std::fprintf(stderr, "runs %zu and %zu are the same point (%.17g, %.17g)\n", i, j, a[i][0],
+                     a[j][0]);
+        return false;
+      }
+    }
+  }
+  return true;
 }
 
 // Exact observations: the members agree at them (each fitted within 1e-3 of the target)
@@ -92,28 +151,31 @@ void committee_interpolates_and_spreads() {
 // The minimum of a bowl inside the box, a stated stop, nothing asked twice.
 void finds_interior_minimum() {
   const Bowl bowl(0.3, 2.0, false);
-  const tune::LearnResult r = tune::learn_minimize(bowl, unit_box());
+  const Counted runs(bowl);
+  const tune::LearnResult r = tune::learn_minimize(runs, unit_box());
   CHECK(r.best.feasible);
   CHECK_NEAR(r.best.x[0], 0.3, 0, 0.03);  // J within 0.1 % of 1: |g − 0.3| ≤ 0.032
   CHECK(r.best.objective <= 1.001);
   CHECK(r.stop == tune::LearnStop::converged);
   CHECK(r.best.evaluations < 30);
-  CHECK(r.best.evaluations == bowl.evaluations());
-  CHECK(all_distinct(bowl.asked()));
-  CHECK(static_cast<long>(r.best_after.size()) == bowl.evaluations());
+  CHECK(r.best.evaluations == runs.evaluations());
+  CHECK(bowl.evaluations() == runs.evaluations());
+  CHECK(none_twice(runs));
+  CHECK(static_cast<long>(r.best_after.size()) == runs.evaluations());
   CHECK(r.best_after.back() == r.best.objective);
 }
 
 // The bowl's centre beyond the cliff: the best is the settled point next to it.
 void stops_at_the_cliff() {
   const Bowl bowl(0.8, 0.55, false);
-  const tune::LearnResult r = tune::learn_minimize(bowl, unit_box());
+  const Counted runs(bowl);
+  const tune::LearnResult r = tune::learn_minimize(runs, unit_box());
   CHECK(r.best.feasible);
   CHECK(r.best.x[0] <= 0.55);
   CHECK_NEAR(r.best.x[0], 0.55, 0, 0.02);
-  CHECK(all_distinct(bowl.asked()));
+  CHECK(none_twice(runs));
   long beyond = 0;
-  for (double g : bowl.asked()) beyond += g > 0.55 ? 1 : 0;
+  for (double g : runs.first_gains()) beyond += g > 0.55 ? 1 : 0;
   // Measured: 9 of 13 runs beyond the cliff (the initial design's among them); without the
   // settling committee the loop keeps asking there and spends the budget (26 of 30).
   CHECK(beyond <= 12);
@@ -141,13 +203,23 @@ void budget_and_seed() {
   CHECK(small.evaluations() == 4);
   // The same seed, the same points in the same order (the committee is fitted on several
   // threads; its members are placed by index).
-  const Bowl a(0.3, 2.0, false), b(0.3, 2.0, false);
+  const Bowl bowl(0.3, 2.0, false);
+  const Counted a(bowl), b(bowl);
   (void)tune::learn_minimize(a, unit_box());
   (void)tune::learn_minimize(b, unit_box());
   CHECK(a.asked() == b.asked());
+  // The initial design: data::unit_design's Latin hypercube for the seed, drawn by the
+  // project's generator (its stream fixed by the standard, its conversions by design.cpp):
+  // these values with every standard library, where <random>'s distributions are not.
+  const auto design = data::unit_design(data::DesignKind::lhs, 3, 1, 1);
+  const double pinned[] = {0.93441210738909675, 0.49153126856185447, 0.089979834719826804};
+  for (std::size_t k = 0; k < 3; ++k) {
+    CHECK(a.asked()[k][0] == design[k][0]);
+    CHECK(design[k][0] == pinned[k]);
+  }
   tune::LearnOptions other = unit_box();
   other.seed = 2;
-  const Bowl c(0.3, 2.0, false);
+  const Counted c(bowl);
   (void)tune::learn_minimize(c, other);
   CHECK(c.asked().front() != a.asked().front());
   tune::LearnOptions bad = unit_box();
@@ -164,11 +236,61 @@ void budget_and_seed() {
 // A batch of 3 per iteration: still the minimum, still nothing twice.
 void batches() {
   const Bowl bowl(0.3, 2.0, false);
+  const Counted runs(bowl);
   tune::LearnOptions o = unit_box();
   o.batch = 3;
-  const tune::LearnResult r = tune::learn_minimize(bowl, o);
+  const tune::LearnResult r = tune::learn_minimize(runs, o);
   CHECK(r.best.objective <= 1.001);
-  CHECK(all_distinct(bowl.asked()));
+  CHECK(none_twice(runs));
+}
+
+// Nothing asked for twice where it takes the loop's guards. Each case asked for a run it had
+// made with a guard broken (measured): the first two with the loop as it was before (no check
+// on the step without an accepted run; a batch's points compared exactly), the first, third
+// and fourth with known() answering "no" always.
+void never_asks_twice() {
+  // No accepted run at all (g <= -1 holds nowhere in [0, 1]): the probability is 0 wherever
+  // the committees have seen, DIRECT-L keeps its first point, 0.5, and the loop asked for
+  // it again and again (now: the largest hole of the cube instead).
+  {
+    const Bowl bowl(0.3, 2.0, true);
+    const Counted runs(bowl);
+    tune::LearnOptions o = unit_box();
+    o.requirement_bounds = {-1};
+    const tune::LearnResult r = tune::learn_minimize(runs, o);
+    CHECK(r.stop == tune::LearnStop::budget);
+    CHECK(!r.best.feasible);
+    CHECK(runs.evaluations() == 30);
+    CHECK(none_twice(runs));
+  }
+  // A staircase in batches of 3: two of a batch's maximisers 2e-16 apart, which the batch
+  // compared exactly (two runs of one point).
+  {
+    const Shape stairs([](double g) { return std::floor(10 * g) / 10; }, 2.0);
+    const Counted runs(stairs);
+    tune::LearnOptions o = unit_box();
+    o.batch = 3;
+    (void)tune::learn_minimize(runs, o);
+    CHECK(none_twice(runs));
+  }
+  // Settled only below g = 0.001, at the edge of the box: trust-region steps and probes
+  // that fall on runs made.
+  {
+    const Shape edge([](double g) { return g; }, 0.001);
+    const Counted runs(edge);
+    (void)tune::learn_minimize(runs, unit_box());
+    CHECK(none_twice(runs));
+  }
+  // A kink, |g - 0.3|, in batches of 3.
+  {
+    const Shape kink([](double g) { return std::fabs(g - 0.3); }, 2.0);
+    const Counted runs(kink);
+    tune::LearnOptions o = unit_box();
+    o.batch = 3;
+    const tune::LearnResult r = tune::learn_minimize(runs, o);
+    CHECK(r.best.objective <= 1.01);
+    CHECK(none_twice(runs));
+  }
 }
 
 // The arm through tune(): the task, against the dense reference.
@@ -251,6 +373,7 @@ int main() {
   meets_a_requirement();
   budget_and_seed();
   batches();
+  never_asks_twice();
   tunes_the_arm();
   resumes_from_the_archive();
   return flextune_test::report();

@@ -87,8 +87,12 @@ class Loop {
       const std::size_t q =
           std::min<std::size_t>(static_cast<std::size_t>(o_.batch), o_.budget - spent());
       if (best_index() < 0) {
-        // No accepted run: look where the requirements (and settling) most likely hold.
-        batch.push_back(maximise(model_, requirement_models_, Acquisition::feasibility));
+        // No accepted run: look where the requirements (and settling) most likely hold; where
+        // that is a run already made (the probability is 0 everywhere the committees have
+        // seen, and DIRECT-L keeps its first point), in the largest hole of the cube instead.
+        std::vector<double> s = maximise(model_, requirement_models_, Acquisition::feasibility);
+        if (known(s)) s = farthest_point();
+        batch.push_back(std::move(s));
         ++result.global_steps;
       } else {
         const std::vector<double> s_ei =
@@ -222,13 +226,15 @@ class Loop {
     return false;
   }
 
-  bool known(const std::vector<double>& s) const {
-    for (const Run& r : runs_) {
-      bool same = true;
-      for (std::size_t i = 0; i < n_ && same; ++i) same = std::fabs(r.s[i] - s[i]) <= kSamePoint;
-      if (same) return true;
+  static bool same_point(const std::vector<double>& a, const std::vector<double>& b) {
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      if (std::fabs(a[i] - b[i]) > kSamePoint) return false;
     }
-    return false;
+    return true;
+  }
+  bool known(const std::vector<double>& s) const {
+    return std::any_of(runs_.begin(), runs_.end(),
+                       [&](const Run& r) { return same_point(r.s, s); });
   }
 
   // The committees on the runs (and the liars among them).
@@ -516,8 +522,9 @@ class Loop {
       fit(model, req, settling, with_lies);
       const std::vector<double> s = maximise(
           model, req, best_index() < 0 ? Acquisition::feasibility : Acquisition::improvement);
+      // Not a run, nor a point of the batch (two maximisers a rounding error apart are one).
       bool repeated = known(s);
-      for (const auto& b : batch) repeated = repeated || b == s;
+      for (const auto& b : batch) repeated = repeated || same_point(b, s);
       if (repeated) break;
       batch.push_back(s);
     }
