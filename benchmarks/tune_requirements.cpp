@@ -4,7 +4,8 @@
 //       [--oracle-budgets 30,60,120,240] [--no-surrogate] [--threads 2]
 //       [--problems-file F] [--penalty 10] [--corrections 8] [--refine-budget 24]
 //       [--only K] [--verbose] [--learn]
-// --learn adds the learn strategy (its automatic budget: 40 runs per gain);
+// --learn adds the learn strategy (its automatic budget: 40 runs per gain), and for it the
+// runs until its best accepted run was first within 1 % of J*;
 // --oracle-budgets none skips the oracle strategy; --only K runs the strategies on problem K
 // alone (the set is still drawn whole, so K is the same problem as in a full run).
 // --problems-file keeps the drawn problems and their reference in F (JSON) and reads them
@@ -197,6 +198,7 @@ struct Outcome {
   bool claimed_feasible = false, violates = false;
   double regret = INFINITY;
   long oracle_evaluations = 0;
+  double runs_to_one_percent = INFINITY;  // learn: runs until its best was within 1 % of J*
 };
 
 // An independent check: a fresh oracle at the returned gains.
@@ -367,9 +369,30 @@ int main(int argc, char** argv) {
     parallel(problems, threads, [&](int k) {
       tune::TuneRequest r = set[k].request;
       r.strategy = tune::Strategy::learn;
-      outcomes[k] = judge(set[k], tune::tune(r));
+      const tune::TuneSummary summary = tune::tune(r);
+      outcomes[k] = judge(set[k], summary);
+      const std::vector<double>& best = summary.learn->best_after;
+      for (std::size_t j = 0; j < best.size(); ++j) {
+        if (best[j] <= 1.01 * set[k].reference) {
+          outcomes[k].runs_to_one_percent = static_cast<double>(j + 1);
+          break;
+        }
+      }
     });
     print_row("learn", outcomes);
+    int reached = 0, within = 0;
+    double sum = 0, worst = 0;
+    for (const Outcome& o : outcomes) {
+      within += o.claimed_feasible && o.regret <= 0.01;
+      if (!std::isfinite(o.runs_to_one_percent)) continue;
+      ++reached;
+      sum += o.runs_to_one_percent;
+      worst = std::max(worst, o.runs_to_one_percent);
+    }
+    std::printf(
+        "learn: within 1 %% of J* at the end on %d of %d; its best first within 1 %% on %d, "
+        "after %.1f runs mean, %.0f worst (over those %d)\n",
+        within, problems, reached, reached > 0 ? sum / reached : NAN, worst, reached);
   }
   if (surrogates) {
     // One default surrogate for every problem: the default domain, with an output for each

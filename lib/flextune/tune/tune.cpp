@@ -198,6 +198,7 @@ class Tuning {
     report.local_steps = r.local_steps;
     report.last_expected_improvement = r.last_expected_improvement;
     report.trust_radius = r.radius;
+    report.best_after = r.best_after;
     summary_.learn = report;
     summary_.notes.push_back(
         "the learning loop stopped: " + std::string(learn_stop_description(r.stop)) + " (" +

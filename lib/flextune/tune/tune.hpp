@@ -231,6 +231,8 @@ struct LearnReport {
   int iterations = 0, global_steps = 0, local_steps = 0;
   double last_expected_improvement = 0;  ///< in log J, at the last iteration
   double trust_radius = 0;               ///< at the end, in the unit cube
+  /// The best accepted J after each of the loop's runs (LearnResult::best_after).
+  std::vector<double> best_after;
 };
 
 struct TuneSummary {
