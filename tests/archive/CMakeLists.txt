@@ -27,6 +27,7 @@ flextune_add_archive_script(archive_round_trip archive_round_trip.cmake)
 flextune_add_archive_script(archive_concurrent archive_concurrent.cmake)
 flextune_add_archive_script(archive_cli archive_cli.cmake)
 flextune_add_archive_script(archive_kill_resume archive_kill_resume.cmake)
+flextune_add_archive_script(archive_kill_resume_learn archive_kill_resume.cmake -DSTRATEGY=learn)
 
 # Bad input to `flextune archive`: exit code 2, naming the option, the value and the rule.
 flextune_add_cli_failure_test(archive_unknown_action unit
