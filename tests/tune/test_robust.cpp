@@ -8,6 +8,7 @@
 
 #include "../check.hpp"
 #include "../dense_optimum.hpp"
+#include "robust_problem.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -117,19 +118,9 @@ void test_brent() {
                     "optimizer 'brent' minimises over one variable, not 2");
 }
 
-// The problem of the loop tests: Kvc at a task of the default domain, Mt in [0.25, 0.5].
+// The problem of the loop tests (robust_problem.hpp).
 tune::RobustRequest problem(tune::Strategy strategy) {
-  tune::RobustRequest r;
-  r.nominal.task.theta_ref_rad = 18 * M_PI / 180;
-  r.nominal.task.payload_mass_kg = 0.375;
-  r.nominal.arm.payload_mass_kg = 0.375;
-  r.nominal.task.gains.kp_V_per_rad = 450;
-  r.nominal.task.gains.kd_V_s_per_rad = 250;
-  r.nominal.strategy = strategy;
-  r.uncertainty.parameters = {{"payload_kg", 0.25, 0.5}};
-  r.compare_nominal = false;
-  r.curve_points = 0;
-  return r;
+  return flextune_test::robust_problem(strategy);
 }
 
 // J at one payload and Kvc, from a single run of the simulator.

@@ -9,6 +9,7 @@
 #include <flextune/tune/tune.hpp>
 
 #include "../check.hpp"
+#include "robust_problem.hpp"
 
 #include <unistd.h>
 
@@ -184,17 +185,9 @@ void test_strategies_through_the_farm() {
   CHECK(got.oracle_evaluations == want.oracle_evaluations);
   CHECK(farm.runs() == got.oracle_evaluations);
 
-  tune::RobustRequest r;
-  r.nominal.task.theta_ref_rad = 18 * M_PI / 180;
-  r.nominal.task.payload_mass_kg = 0.375;
-  r.nominal.arm.payload_mass_kg = 0.375;
-  r.nominal.task.gains.kp_V_per_rad = 450;
-  r.nominal.task.gains.kd_V_s_per_rad = 250;
-  r.nominal.strategy = tune::Strategy::sweep;
+  tune::RobustRequest r = flextune_test::robust_problem(tune::Strategy::sweep);
   r.nominal.sweep_points = 7;
-  r.uncertainty.parameters = {{"payload_kg", 0.25, 0.5}};
   r.uncertainty.samples = 4;
-  r.compare_nominal = false;
   r.curve_points = 5;
   const tune::RobustSummary robust_want = tune::tune_robust(r);
   RecordingFarm robust_farm(6);
