@@ -2,6 +2,7 @@
 #include <flextune/tune/run_farm.hpp>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cstring>
 #include <memory>
@@ -14,16 +15,17 @@ namespace {
 
 std::atomic<RunFarm*> installed{nullptr};
 
+std::array<double, 9> arm_values(const plant::ArmParams& p) {
+  return {p.link_length_m,     p.flexural_rigidity_N_m2, p.mass_per_length_kg_m,
+          p.hub_inertia_kg_m2, p.hub_damping_N_m_s,      p.torque_gain_N_m_per_V,
+          p.payload_mass_kg,   p.payload_inertia_kg_m2,  p.modal_damping_ratio};
+}
+
 // Bit for bit, so that a plant differing in the last bit of one parameter gets its own
 // model, as it would in a run of its own.
 bool same_arm(const plant::ArmParams& a, const plant::ArmParams& b) {
-  const double da[] = {a.link_length_m,     a.flexural_rigidity_N_m2, a.mass_per_length_kg_m,
-                       a.hub_inertia_kg_m2, a.hub_damping_N_m_s,      a.torque_gain_N_m_per_V,
-                       a.payload_mass_kg,   a.payload_inertia_kg_m2,  a.modal_damping_ratio};
-  const double db[] = {b.link_length_m,     b.flexural_rigidity_N_m2, b.mass_per_length_kg_m,
-                       b.hub_inertia_kg_m2, b.hub_damping_N_m_s,      b.torque_gain_N_m_per_V,
-                       b.payload_mass_kg,   b.payload_inertia_kg_m2,  b.modal_damping_ratio};
-  return a.modes == b.modes && std::memcmp(da, db, sizeof da) == 0;
+  const std::array<double, 9> va = arm_values(a), vb = arm_values(b);
+  return a.modes == b.modes && std::memcmp(va.data(), vb.data(), sizeof va) == 0;
 }
 
 }  // namespace
