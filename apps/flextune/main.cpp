@@ -16,6 +16,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -120,6 +121,26 @@ int main(int argc, char** argv) {
       return 1;
     }
     flextune::cli::set_mpi_place({mpi->rank(), mpi->size()});
+    if (mpi->size() > 1) {
+      // Every rank must run rank 0's command line: a dataset worker computes rows with its
+      // own options, and ranks of two commands would wait on each other for ever.
+      std::string command_line;
+      for (int i = 1; i < argc; ++i) command_line.append(argv[i]).push_back('\0');
+      const std::vector<int> differing = mpi->ranks_differing_from_rank0(command_line);
+      if (!differing.empty()) {
+        if (mpi->rank() == 0) {
+          std::vector<std::string> ranks;
+          for (int r : differing) ranks.push_back(std::to_string(r));
+          std::fprintf(stderr,
+                       "flextune: error: under mpirun every rank runs one command line, rank "
+                       "0's; rank%s %s run%s another (an MPMD launch 'mpirun ... : ...' is not "
+                       "supported)\n",
+                       differing.size() > 1 ? "s" : "", flextune::util::joined(ranks).c_str(),
+                       differing.size() > 1 ? "" : "s");
+        }
+        return 2;
+      }
+    }
     const flextune::cli::MpiUse use =
         argc < 2 ? flextune::cli::MpiUse::refused : flextune::cli::mpi_use(argv[1]);
     if (mpi->size() > 1 && use == flextune::cli::MpiUse::rank0_only) {

@@ -72,3 +72,24 @@ if(NOT retried EQUAL 30 OR NOT resumed EQUAL 0)
   message(FATAL_ERROR "expected 30 rows retried and none resumed, got ${retried} and ${resumed}")
 endif()
 same(fresh.csv failed.csv)
+
+# An MPMD launch (two command lines, 'a : b'): refused by rank 0 naming the ranks, exit 2,
+# nothing written: a worker computes rows with its own options, so ranks running
+# --law pd would fill an mpid file with pd rows (exit 0 before), and a dataset rank 0
+# with sweep workers waited on them for ever.
+set(mpmd ${CMAKE_COMMAND} -E env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+    ${MPIEXEC} --oversubscribe)
+foreach(other "dataset;${args};--law;pd;--out;mpmd.csv" "sweep")
+  execute_process(COMMAND ${mpmd} -np 1 ${CLI} dataset ${args} --out mpmd.csv
+                          : -np 2 ${CLI} ${other}
+    WORKING_DIRECTORY ${WORKDIR} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err
+    TIMEOUT 60)
+  message("MPMD launch with '${other}': exit ${rc}\n${err}")
+  if(NOT rc EQUAL 2 OR NOT err MATCHES
+     "every rank runs one command line, rank 0's; ranks 1, 2 run another")
+    message(FATAL_ERROR "an MPMD launch: expected exit code 2 and the message naming ranks 1, 2")
+  endif()
+  if(EXISTS ${WORKDIR}/mpmd.csv)
+    message(FATAL_ERROR "an MPMD launch wrote mpmd.csv")
+  endif()
+endforeach()

@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <deque>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <thread>
@@ -94,6 +95,27 @@ MpiSession::MpiSession(int* argc, char*** argv) {
   }
   check(MPI_Comm_rank(MPI_COMM_WORLD, &rank_), "MPI_Comm_rank");
   check(MPI_Comm_size(MPI_COMM_WORLD, &size_), "MPI_Comm_size");
+}
+
+std::vector<int> MpiSession::ranks_differing_from_rank0(const std::string& value) const {
+  // Rank 0's value to every rank, in pieces of at most INT_MAX bytes (MPI counts are int).
+  auto length = static_cast<unsigned long long>(value.size());
+  check(MPI_Bcast(&length, 1, MPI_UNSIGNED_LONG_LONG, 0, MPI_COMM_WORLD), "MPI_Bcast");
+  std::string first = rank_ == 0 ? value : std::string(static_cast<std::size_t>(length), '\0');
+  constexpr std::size_t kPiece = std::numeric_limits<int>::max();
+  for (std::size_t at = 0; at < first.size(); at += kPiece) {
+    const auto count = static_cast<int>(std::min(kPiece, first.size() - at));
+    check(MPI_Bcast(first.data() + at, count, MPI_CHAR, 0, MPI_COMM_WORLD), "MPI_Bcast");
+  }
+  const int differs = first != value ? 1 : 0;
+  std::vector<int> all(static_cast<std::size_t>(size_), 0);
+  check(MPI_Allgather(&differs, 1, MPI_INT, all.data(), 1, MPI_INT, MPI_COMM_WORLD),
+        "MPI_Allgather");
+  std::vector<int> ranks;
+  for (int r = 0; r < size_; ++r) {
+    if (all[static_cast<std::size_t>(r)] != 0) ranks.push_back(r);
+  }
+  return ranks;
 }
 
 MpiSession::~MpiSession() {

@@ -19,6 +19,7 @@
 #include <cstddef>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace flextune::farm {
 
@@ -37,6 +38,12 @@ class MpiSession {
   MpiSession& operator=(const MpiSession&) = delete;
   int rank() const { return rank_; }
   int size() const { return size_; }
+  /// The ranks whose `value` is not rank 0's, in increasing order (empty: every rank has
+  /// rank 0's). Collective: every rank calls it, and every rank gets the list. The CLI
+  /// passes its command line, so that an MPMD launch (`mpirun -np 1 flextune dataset … :
+  /// -np 2 flextune dataset --law pd …`) is refused instead of rows computed with another
+  /// recipe than the file records, or ranks of two commands waiting on each other.
+  std::vector<int> ranks_differing_from_rank0(const std::string& value) const;
 
  private:
   int rank_ = 0;
