@@ -65,13 +65,22 @@ if(FLEXTUNE_WITH_MPI)
     COMMAND ${CMAKE_COMMAND} -DCLI=${FLEXTUNE_CLI} -DMPIEXEC=${FLEXTUNE_MPIEXEC}
             -DWORKDIR=${work}/mpi_oracle_runs -DSTUDIES=${PROJECT_SOURCE_DIR}/tests/cli/data/studies
             -P ${CMAKE_CURRENT_SOURCE_DIR}/mpi_oracle_runs.cmake)
-  set_tests_properties(so_mpi_identical so_mpi_kill_resume so_mpi_oracle_runs PROPERTIES LABELS "integration;mpi"
-    TIMEOUT 300 RUN_SERIAL TRUE)
+  # A worker whose options differ from rank 0's stops the run, named (no CLI: an MPMD
+  # launch is refused before; this is a plant or domain file that differs between nodes).
+  add_executable(test_mpi_recipe_check test_mpi_recipe_check.cpp)
+  target_compile_options(test_mpi_recipe_check PRIVATE -Wall -Wextra)
+  target_include_directories(test_mpi_recipe_check PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_link_libraries(test_mpi_recipe_check PRIVATE flextune_mpi)
+  add_test(NAME so_mpi_recipe_check
+    COMMAND ${CMAKE_COMMAND} -E env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+            ${FLEXTUNE_MPIEXEC} --oversubscribe -np 3 $<TARGET_FILE:test_mpi_recipe_check>)
+  set_tests_properties(so_mpi_identical so_mpi_kill_resume so_mpi_oracle_runs so_mpi_recipe_check
+    PROPERTIES LABELS "integration;mpi" TIMEOUT 300 RUN_SERIAL TRUE)
   set_tests_properties(so_mpi_kill_resume PROPERTIES PASS_REGULAR_EXPRESSION "PASS")
   if(FLEXTUNE_SANITIZE)
     # Open MPI keeps allocations from MPI_Init to exit, which LeakSanitizer reports as
     # leaks of every rank; address and undefined-behaviour checks stay on.
-    set_tests_properties(so_mpi_identical so_mpi_kill_resume so_mpi_oracle_runs PROPERTIES
-      ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+    set_tests_properties(so_mpi_identical so_mpi_kill_resume so_mpi_oracle_runs
+      so_mpi_recipe_check PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
   endif()
 endif()

@@ -152,6 +152,21 @@ nlohmann::json generation_provenance(const GenerateOptions& o) {
   return p;
 }
 
+nlohmann::json evaluation_provenance(const GenerateOptions& o) {
+  return {
+      {"flextune_version", kFlextuneVersion},
+      {"plant", plant_provenance(o.plant)},
+      {"law", o.law},
+      {"t_final_s", o.t_final_s},
+      {"metrics",
+       o.record_metrics ? nlohmann::json(recorded_metric_names()) : nlohmann::json::array()},
+      {"u_max_V", actuator_limit_provenance(o.max_abs_command_V)},
+      {"integrator", integrator_provenance(generator_integrator())},
+      {"eval_time_limit_s",
+       std::isfinite(o.eval_time_limit_s) ? nlohmann::json(o.eval_time_limit_s) : nlohmann::json()},
+      {"retries", o.retries}};
+}
+
 std::filesystem::path lock_path(const std::filesystem::path& out) {
   return io::write_target(out).string() + ".lock";
 }

@@ -132,6 +132,13 @@ std::optional<io::FileLock> lock_output(const GenerateOptions& options);
 /// for no saturation) and, for a part of the design only, "shard" (shard_provenance).
 nlohmann::json generation_provenance(const GenerateOptions& options);
 
+/// What decides a row's values once its design point is given: the flextune version, the
+/// plant without its payload, the law, the horizon, the metric columns, the actuator limit,
+/// the integrator, and the failure handling (wall-clock limit, retries). The design, n,
+/// seed and shard are not in it. A farm's workers evaluate with their own options, so the
+/// MPI farm checks theirs against rank 0's with it (farm/mpi_farm.hpp).
+nlohmann::json evaluation_provenance(const GenerateOptions& options);
+
 /// The metrics a data set with record_metrics holds, in column order: every metric of
 /// sim::all_metrics() but the criterion, which has its own column.
 const std::vector<sim::Metric>& recorded_metrics();

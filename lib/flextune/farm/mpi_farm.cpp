@@ -18,6 +18,8 @@
 #include <thread>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 namespace flextune::farm {
 
 using detail::check;
@@ -177,10 +179,30 @@ std::chrono::microseconds poll_pause(const Flights& in_flight, double wall_s,
   return std::chrono::microseconds(static_cast<long>(std::clamp(us, 1000.0, 10000.0)));
 }
 
+// Names the first key whose value differs between rank 0's evaluation provenance and a
+// worker's (both data::evaluation_provenance dumps).
+std::string recipe_difference(const std::string& rank0_text, const std::string& own_text) {
+  const nlohmann::json rank0 = nlohmann::json::parse(rank0_text);
+  const nlohmann::json own = nlohmann::json::parse(own_text);
+  for (const auto& [key, value] : rank0.items()) {
+    const nlohmann::json mine = own.contains(key) ? own[key] : nlohmann::json();
+    if (mine != value) {
+      return "its options differ from rank 0's: '" + key + "' is " + mine.dump() +
+             " on this rank but " + value.dump() +
+             " on rank 0 (a plant file that differs between nodes, or another flextune "
+             "build?)";
+    }
+  }
+  return "its options differ from rank 0's";
+}
+
 }  // namespace
 
-void MpiFarm::serve(data::ChunkQueue& queue, const data::GenerateOptions& /*options*/) {
+void MpiFarm::serve(data::ChunkQueue& queue, const data::GenerateOptions& options) {
   using clock = std::chrono::steady_clock;
+  // With every chunk: the workers evaluate with their own options (parsed from the same
+  // command line, but plant and domain files are read on each node), so each checks them.
+  const std::string recipe = data::evaluation_provenance(options).dump();
   const auto serve_start = clock::now();
   const double cpu_start = thread_cpu_s();
   double waiting_cpu_s = 0;
@@ -200,6 +222,7 @@ void MpiFarm::serve(data::ChunkQueue& queue, const data::GenerateOptions& /*opti
     std::vector<std::size_t> chunk = queue.take(size);
     if (chunk.empty()) return;
     Writer m;
+    m.put_string(recipe);
     m.put<std::uint64_t>(chunk.size());
     for (std::size_t i : chunk) {
       m.put<std::uint64_t>(i);
@@ -291,6 +314,8 @@ std::size_t serve_worker(const data::GenerateOptions& options, const std::string
   double evaluating_s = 0;
   double waiting_s = 0;
   Outgoing reply;  // the last results, on their way while the next chunk is evaluated
+  const std::string own_recipe =
+      options_error.empty() ? data::evaluation_provenance(options).dump() : std::string();
   while (true) {
     const double wait_start = thread_cpu_s();
     const MPI_Status status = wait_for_message(0);
@@ -315,6 +340,10 @@ std::size_t serve_worker(const data::GenerateOptions& options, const std::string
         throw std::runtime_error("unexpected message tag " + std::to_string(status.MPI_TAG));
       }
       Reader r(bytes);
+      const std::string rank0_recipe = r.get_string();
+      if (error.empty() && rank0_recipe != own_recipe) {
+        error = recipe_difference(rank0_recipe, own_recipe);
+      }
       const auto count = r.get<std::uint64_t>();
       std::vector<std::vector<double>> points(count);
       for (auto& x : points) {
