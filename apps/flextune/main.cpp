@@ -102,6 +102,36 @@ class RunFarmInstalled {
   flextune::farm::MpiRunFarm farm_;
   flextune::tune::ScopedRunFarm install_;
 };
+
+// Every rank must run rank 0's flextune and command line: a data set's workers compute
+// rows with their own options, the run farm's with their own oracle, and ranks of two
+// commands would wait on each other for ever. Collective; 2 (rank 0 says which ranks
+// differ) or 0.
+int refuse_ranks_that_differ(const flextune::farm::MpiSession& mpi, int argc, char** argv) {
+  std::string command_line;
+  for (int i = 1; i < argc; ++i) command_line.append(argv[i]).push_back('\0');
+  const struct {
+    std::string value;
+    const char* what;
+  } checks[] = {
+      {FLEXTUNE_VERSION, "another flextune version"},
+      {command_line, "another command line (an MPMD launch 'mpirun ... : ...' is not supported)"}};
+  for (const auto& check : checks) {
+    const std::vector<int> differing = mpi.ranks_differing_from_rank0(check.value);
+    if (differing.empty()) continue;
+    if (mpi.rank() == 0) {
+      std::vector<std::string> ranks;
+      for (int r : differing) ranks.push_back(std::to_string(r));
+      std::fprintf(stderr,
+                   "flextune: error: under mpirun every rank runs rank 0's flextune and command "
+                   "line; rank%s %s run%s %s\n",
+                   differing.size() > 1 ? "s" : "", flextune::util::joined(ranks).c_str(),
+                   differing.size() > 1 ? "" : "s", check.what);
+    }
+    return 2;
+  }
+  return 0;
+}
 #endif
 
 }  // namespace
@@ -122,24 +152,7 @@ int main(int argc, char** argv) {
     }
     flextune::cli::set_mpi_place({mpi->rank(), mpi->size()});
     if (mpi->size() > 1) {
-      // Every rank must run rank 0's command line: a dataset worker computes rows with its
-      // own options, and ranks of two commands would wait on each other for ever.
-      std::string command_line;
-      for (int i = 1; i < argc; ++i) command_line.append(argv[i]).push_back('\0');
-      const std::vector<int> differing = mpi->ranks_differing_from_rank0(command_line);
-      if (!differing.empty()) {
-        if (mpi->rank() == 0) {
-          std::vector<std::string> ranks;
-          for (int r : differing) ranks.push_back(std::to_string(r));
-          std::fprintf(stderr,
-                       "flextune: error: under mpirun every rank runs one command line, rank "
-                       "0's; rank%s %s run%s another (an MPMD launch 'mpirun ... : ...' is not "
-                       "supported)\n",
-                       differing.size() > 1 ? "s" : "", flextune::util::joined(ranks).c_str(),
-                       differing.size() > 1 ? "" : "s");
-        }
-        return 2;
-      }
+      if (const int code = refuse_ranks_that_differ(*mpi, argc, argv)) return code;
     }
     const flextune::cli::MpiUse use =
         argc < 2 ? flextune::cli::MpiUse::refused : flextune::cli::mpi_use(argv[1]);

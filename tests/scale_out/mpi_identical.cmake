@@ -86,7 +86,7 @@ foreach(other "dataset;${args};--law;pd;--out;mpmd.csv" "sweep")
     TIMEOUT 60)
   message("MPMD launch with '${other}': exit ${rc}\n${err}")
   if(NOT rc EQUAL 2 OR NOT err MATCHES
-     "every rank runs one command line, rank 0's; ranks 1, 2 run another")
+     "every rank runs rank 0.s flextune and command line; ranks 1, 2 run another command line")
     message(FATAL_ERROR "an MPMD launch: expected exit code 2 and the message naming ranks 1, 2")
   endif()
   if(EXISTS ${WORKDIR}/mpmd.csv)
