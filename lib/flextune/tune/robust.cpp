@@ -1046,7 +1046,8 @@ class RobustTuning {
 };
 
 // J across the first parameter of the set (the others nominal) at the gains.
-RobustCurve curve_for(const RobustRequest& r, const std::vector<double>& gains) {
+RobustCurve curve_for(const RobustRequest& r, const std::vector<double>& gains,
+                      std::atomic<long>* hits) {
   RobustCurve c;
   const UncertainParameter& p = r.uncertainty.parameters.front();
   c.parameter = p.name;
@@ -1066,7 +1067,7 @@ RobustCurve curve_for(const RobustRequest& r, const std::vector<double>& gains) 
                              : std::min(p.upper, p.lower + (p.upper - p.lower) * k / (n - 1));
     c.values[k] = value;
     const Evaluation e =
-        archived(oracle_at_point(nominal, {p}, {value}, {}), nominal)->evaluate(gains.data());
+        archived(oracle_at_point(nominal, {p}, {value}, {}), nominal, hits)->evaluate(gains.data());
     c.oracle[k] = e.feasible ? e.objective : kInf;
     if (nominal.model != nullptr && uses_surrogate(nominal.strategy)) {
       const SurrogateObjective net(*nominal.model, task_at(nominal, {p}, {value}), nominal.gains,
@@ -1150,6 +1151,7 @@ RobustSummary tune_robust(const RobustRequest& request) {
   RobustSummary summary = RobustTuning(request).run();
   summary.tuned.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::atomic<long> report_hits{0};
   if (request.compare_nominal) {
     summary.has_nominal = true;
     summary.nominal = tune(request.nominal);
@@ -1158,7 +1160,7 @@ RobustSummary tune_robust(const RobustRequest& request) {
     for (const RobustSample& s : summary.samples) {
       each.push_back(archived(oracle_at_point(request.nominal, request.uncertainty.parameters,
                                               s.parameters, {}),
-                              request.nominal)
+                              request.nominal, &report_hits)
                          ->evaluate(summary.nominal.gains.data()));
     }
     summary.report_oracle_evaluations += static_cast<long>(each.size());
@@ -1167,11 +1169,14 @@ RobustSummary tune_robust(const RobustRequest& request) {
         summary.tuned.objective_oracle / summary.nominal.objective_oracle - 1;
   }
   if (request.curve_points > 0) {
-    summary.robust_curve = curve_for(request, summary.tuned.gains);
-    if (summary.has_nominal) summary.nominal_curve = curve_for(request, summary.nominal.gains);
+    summary.robust_curve = curve_for(request, summary.tuned.gains, &report_hits);
+    if (summary.has_nominal) {
+      summary.nominal_curve = curve_for(request, summary.nominal.gains, &report_hits);
+    }
     summary.report_oracle_evaluations +=
         static_cast<long>(summary.robust_curve.values.size() + summary.nominal_curve.values.size());
   }
+  summary.report_archive_hits = report_hits.load();
   return summary;
 }
 

@@ -139,19 +139,27 @@ struct RobustSummary {
   /// Oracle evaluations of the report beside the tuning's (tuned.oracle_evaluations) and
   /// the nominal tune()'s: the nominal gains over the final set and the curves' points.
   long report_oracle_evaluations = 0;
+  /// Of report_oracle_evaluations: those the archive answered.
+  long report_archive_hits = 0;
   /// Every oracle evaluation of the call: the tuning's, the nominal tune()'s and the
   /// report's (archive hits included, as in oracle_evaluations).
   long total_oracle_evaluations() const {
     return tuned.oracle_evaluations + (has_nominal ? nominal.oracle_evaluations : 0) +
            report_oracle_evaluations;
   }
+  /// Of total_oracle_evaluations(): those the archive answered, and the runs simulated.
+  long total_archive_hits() const {
+    return tuned.archive_hits + (has_nominal ? nominal.archive_hits : 0) + report_archive_hits;
+  }
+  long total_oracle_runs() const { return total_oracle_evaluations() - total_archive_hits(); }
 
   std::string full_report() const;
   /// tune()'s JSON with `robust` (the measure), `uncertain` (names and ranges),
   /// `robust_objective_oracle`, `robust_objective_surrogate`, `worst_case` ({parameters:
   /// name → value, objective}), `samples`, `rounds`, and `nominal` ({gains,
   /// objective_oracle, robust_objective_oracle, price_of_robustness}) when compared, and
-  /// `total_oracle_evaluations` (total_oracle_evaluations()).
+  /// `total_oracle_evaluations`, `total_archive_hits` and `total_oracle_runs` (the
+  /// functions of those names).
   nlohmann::json to_json() const;
 };
 

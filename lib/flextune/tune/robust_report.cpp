@@ -114,6 +114,8 @@ nlohmann::json RobustSummary::to_json() const {
                     {"oracle_evaluations", nominal.oracle_evaluations}};
   }
   j["total_oracle_evaluations"] = total_oracle_evaluations();
+  j["total_archive_hits"] = total_archive_hits();
+  j["total_oracle_runs"] = total_oracle_runs();
   if (!robust_curve.values.empty()) {
     j["curves"] = {{"robust", curve_json(robust_curve)}};
     if (!nominal_curve.values.empty()) j["curves"]["nominal"] = curve_json(nominal_curve);
