@@ -147,6 +147,13 @@ flextune_add_cli_failure_test(cli_dataset_resume_metrics unit
 flextune_add_test(test_adaptive_design integration test_adaptive_design.cpp)
 flextune_add_cli_test(cli_dataset_adaptive integration "wrote cli_adaptive.csv: 40 patterns"
   dataset --n 40 --design adaptive --seed 2 --out cli_adaptive.csv --threads 2)
+# From scratch each time: a file left by an earlier run of this build folder would be
+# resumed, and refused once the recipe changed.
+add_test(NAME cli_dataset_adaptive_clean
+  COMMAND ${CMAKE_COMMAND} -E rm -f cli_adaptive.csv cli_adaptive.csv.meta.json)
+set_tests_properties(cli_dataset_adaptive_clean PROPERTIES LABELS integration
+  FIXTURES_SETUP cli_adaptive_fresh)
+set_tests_properties(cli_dataset_adaptive PROPERTIES FIXTURES_REQUIRED cli_adaptive_fresh)
 flextune_add_cli_failure_test(cli_dataset_adaptive_bad_fraction unit
   "adaptive design: initial_fraction = 1.5: must be in \\(0, 1\\]"
   dataset --n 40 --design adaptive --initial-fraction 1.5 --out never.csv)
