@@ -3,6 +3,7 @@
 // robust tuning, goes to the farm, and the results are the ones this process computes,
 // bit for bit. The farm here evaluates with run_locally() and records what it was sent.
 #include <flextune/archive/archive.hpp>
+#include <flextune/data/generate.hpp>
 #include <flextune/tune/archived_objective.hpp>
 #include <flextune/tune/robust.hpp>
 #include <flextune/tune/run_farm.hpp>
@@ -254,7 +255,55 @@ void test_archived_batch_kept_in_pieces() {
 
 }  // namespace
 
+// A data set through farm_evaluator (the default surrogate's under mpirun): every pattern
+// goes to the farm, and the rows are the local generate()'s bit for bit, metric columns,
+// unstable rows and failures included.
+void test_data_set_through_the_farm() {
+  for (const bool metrics : {false, true}) {
+    data::GenerateOptions o;
+    o.n = 40;
+    o.seed = 5;
+    o.record_metrics = metrics;
+    o.threads = 2;
+    // Kvc to 3e6: past the stability cliff for some patterns.
+    o.domain = data::Domain::arm_default();
+    o.domain.variables.back().upper = 3e6;
+    const data::Dataset local = data::generate(o);
+    RecordingFarm farm(3);
+    data::GenerateOptions farmed = o;
+    farmed.evaluator = tune::farm_evaluator(farm);
+    const data::Dataset remote = data::generate(farmed);
+    CHECK(farm.runs() == 40);
+    CHECK(local.metric_values.size() == (metrics ? data::recorded_metrics().size() : 0U));
+    bool same =
+        remote.size() == local.size() && remote.metric_values.size() == local.metric_values.size();
+    std::size_t unstable = 0;
+    for (std::size_t i = 0; same && i < local.size(); ++i) {
+      same = same_bits(remote.criterion[i], local.criterion[i]) &&
+             remote.stable[i] == local.stable[i] && remote.reason[i] == local.reason[i];
+      if (!local.stable[i]) ++unstable;
+    }
+    for (std::size_t m = 0; same && m < local.metric_values.size(); ++m) {
+      for (std::size_t i = 0; same && i < local.size(); ++i) {
+        same = same_bits(remote.metric_values[m][i], local.metric_values[m][i]);
+      }
+    }
+    CHECK(same);
+    CHECK(unstable > 0);  // the unstable rows' reasons were compared too
+  }
+  // A 1 ns wall-clock limit: every row failed, through the farm as here.
+  data::GenerateOptions o;
+  o.n = 8;
+  o.eval_time_limit_s = 1e-9;
+  RecordingFarm farm(1);
+  o.evaluator = tune::farm_evaluator(farm);
+  const data::Dataset d = data::generate(o);
+  CHECK(d.failed_count() == 8);
+  CHECK(farm.limits().size() == 8 && farm.limits().front() == 1e-9);
+}
+
 int main() {
+  test_data_set_through_the_farm();
   test_archived_batch_kept_in_pieces();
   test_objective_runs_go_to_the_farm();
   test_run_locally();

@@ -242,6 +242,45 @@ Dataset generate(const GenerateOptions& o, const ProgressCallback& progress,
 // The chunk's runs go to the batch oracle together (sim/batch_oracle.hpp: several runs per
 // core, each lane bit for bit the single run, so the rows do not depend on who computed
 // them nor with what others); with the metrics recorded it runs them one by one.
+sim::SimulationOptions pattern_options(const GenerateOptions& o, const std::vector<double>& x) {
+  sim::SimulationOptions so;
+  so.theta_ref_rad = x[0] * kPi / 180.0;
+  so.t_final_s = o.t_final_s;
+  so.max_abs_command_V = o.max_abs_command_V;
+  so.secondary_criteria = false;
+  so.wall_time_limit_s = o.eval_time_limit_s;
+  if (o.record_metrics) sim::enable_metrics(so, sim::all_metrics());
+  return so;
+}
+
+plant::ArmParams pattern_plant(const GenerateOptions& o, const std::vector<double>& x) {
+  plant::ArmParams params = o.plant;
+  params.payload_mass_kg = x[1];
+  return params;
+}
+
+control::Gains pattern_gains(const std::vector<double>& x) {
+  return control::Gains{x[2], x[3], x[4]};
+}
+
+PatternResult pattern_result(const GenerateOptions& o, const sim::SimulationResult& r) {
+  PatternResult row;
+  row.stable = r.stable && std::isfinite(r.criteria.criterion);
+  row.criterion = row.stable ? r.criteria.criterion : std::numeric_limits<double>::infinity();
+  if (!row.stable) row.reason = r.stable ? "non-finite criterion" : r.reason;
+  if (r.failed) {
+    row.failed = true;
+    row.criterion = std::numeric_limits<double>::quiet_NaN();
+    row.reason = std::string(kFailedPrefix) + r.reason;
+  }
+  if (o.record_metrics) {
+    for (sim::Metric m : recorded_metrics()) {
+      row.metrics.push_back(sim::metric_value(r.criteria, m));
+    }
+  }
+  return row;
+}
+
 std::vector<PatternResult> evaluate_chunk(const GenerateOptions& o,
                                           const std::vector<std::vector<double>>& points) {
   std::vector<plant::ArmModel> models;
@@ -251,41 +290,16 @@ std::vector<PatternResult> evaluate_chunk(const GenerateOptions& o,
   laws.reserve(points.size());
   tasks.reserve(points.size());
   for (const auto& x : points) {
-    plant::ArmParams params = o.plant;
-    params.payload_mass_kg = x[1];
-    models.push_back(plant::build_arm(params));
-    laws.push_back(control::make_law(o.law, control::Gains{x[2], x[3], x[4]}));
-    sim::SimulationOptions so;
-    so.theta_ref_rad = x[0] * kPi / 180.0;
-    so.t_final_s = o.t_final_s;
-    so.max_abs_command_V = o.max_abs_command_V;
-    so.secondary_criteria = false;
-    so.wall_time_limit_s = o.eval_time_limit_s;
-    if (o.record_metrics) sim::enable_metrics(so, sim::all_metrics());
-    tasks.push_back({nullptr, laws.back().get(), so});
+    models.push_back(plant::build_arm(pattern_plant(o, x)));
+    laws.push_back(control::make_law(o.law, pattern_gains(x)));
+    tasks.push_back({nullptr, laws.back().get(), pattern_options(o, x)});
   }
   for (std::size_t i = 0; i < tasks.size(); ++i) tasks[i].model = &models[i];
   // One thread: the generator's threads (and ranks) each evaluate their own chunk.
   const std::vector<sim::SimulationResult> runs = sim::simulate_batch(tasks);
   std::vector<PatternResult> results;
   results.reserve(points.size());
-  for (const sim::SimulationResult& r : runs) {
-    PatternResult row;
-    row.stable = r.stable && std::isfinite(r.criteria.criterion);
-    row.criterion = row.stable ? r.criteria.criterion : std::numeric_limits<double>::infinity();
-    if (!row.stable) row.reason = r.stable ? "non-finite criterion" : r.reason;
-    if (r.failed) {
-      row.failed = true;
-      row.criterion = std::numeric_limits<double>::quiet_NaN();
-      row.reason = std::string(kFailedPrefix) + r.reason;
-    }
-    if (o.record_metrics) {
-      for (sim::Metric m : recorded_metrics()) {
-        row.metrics.push_back(sim::metric_value(r.criteria, m));
-      }
-    }
-    results.push_back(std::move(row));
-  }
+  for (const sim::SimulationResult& r : runs) results.push_back(pattern_result(o, r));
   return results;
 }
 

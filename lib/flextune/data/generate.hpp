@@ -4,6 +4,7 @@
 // (data/shard.hpp) for job arrays.
 #pragma once
 
+#include <flextune/control/law.hpp>
 #include <flextune/data/dataset.hpp>
 #include <flextune/data/design.hpp>
 #include <flextune/data/farm.hpp>
@@ -67,7 +68,8 @@ struct GenerateOptions {
   /// schedules and writes). Without a farm the threads always evaluate.
   bool threads_evaluate = true;
   /// What the threads evaluate a chunk with; empty: evaluate_chunk (the oracle). Not part
-  /// of the recipe: a stand-in is for benchmarks of the schedule, never for data.
+  /// of the recipe: the oracle elsewhere (tune::farm_evaluator, the same rows), or a
+  /// stand-in for benchmarks of the schedule, never for data.
   ChunkEvaluator evaluator;
   /// Empty: generate in memory only. Otherwise the CSV (and its sidecar) is written there
   /// atomically, every `checkpoint_interval_s` of wall time and at the end; when it already
@@ -161,6 +163,18 @@ Dataset evaluate_points(const GenerateOptions& options,
                         const std::vector<std::vector<double>>& points,
                         const nlohmann::json& provenance, bool later_rows_allowed,
                         const ProgressCallback& progress = {}, GenerateSummary* summary = nullptr);
+
+/// A pattern's oracle run as evaluate_chunk makes it, from its design point x (θref deg,
+/// payload kg, Kp, Kd, Kvc): the plant with x's payload, the gains, and the simulation
+/// options (θref, horizon, actuator limit, wall-clock limit, the metrics when recorded).
+/// For evaluators that run the oracle elsewhere (tune::farm_evaluator) and must give the
+/// same rows.
+plant::ArmParams pattern_plant(const GenerateOptions& options, const std::vector<double>& x);
+control::Gains pattern_gains(const std::vector<double>& x);
+sim::SimulationOptions pattern_options(const GenerateOptions& options,
+                                       const std::vector<double>& x);
+/// The row a run gives: stable, criterion (+inf unstable, NaN failed), reason, metrics.
+PatternResult pattern_result(const GenerateOptions& options, const sim::SimulationResult& run);
 
 /// The design points of the options, in physical units (row i = design index i).
 std::vector<std::vector<double>> design_points(const GenerateOptions& options);

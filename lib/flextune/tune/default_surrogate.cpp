@@ -2,6 +2,7 @@
 #include <flextune/io/json_file.hpp>
 #include <flextune/surrogate/train.hpp>
 #include <flextune/tune/default_surrogate.hpp>
+#include <flextune/tune/run_farm.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -219,6 +220,11 @@ DefaultSurrogate default_surrogate(const DefaultSurrogateOptions& options) {
           "): deleting it and rebuilding");
       std::filesystem::remove(gen.out);
       std::filesystem::remove(data::sidecar_path(gen.out));
+    }
+    if (RunFarm* farm = run_farm()) {
+      // Under mpirun: the runs on every rank, as many chunks at once as the farm takes.
+      gen.evaluator = farm_evaluator(*farm);
+      gen.threads = static_cast<unsigned>(std::max<std::size_t>(1, farm->capacity()));
     }
     const data::Dataset dataset = data::generate(gen);
     surrogate::TrainSummary report = [&] {

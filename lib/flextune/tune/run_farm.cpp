@@ -1,3 +1,4 @@
+#include <flextune/data/generate.hpp>
 #include <flextune/sim/batch_oracle.hpp>
 #include <flextune/tune/run_farm.hpp>
 
@@ -71,6 +72,24 @@ std::vector<sim::SimulationResult> run_locally(const std::vector<archive::RunKey
     tasks.push_back({m, laws.back().get(), key.options});
   }
   return sim::simulate_batch(tasks, sim::BatchOptions{threads});
+}
+
+data::ChunkEvaluator farm_evaluator(RunFarm& farm) {
+  return [&farm](const data::GenerateOptions& options,
+                 const std::vector<std::vector<double>>& points) {
+    std::vector<archive::RunKey> keys(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      keys[i].arm = data::pattern_plant(options, points[i]);
+      keys[i].law = options.law;
+      keys[i].gains = data::pattern_gains(points[i]);
+      keys[i].options = data::pattern_options(options, points[i]);
+    }
+    const std::vector<sim::SimulationResult> runs = farm.run(keys);
+    std::vector<data::PatternResult> rows;
+    rows.reserve(runs.size());
+    for (const sim::SimulationResult& r : runs) rows.push_back(data::pattern_result(options, r));
+    return rows;
+  };
 }
 
 }  // namespace flextune::tune

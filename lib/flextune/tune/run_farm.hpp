@@ -18,6 +18,7 @@
 #pragma once
 
 #include <flextune/archive/run_key.hpp>
+#include <flextune/data/farm.hpp>
 #include <flextune/sim/simulator.hpp>
 
 #include <cstddef>
@@ -65,5 +66,11 @@ unsigned oracle_threads();
 /// archivable or not a valid run.
 std::vector<sim::SimulationResult> run_locally(const std::vector<archive::RunKey>& keys,
                                                unsigned threads);
+
+/// A data set's chunk evaluator (data::GenerateOptions::evaluator) that runs each pattern
+/// on `farm`: the keys of data::pattern_plant, pattern_gains and pattern_options, the rows
+/// by data::pattern_result, so the file is the one data::evaluate_chunk would give. The
+/// default surrogate's data set goes through it under mpirun; `farm` must outlive it.
+data::ChunkEvaluator farm_evaluator(RunFarm& farm);
 
 }  // namespace flextune::tune
