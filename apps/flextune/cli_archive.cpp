@@ -37,6 +37,12 @@ io::PathOption archive_input(const ArchiveCliOptions& o) {
   return {"--archive", path ? *path : std::filesystem::path()};
 }
 
+io::PathOption archive_lock_input(const ArchiveCliOptions& o) {
+  const io::PathOption archive = archive_input(o);
+  return {"--archive's lock file",
+          archive.path.empty() ? std::filesystem::path() : archive::lock_path(archive.path)};
+}
+
 std::unique_ptr<archive::Archive> open_archive(const ArchiveCliOptions& o) {
   const auto path = archive::choose_archive_path(
       o.path.empty() ? std::nullopt : std::optional<std::filesystem::path>(o.path), o.disabled);

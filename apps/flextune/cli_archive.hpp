@@ -27,6 +27,8 @@ std::unique_ptr<archive::Archive> open_archive(const ArchiveCliOptions& options)
 /// The archive file the options choose, as an input of the command's check_outputs (an
 /// output written over it would destroy every run it holds); an empty path for none.
 io::PathOption archive_input(const ArchiveCliOptions& options);
+/// Its lock file ("<archive>.lock"), an input too: no output may replace it.
+io::PathOption archive_lock_input(const ArchiveCliOptions& options);
 
 /// stderr notes of what the archive skipped: corrupt records, a torn tail.
 void report_archive_damage(const archive::Archive& archive);

@@ -31,9 +31,11 @@ struct ScheduleCliOptions {
 };
 
 int run_build(const ScheduleCliOptions& o) {
-  io::check_outputs(
-      {{"--out", o.out_path}, {"--csv", o.csv_path}, {"--plot", o.plot_path}},
-      {{"--study", o.study_path}, {"--model", o.model_path}, archive_input(o.archive)});
+  io::check_outputs({{"--out", o.out_path}, {"--csv", o.csv_path}, {"--plot", o.plot_path}},
+                    {{"--study", o.study_path},
+                     {"--model", o.model_path},
+                     archive_input(o.archive),
+                     archive_lock_input(o.archive)});
   if (!o.plot_path.empty()) io::check_plot_path(o.plot_path, "--plot");
   tune::Study study = tune::load_study(o.study_path);
   const bool in_file = study.source.contains("schedule");

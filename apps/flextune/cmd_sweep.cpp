@@ -36,9 +36,10 @@ int run_sweep(const SweepOptions& o) {
   if (!(o.kvc_min < o.kvc_max) || !std::isfinite(o.kvc_min) || !std::isfinite(o.kvc_max)) {
     throw std::invalid_argument("--kvc-min must be below --kvc-max, both finite");
   }
-  io::check_outputs(
-      {{"--plot", o.plot_path}},
-      {{"--plant", o.plant.plant_file}, {"--model", o.model_path}, archive_input(o.archive)});
+  io::check_outputs({{"--plot", o.plot_path}}, {{"--plant", o.plant.plant_file},
+                                                {"--model", o.model_path},
+                                                archive_input(o.archive),
+                                                archive_lock_input(o.archive)});
   if (!o.plot_path.empty()) io::check_plot_path(o.plot_path);
   const plant::ArmParams arm = arm_params(o.plant, o.task.payload_kg);
   tune::Task task;

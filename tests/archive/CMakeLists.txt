@@ -73,3 +73,8 @@ flextune_add_cli_failure_test(archive_not_an_output_schedule unit
 flextune_add_cli_failure_test(archive_not_an_output_tune unit
   "--plot .*same.svg is the same file as --archive .*same.svg: an output must not overwrite an input"
   tune --strategy oracle --plot ${work}/same.svg --archive ${work}/same.svg)
+# Nor over its lock file: two writers would then lock different files.
+flextune_add_cli_failure_test(archive_lock_not_an_output unit
+  "--csv .*lk.ftarc.lock is the same file as --archive's lock file .*lk.ftarc.lock"
+  schedule --study ${PROJECT_SOURCE_DIR}/tests/cli/data/studies/schedule_key.json
+  --out ${work}/lk_schedule.json --csv ${work}/lk.ftarc.lock --archive ${work}/lk.ftarc)

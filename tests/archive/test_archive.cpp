@@ -100,6 +100,13 @@ void test_key_is_exact() {
   CHECK(differs([](archive::RunKey& k) { k.options.integrator.relative_tolerance = 1e-6; }));
   CHECK(differs([](archive::RunKey& k) { k.options.initial_positions = {0.1, 0, 0}; }));
   CHECK(differs([](archive::RunKey& k) { k.oracle_revision += 1; }));
+  // The listing's plant label names values exactly: a digit apart is another plant.
+  archive::RunKey near = base;
+  near.arm.flexural_rigidity_N_m2 = 6.3000001;
+  archive::RunKey at = base;
+  at.arm.flexural_rigidity_N_m2 = 6.3;
+  CHECK(archive::plant_text(near.arm) != archive::plant_text(at.arm));
+  CHECK(archive::plant_text(at.arm).find("EI 6.3,") != std::string::npos);
   archive::RunKey plus = base, minus = base;
   plus.gains.kvc_V_s_per_m2 = 0.0;
   minus.gains.kvc_V_s_per_m2 = -0.0;
@@ -177,6 +184,26 @@ void test_torn_tail_and_corrupt_record() {
     CHECK(a.corrupt_records() == 1);
     CHECK(!a.find(key(2)).has_value());
     CHECK(a.find(key(1)).has_value() && a.find(key(3)).has_value() && a.find(key(4)).has_value());
+  }
+  // A hostile region: 1 MiB of record magics each claiming 128 KiB, between records. Its
+  // resynchronisation would hash 8 GiB (every candidate's claimed length); the scan stops
+  // once it has hashed a few times the file's bytes and leaves the rest unread as a torn
+  // tail: the records before it used, the region and what follows never misread.
+  std::string hostile = whole.substr(0, 16 + 2 * record);
+  for (int i = 0; i < 65536; ++i) {
+    const unsigned char block[16] = {0x46, 0x54, 0x52, 0x43, 0, 0, 2, 0, 1, 2, 3, 4, 5, 6, 7, 8};
+    hostile.append(reinterpret_cast<const char*>(block), sizeof block);
+  }
+  const std::size_t region_end = hostile.size();
+  hostile += whole.substr(16 + 2 * record);
+  CHECK(hostile.compare(16 + 2 * record, 4, "FTRC") == 0);  // the record magic, as written
+  write_all(p, hostile);
+  {
+    archive::Archive a(at(p));
+    CHECK(a.size() == 2);
+    CHECK(a.find(key(0)).has_value() && a.find(key(1)).has_value());
+    CHECK(!a.find(key(2)).has_value());  // after the region: not reached
+    CHECK(a.torn_tail_bytes() >= hostile.size() - region_end);
   }
   remove_archive(p);
 }

@@ -66,12 +66,34 @@ struct Parsed {
   std::string_view key, result;
   std::size_t size = 0;  ///< framed size
 };
-std::optional<Parsed> record_at(std::string_view buf, std::size_t pos) {
+// The bytes a scan of damaged data may hash. Resynchronising after damage tries every
+// offset holding the magic, and each candidate's claimed length is hashed: a file of
+// magics claiming 128 KiB each (a hostile file; random damage hardly ever does this)
+// cost 4.8 s to list at 0.5 MiB and would take hours at the 64 MiB cap. With a budget of
+// a few times the bytes scanned, a scan is linear; when it is spent, the rest is left
+// unread as a torn tail (its records unused, never misread).
+struct ScanBudget {
+  std::size_t bytes;
+  bool spent = false;
+};
+ScanBudget scan_budget(std::size_t scanned_bytes) {
+  return {8 * scanned_bytes + (std::size_t{1} << 20)};
+}
+
+std::optional<Parsed> record_at(std::string_view buf, std::size_t pos,
+                                ScanBudget* budget = nullptr) {
   if (buf.size() - pos < kRecordHeaderBytes) return std::nullopt;
   const char* p = buf.data() + pos;
   if (get_u32(p) != kRecordMagic) return std::nullopt;
   const std::uint32_t len = get_u32(p + 4);
   if (len > kMaxPayloadBytes || buf.size() - pos - kRecordHeaderBytes < len) return std::nullopt;
+  if (budget != nullptr) {
+    if (len > budget->bytes) {
+      budget->spent = true;
+      return std::nullopt;
+    }
+    budget->bytes -= len;
+  }
   const std::string_view payload = buf.substr(pos + kRecordHeaderBytes, len);
   if (util::fnv1a_64(payload) != get_u64(p + 8)) return std::nullopt;
   if (payload.size() < 4) return std::nullopt;
@@ -88,9 +110,10 @@ std::optional<Parsed> record_at(std::string_view buf, std::size_t pos) {
 }
 
 // The next offset after `from` where a valid record starts, or npos.
-std::size_t next_record(std::string_view buf, std::size_t from) {
-  for (std::size_t q = from; q + kRecordHeaderBytes <= buf.size(); ++q) {
-    if (get_u32(buf.data() + q) == kRecordMagic && record_at(buf, q)) return q;
+// (npos too once `budget` is spent.)
+std::size_t next_record(std::string_view buf, std::size_t from, ScanBudget& budget) {
+  for (std::size_t q = from; q + kRecordHeaderBytes <= buf.size() && !budget.spent; ++q) {
+    if (get_u32(buf.data() + q) == kRecordMagic && record_at(buf, q, &budget)) return q;
   }
   return std::string_view::npos;
 }
@@ -124,11 +147,11 @@ bool same_inode(int fd, const std::filesystem::path& path) {
          held.st_dev == named.st_dev && held.st_ino == named.st_ino;
 }
 
+}  // namespace
+
 std::filesystem::path lock_path(const std::filesystem::path& p) {
   return p.string() + ".lock";
 }
-
-}  // namespace
 
 // The writers' lock: flock(2) on "<archive>.lock", a file that is created once and stays.
 // Not io::FileLock, which removes its file at every release and so costs an open, a
@@ -270,8 +293,9 @@ void Archive::load_from(std::uint64_t offset) {
   std::vector<Parsed> found;
   long corrupt = 0;
   std::size_t pos = 0;
-  while (pos < buf.size()) {
-    if (auto r = record_at(buf, pos)) {
+  ScanBudget budget = scan_budget(buf.size());
+  while (pos < buf.size() && !budget.spent) {
+    if (auto r = record_at(buf, pos, &budget)) {
       found.push_back(*r);
       pos += r->size;
       continue;
@@ -279,7 +303,7 @@ void Archive::load_from(std::uint64_t offset) {
     // Not a whole valid record here: either damage with records after it (skipped and
     // counted), or the end (a torn last write, or one still being written: parsed again
     // from here next time).
-    const std::size_t q = next_record(buf, pos + 1);
+    const std::size_t q = next_record(buf, pos + 1, budget);
     if (q == std::string_view::npos) break;
     ++corrupt;
     pos = q;
@@ -390,12 +414,13 @@ void Archive::compact_and_write(const std::string& incoming) {
   // Every valid record of the file as it is (we hold the lock), then the new ones.
   const std::string old = read_range(fd_, kHeaderBytes, size_of(fd_), options_.path.string());
   std::vector<Parsed> all;
-  for (std::size_t pos = 0; pos < old.size();) {
-    if (auto r = record_at(old, pos)) {
+  ScanBudget budget = scan_budget(old.size());
+  for (std::size_t pos = 0; pos < old.size() && !budget.spent;) {
+    if (auto r = record_at(old, pos, &budget)) {
       all.push_back(*r);
       pos += r->size;
     } else {
-      pos = next_record(old, pos + 1);
+      pos = next_record(old, pos + 1, budget);
       if (pos == std::string_view::npos) break;
     }
   }

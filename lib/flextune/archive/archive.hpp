@@ -65,6 +65,10 @@ struct ArchiveOptions {
 /// ./.flextune-cache: the folder the default surrogate's cache uses.
 std::filesystem::path default_archive_path();
 
+/// The lock file beside an archive ("<path>.lock"), which every writer locks: replacing it
+/// (an output written over it) would let two writers lock different files.
+std::filesystem::path lock_path(const std::filesystem::path& archive_path);
+
 /// Which archive a command uses: none with `disabled` (--no-archive); else `option`
 /// (--archive PATH); else $FLEXTUNE_ARCHIVE ("off" for none, or a path); else
 /// default_archive_path(). The environment variable lets a test suite or a job script

@@ -1,5 +1,6 @@
 #include <flextune/archive/bytes.hpp>
 #include <flextune/archive/run_key.hpp>
+#include <flextune/util/number_text.hpp>
 #include <flextune/util/ode.hpp>
 
 #include <cstdio>
@@ -178,12 +179,16 @@ std::vector<std::pair<std::string, std::string>> key_columns(const RunKey& k) {
 }
 
 std::string plant_text(const plant::ArmParams& a) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, "L %g, EI %g, rho %g, Jh %g, bv %g, ku %g, Jt %g, zeta %g, N %d",
-                a.link_length_m, a.flexural_rigidity_N_m2, a.mass_per_length_kg_m,
-                a.hub_inertia_kg_m2, a.hub_damping_N_m_s, a.torque_gain_N_m_per_V,
-                a.payload_inertia_kg_m2, a.modal_damping_ratio, a.modes);
-  return buf;
+  // Exact values: the listing groups records by this text, and two plants a digit apart
+  // are two plants.
+  using util::exact_number_text;
+  return "L " + exact_number_text(a.link_length_m) + ", EI " +
+         exact_number_text(a.flexural_rigidity_N_m2) + ", rho " +
+         exact_number_text(a.mass_per_length_kg_m) + ", Jh " +
+         exact_number_text(a.hub_inertia_kg_m2) + ", bv " + exact_number_text(a.hub_damping_N_m_s) +
+         ", ku " + exact_number_text(a.torque_gain_N_m_per_V) + ", Jt " +
+         exact_number_text(a.payload_inertia_kg_m2) + ", zeta " +
+         exact_number_text(a.modal_damping_ratio) + ", N " + std::to_string(a.modes);
 }
 
 }  // namespace flextune::archive

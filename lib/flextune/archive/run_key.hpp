@@ -24,7 +24,11 @@
 namespace flextune::archive {
 
 /// Raise when the oracle's results change (see above). Part of every key.
-inline constexpr std::uint32_t kOracleRevision = 1;
+/// 2: the time-domain metrics from each step's dense output (sim/grid_metrics) instead of
+/// solver returns at every grid point, and the missed peak |u| at N = 5 fixed after it:
+/// metric values and rhs_evaluations of metric runs changed, so revision-1 records of
+/// those builds must not answer for this one.
+inline constexpr std::uint32_t kOracleRevision = 2;
 
 struct RunKey {
   plant::ArmParams arm;  ///< with the task's payload in payload_mass_kg
@@ -47,7 +51,8 @@ struct RunKey {
 /// The key's fields as (name, value) pairs for a CSV row, values with 17 significant
 /// digits (they read back to the same double), in a fixed order.
 std::vector<std::pair<std::string, std::string>> key_columns(const RunKey& key);
-/// The plant without its payload, for grouping records: "L 0.7, EI 6.3, ..., N 2".
+/// The plant without its payload, for grouping records: "L 0.7, EI 6.3, ..., N 2", each
+/// value the shortest text that reads back to it exactly.
 std::string plant_text(const plant::ArmParams& arm);
 
 }  // namespace flextune::archive

@@ -18,6 +18,14 @@ inline std::string number_text(double v) {
   return out.str();
 }
 
+/// The shortest text that reads back to exactly v (std::to_chars): 6.3 and 6.3000001 stay
+/// apart, as two plants do, and 0.7 stays 0.7. For labels that name a value exactly.
+inline std::string exact_number_text(double v) {
+  char buf[32];
+  const auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  return ec == std::errc() ? std::string(buf, ptr) : number_text(v);
+}
+
 /// The whole text as a double (from_chars: no locale, no leading space; a leading '+' is
 /// accepted as people type it); empty when it is not a number. "inf" and "nan" parse:
 /// the caller states its own rule for them.
