@@ -188,6 +188,13 @@ plant::ArmParams arm_params(const PlantOptions& plant, double payload_kg) {
                                   ": 'Mt' is not a plant parameter here: the payload is the "
                                   "task's (--payload-kg; for dataset, the domain's payload_kg)");
     }
+    // One source for each value: an option replacing a file's value silently would tune
+    // another plant than the file describes (a study refuses modes beside plant.N alike).
+    if (plant.modes && j.is_object() && j.contains("N")) {
+      throw std::invalid_argument("--modes " + std::to_string(*plant.modes) + " and " +
+                                  plant.plant_file +
+                                  "'s N both give the number of modes: give one");
+    }
     io::apply_plant_json(j, plant.plant_file, params);
   }
   if (plant.modes) params.modes = *plant.modes;

@@ -25,7 +25,7 @@ namespace {
 int verdict_status(const tune::TuneSummary& summary, const std::string& where) {
   if (summary.feasible) return 0;
   if (!summary.settled) {
-    std::fprintf(stderr, "flextune: no settled gain in bounds%s%s\n", where.c_str(),
+    std::fprintf(stderr, "flextune: no settled gain found in bounds%s%s\n", where.c_str(),
                  summary.stable ? "" : " (the least-violating design printed is unstable)");
   }
   std::string violated;
@@ -68,9 +68,10 @@ int run_robust_study(const TuneStudyOptions& o, tune::Study& study) {
 }  // namespace
 
 int run_tune_study(const TuneStudyOptions& o) {
-  io::check_outputs(
-      {{"--plot", o.plot_path}},
-      {{"--study", o.study_path}, {"--model", o.model_path}, archive_input(o.archive)});
+  io::check_outputs({{"--plot", o.plot_path}}, {{"--study", o.study_path},
+                                                {"--model", o.model_path},
+                                                archive_input(o.archive),
+                                                archive_lock_input(o.archive)});
   if (!o.plot_path.empty()) io::check_plot_path(o.plot_path);
   tune::Study study = tune::load_study(o.study_path);
   tune::TuneRequest& request = study.request;

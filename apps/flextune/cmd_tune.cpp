@@ -58,9 +58,10 @@ constexpr StudyKeyOfOption kStudyKeyOfOption[] = {
 };
 
 int run_tune(const TuneCliOptions& o) {
-  io::check_outputs(
-      {{"--plot", o.plot_path}},
-      {{"--plant", o.plant.plant_file}, {"--model", o.model_path}, archive_input(o.archive)});
+  io::check_outputs({{"--plot", o.plot_path}}, {{"--plant", o.plant.plant_file},
+                                                {"--model", o.model_path},
+                                                archive_input(o.archive),
+                                                archive_lock_input(o.archive)});
   if (!o.plot_path.empty()) io::check_plot_path(o.plot_path);
   const plant::ArmParams arm = arm_params(o.plant, o.task.payload_kg);
   tune::TuneRequest request;
@@ -129,7 +130,8 @@ int run_tune(const TuneCliOptions& o) {
   }
 
   if (!r.feasible) {
-    std::fprintf(stderr, "flextune: no settled gain in bounds [%g, %g]\n", o.kvc_min, o.kvc_max);
+    std::fprintf(stderr, "flextune: no settled gain found in bounds [%g, %g]\n", o.kvc_min,
+                 o.kvc_max);
     return 3;
   }
   return 0;
@@ -166,10 +168,11 @@ void add_tune_command(CLI::App& app) {
                             ->capture_default_str();
   CLI::Option* optimizer = cmd->get_option("--optimizer");
   CLI::Option* oracle_budget =
-      cmd->add_option(
-             "--oracle-budget", o->oracle_budget,
-             "oracle evaluations of the oracle strategy (and of the fallback to it), the "
-             "cap of the learn strategy's; default: automatic (16 for one gain; learn: 30)")
+      cmd->add_option("--oracle-budget", o->oracle_budget,
+                      "oracle evaluations of the oracle strategy (and of the fallback to it), the "
+                      "cap of the learn strategy's (at least 2); default: automatic (16 for one "
+                      "gain; learn: "
+                      "30)")
           ->check(integer_in(1, tune::kMaxOracleBudget));
   CLI::Option* refine_budget =
       cmd->add_option("--refine-budget", o->refine_budget,

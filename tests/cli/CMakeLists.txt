@@ -24,6 +24,11 @@ flextune_add_cli_failure_test(cli_bad_modes_zero unit "N \\(retained modes\\) = 
 flextune_add_cli_failure_test(cli_bad_modes_nine unit "N \\(retained modes\\) = 9"
   simulate --modes 9)
 flextune_add_cli_failure_test(cli_bad_law unit "--law: pid not in" simulate --law pid)
+# The number of modes from the file and from --modes: refused, not the option's silently
+# (stiff_plant.json says N 3; tune then tuned an N = 2 plant with exit 0).
+flextune_add_cli_failure_test(cli_modes_and_plant_n unit
+  "--modes 2 and .*stiff_plant.json's N both give the number of modes: give one"
+  tune --strategy oracle --plant ${data}/stiff_plant.json --modes 2)
 flextune_add_cli_failure_test(cli_bad_plant_json unit "malformed JSON"
   simulate --plant ${data}/malformed_plant.json)
 flextune_add_cli_failure_test(cli_bad_plant_key unit "unknown plant parameter 'length'"

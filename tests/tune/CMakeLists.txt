@@ -50,7 +50,7 @@ flextune_add_cli_failure_test(cli_tune_missing_model unit
   "model file .*no_such_model.json does not exist" tune --model no_such_model.json)
 # Kp 20000 diverges for every Kvc in the default bounds (a 101-point sweep confirms it).
 flextune_add_cli_failure_test_code(cli_tune_no_stable_gain unit 3
-  "no settled gain in bounds" tune --strategy oracle --kp 20000)
+  "no settled gain found in bounds" tune --strategy oracle --kp 20000)
 
 # Wrong tuning answers (each printed a gain, or "no stable gain", with the wrong meaning).
 flextune_add_cli_failure_test(cli_tune_zero_step unit
@@ -72,7 +72,7 @@ flextune_add_cli_test(cli_tune_oracle_budget_used unit "\"oracle_evaluations\":8
 # Kd = 1e5 makes every Kvc's joint creep: stable runs that never settle. The sweep took the
 # smallest criterion among them; a tuner accepts only settled runs (DESIGN §9).
 flextune_add_cli_failure_test_code(cli_tune_no_settled_gain integration 3
-  "no settled gain in bounds" tune --strategy sweep --kd 1e5 --points 12)
+  "no settled gain found in bounds" tune --strategy sweep --kd 1e5 --points 12)
 # A wide linear range defeated DIRECT (Kvc 6.7e7, 5000x the optimum, C 1.2 where the
 # optimum is ~2e-4): the tuned Kvc must be within the optimum's decade.
 flextune_add_cli_test(cli_tune_wide_kvc_range integration "\"kvc\":[1-9][0-9][0-9][0-9][0-9][0-9]?\\.[0-9]+,"

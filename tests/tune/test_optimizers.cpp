@@ -74,6 +74,26 @@ int main() {
     CHECK_NEAR(r.x[0] / 1e6, 0.5, 0, 1e-4);
   }
 
+  // The budget is a promise: never more objective calls than max_evaluations, for every
+  // NLopt method (DIRECT-L ran 2 for a budget of 1 before the callback enforced it).
+  for (const char* name : {"direct-l", "crs2", "mlsl", "isres", "bobyqa", "cobyla", "lbfgs"}) {
+    for (const int budget : {1, 2, 7}) {
+      MinimizeOptions b;
+      b.optimizer = flextune::tune::parse_optimizer(name);
+      b.lower = {0};
+      b.upper = {1e6};
+      b.max_evaluations = budget;
+      const long before = objective.evaluations();
+      const MinimizeResult r = minimize(objective, b);
+      const long calls = objective.evaluations() - before;
+      if (calls > budget || r.evaluations > budget) {
+        std::printf("%s, budget %d: %ld calls, %ld reported\n", name, budget, calls, r.evaluations);
+      }
+      CHECK(calls <= budget);
+      CHECK(r.evaluations == calls);
+    }
+  }
+
   const AlwaysUnstable unstable;
   MinimizeOptions o;
   o.lower = {0};

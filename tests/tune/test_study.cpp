@@ -363,6 +363,15 @@ void test_refusals() {
                               "kvc": {"min": 0, "max": 1e6}}})",
                 "sweep_points = 100 for 3 tuned gains is 1000000 oracle runs: at most 100000");
 
+  // Refused when read (so by study --check too), not only when tune() runs them.
+  CHECK_REFUSED(R"({"strategy": "learn", "oracle_budget": 1})",
+                "oracle_budget = 1: the learn strategy needs at least 2 runs");
+  CHECK_REFUSED(R"({"strategy": "learn", "uncertain": {"payload_kg": {"plus_minus": 0.1}}})",
+                "uncertain: strategy 'learn' tunes one plant");
+  CHECK_REFUSED(R"({"strategy": "oracle", "optimizer": "brent",
+                    "gains": {"kp": {"min": 300, "max": 800}, "kvc": {"min": 0, "max": 1e6}}})",
+                "optimizer 'brent' minimises over one variable, not 2 tuned gains");
+
   // Non-finite numbers cannot be written in JSON text, but a program can build them.
   nlohmann::json j = nlohmann::json::object();
   j["u_max_V"] = std::numeric_limits<double>::quiet_NaN();

@@ -140,7 +140,7 @@ int main() {
     r.task.gains.kd_V_s_per_rad = 1e5;
     const tune::TuneSummary got = tune::tune(r);
     CHECK(!got.feasible && !got.settled);
-    CHECK(has_note(got, "no settled gain in bounds"));
+    CHECK(has_note(got, "no settled gain found in bounds"));
     const tune::OracleObjective oracle(r.arm, r.task, {"kvc"});
     const double zero = 0;
     const tune::Evaluation e = oracle.evaluate(&zero);

@@ -359,10 +359,26 @@ nlopt::algorithm algorithm_of(Optimizer o) {
 // losing its message, and a failure is a termination here: a run farm that failed, or a
 // user objective that threw, would end the search quietly with a wrong answer. So the
 // callbacks keep the exception, stop NLopt, and it is rethrown after optimize().
+//
+// The budget is enforced here too: NLopt's DIRECT checks maxeval only after a division's
+// points, so with a budget of 1 it ran 2 oracle runs (tune --oracle-budget 1 reported 2).
+// A call past the budget stops the search before it evaluates, as the budget's end.
 struct NloptContext {
   Search* search;
   bool constrained;
   std::exception_ptr failure;
+  int budget = 0;
+  int evaluations = 0;
+  bool budget_spent = false;
+
+  double objective(const double* s, double* grad) {
+    if (evaluations >= budget) {
+      budget_spent = true;
+      throw nlopt::forced_stop();
+    }
+    ++evaluations;
+    return search->f(s, grad, !constrained);
+  }
 
   template <class F>
   auto guarded(F&& f) -> decltype(f()) {
@@ -406,9 +422,10 @@ MinimizeResult run_nlopt(Search& search, bool use_gradient) {
   }
   NloptContext context{
       &search, optimizer_takes_constraints(o.optimizer) && search.requirement_count() > 0, {}};
+  context.budget = o.max_evaluations;
   auto callback = [](unsigned, const double* s, double* grad, void* data) {
     auto* c = static_cast<NloptContext*>(data);
-    return c->guarded([&] { return c->search->f(s, grad, !c->constrained); });
+    return c->guarded([&] { return c->objective(s, grad); });
   };
   opt.set_min_objective(callback, &context);
   if (context.constrained) {
@@ -436,6 +453,7 @@ MinimizeResult run_nlopt(Search& search, bool use_gradient) {
     r = nlopt::FAILURE;
   }
   if (context.failure) std::rethrow_exception(context.failure);
+  if (context.budget_spent) r = nlopt::MAXEVAL_REACHED;
   return search.result(termination_of(r));
 }
 

@@ -194,6 +194,18 @@ void TuneRequest::validate() const {
                                   "': the learn strategy chooses its points itself (no optimizer)");
     }
     require_budget("learn_batch", learn_batch, 1, 64, "points run together per iteration");
+    // Here, not only in LearnOptions: a study check (study --check) validates the request
+    // and must refuse what tune would.
+    if (oracle_budget == 1) {
+      throw std::invalid_argument(
+          "oracle_budget = 1: the learn strategy needs at least 2 runs (its initial design "
+          "and an infill point); 0: automatic");
+    }
+  }
+  if (optimizer && *optimizer == Optimizer::brent && gains.size() != 1) {
+    throw std::invalid_argument("optimizer 'brent' minimises over one variable, not " +
+                                std::to_string(gains.size()) +
+                                " tuned gains: tune one gain, or choose another optimizer");
   }
   // 0 (−1 for the polish) is automatic; see resolve_budgets.
   require_budget("surrogate_budget", surrogate_budget, 0, kMaxSurrogateBudget,

@@ -487,6 +487,12 @@ Study parse_study(const nlohmann::json& j, const std::string& source) {
     }
   }
   if (!study.uncertainty.empty()) {
+    if (r.strategy == Strategy::learn) {
+      // As RobustRequest::validate() refuses it, so that study --check does too.
+      in.refuse(
+          "uncertain: strategy 'learn' tunes one plant; robust tuning over an uncertainty set "
+          "takes surrogate-then-oracle, surrogate, oracle or sweep");
+    }
     try {
       study.uncertainty.validate();
     } catch (const std::invalid_argument& e) {
@@ -578,8 +584,8 @@ optimizer      "direct-l", "crs2", "mlsl", "isres", "bobyqa", "cobyla", "lbfgs",
                "grid" or "brent" (one tuned gain only) (default: the strategy's measured
                choice; not with "sweep").
 oracle_budget  simulator runs of the oracle strategy and of the fallback to it, the cap
-               of learn's, 1..1000 (default automatic: 16 for one gain without
-               requirements (learn: 30), else 40 per tuned gain).
+               of learn's, 1..1000 (learn: 2..1000) (default automatic: 16 for one
+               gain without requirements (learn: 30), else 40 per tuned gain).
 learn_batch    learn: points per iteration, run together, 1..64 (default 1).
 learn_seed     learn: seed of the initial design and the committee (default 1).
 refine_budget  simulator runs refining the network's proposal (surrogate-then-oracle),

@@ -108,7 +108,7 @@ std::string TuneSummary::stages_text() const {
 
 std::string TuneSummary::brief_report() const {
   std::ostringstream out;
-  if (!settled) out << "no settled gain in bounds; the best point seen:\n";
+  if (!settled) out << "no settled gain found in bounds; the best point seen:\n";
   for (std::size_t i = 0; i < gains.size(); ++i) {
     out << gain_names[i] << " = " << shown(gains[i]) << "\n";
   }

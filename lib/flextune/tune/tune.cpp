@@ -311,7 +311,7 @@ class Tuning {
       s.notes.push_back("the objective is not finite at the answer: not a feasible design");
     }
     if (!s.settled) {
-      s.notes.push_back("no settled gain in bounds");
+      s.notes.push_back("no settled gain found in bounds");
     } else if (!violated.empty()) {
       s.notes.push_back(
           "no design found in bounds meets every requirement; this is the least-violating one "
