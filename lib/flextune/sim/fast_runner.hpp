@@ -203,7 +203,7 @@ class Runner {
   /// error, kSwitchCount + 1 for the deflection), at `earliest`·h; −1 when none shows.
   int locate_event(double t, double h, const rk::Dense<S>& dense, bool error_out,
                    bool deflection_out, double& earliest) const {
-    V y_at;
+    V y_at{};
     earliest = 2.0;  // as a fraction of h; > 1: none
     int event = -1;
     auto locate = [&](auto&& g, int id) {
@@ -245,19 +245,26 @@ class Runner {
         event = id;
       }
     };
-    auto at = [&](double s) -> const V& {
-      dense.at(t + s * h, y_at);
+    // Only the components a function reads: δ = φ·q reads q (1 … n−1), e reads θ, the
+    // saturation regimes u (every coordinate and rate).
+    auto at = [&](double s, std::size_t begin, std::size_t end) -> const V& {
+      dense.at(t + s * h, y_at, begin, end);
       return y_at;
     };
+    constexpr std::size_t q_end = n, rates_end = 2 * n;
     for (int j = 0; j < kSwitchCount; ++j) {
-      if (active_[j]) locate([&](double s) { return switching(j, at(s)); }, j);
+      if (!active_[j]) continue;
+      const std::size_t begin = j == kDelta ? 1 : 0;
+      const std::size_t end = j == kDelta ? q_end : j == kError ? 1 : rates_end;
+      locate([&](double s) { return switching(j, at(s, begin, end)); }, j);
     }
     if (error_out) {
-      locate([&](double s) { return max_error_ - std::fabs(p_.theta_ref - at(s)[0]); },
+      locate([&](double s) { return max_error_ - std::fabs(p_.theta_ref - at(s, 0, 1)[0]); },
              kSwitchCount);
     }
     if (deflection_out) {
-      locate([&](double s) { return max_deflection_ - std::fabs(delta(at(s))); }, kSwitchCount + 1);
+      locate([&](double s) { return max_deflection_ - std::fabs(delta(at(s, 1, q_end))); },
+             kSwitchCount + 1);
     }
     return event;
   }

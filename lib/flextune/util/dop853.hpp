@@ -207,9 +207,11 @@ template <std::size_t S>
 struct Dense {
   double t0 = 0, h = 0;
   Vec<S> r[8];
-  void at(double t, Vec<S>& y) const {
+  /// Components [begin, end) of y(t) (the others left as they are): locating a crossing
+  /// of δ needs only q (2 of N = 2's 7 components); the same bits as computing them all.
+  void at(double t, Vec<S>& y, std::size_t begin = 0, std::size_t end = S) const {
     const double s = (t - t0) / h, s1 = 1.0 - s;
-    for (std::size_t i = 0; i < S; ++i) {
+    for (std::size_t i = begin; i < end; ++i) {
       const double conpar = r[4][i] + s * (r[5][i] + s1 * (r[6][i] + s * r[7][i]));
       y[i] = r[0][i] + s * (r[1][i] + s1 * (r[2][i] + s * (r[3][i] + s1 * conpar)));
     }
