@@ -5,7 +5,8 @@
 //    instruction set the processor has;
 //  - the same for N = 1, 3, 5, a saturating actuator (regime switches), pd (Kvc = 0 in
 //    effect), a destabilising Kvc (a lane that diverges early), a start off rest, a step
-//    budget that runs out (solver failure), a horizon that differs per lane, and a mixed
+//    budget that runs out (solver failure), a horizon that differs per lane, runs of very
+//    different lengths (0.05 to 10 s, budgets, a clock read at every step), and a mixed
 //    batch (modes, a law and a configuration the lanes do not take, run alone);
 //  - ≥ 100 random tasks (seed 5, not used to choose anything) within 1e-6 of CVODE at
 //    rtol 1e-13 with the kink located (tests/sim/oracle_reference.hpp);
@@ -177,6 +178,27 @@ int main() {
     CHECK(!r[5].stable && r[5].reason.find("exceeded its bound") != std::string::npos);
     CHECK(!r[8].stable && r[8].reason.find("max_steps") != std::string::npos);
     CHECK(r[9].stable && r[9].t_end_s == 3.7);
+  }
+  {
+    // Runs of very different lengths, many more than the lanes (each lane refilled at a
+    // different iteration): horizons from 0.05 to 10 s, step budgets that run out after
+    // 20 and 300 steps, a wall-clock limit that never passes (the lanes whose clock is read
+    // at every step). The lanes' loop head (the step cap, the last step ending at t_final,
+    // the end of a run, its budget: advance() in sim/batch_kernel.hpp for the common path)
+    // must give each run its single run's steps and evaluations exactly.
+    Batch b;
+    const plant::ArmParams p;
+    const double horizons[] = {0.05, 10, 0.3, 1, 10, 3.7, 0.11, 6};
+    for (int i = 0; i < 29; ++i) {
+      sim::SimulationOptions o = criterion_only();
+      o.t_final_s = horizons[i % 8];
+      if (i % 7 == 3) o.integrator.max_steps = i % 2 ? 20 : 300;
+      if (i % 5 == 2) o.wall_time_limit_s = 3600;
+      o.theta_ref_rad = (10 + i) * kDeg;
+      b.add(p, std::make_unique<control::MpidLaw>(control::Gains{600, 400, 3.5e4 * i}), o);
+    }
+    CHECK(compare_with_single(b, 1, "lengths from 0.05 to 10 s") == 0);
+    CHECK(compare_with_single(b, 2, "lengths from 0.05 to 10 s") == 0);
   }
   {
     // Mixed: two numbers of modes, a law the lanes do not take (SUNDIALS), a run with the

@@ -40,8 +40,20 @@ struct LaneState {
   Doubles t{}, h{};
   rk::Controller<Doubles> controller;
   Mask rejected_last{}, last{};
-  // Per iteration: lanes taking an ordinary step (in), what their step showed (out).
-  Mask normal{}, accepted{}, plain{}, finite{}, error_out{}, deflection_out{}, mismatch{};
+  // Lanes with a run (busy), those of them taking an ordinary step (normal: not the redo
+  // of a crossing), those whose run has a wall-clock limit (watch). Set by the lanes' code.
+  Mask busy{}, normal{}, watch{};
+  // Per run: accepted steps (all of them, the lanes' code counts the rare ones too) and
+  // rejected ones, as doubles (exact far beyond any step budget), and the budget.
+  Doubles steps{}, rejections{}, max_steps{};
+  // Sign corrections at the same step start (Runner::run's flips_here): a plain step
+  // clears them, the lanes' code counts them.
+  Doubles flips{};
+  // Per iteration, out: what the step showed, and the lanes that need their own code next
+  // (attention): a redo, a step with something to decide, a run at its end, over its budget
+  // or its step size, or with a clock to read. The others are ready for the next iteration.
+  Mask accepted{}, plain{}, finite{}, error_out{}, deflection_out{}, mismatch{}, underflow{},
+      attention{};
   Doubles h_next{};
 };
 
@@ -103,6 +115,22 @@ template <int dof>
   s.h = lanes::select(s.plain, s.h_next, lanes::select(normal_rejected, h_rejected, s.h));
   s.rejected_last =
       lanes::select(s.plain, Mask{}, lanes::select(normal_rejected, ~Mask{}, s.rejected_last));
+  s.steps = lanes::select(s.plain, s.steps + 1.0, s.steps);
+  s.rejections = lanes::select(normal_rejected, s.rejections + 1.0, s.rejections);
+  s.flips = lanes::select(s.plain, Doubles{}, s.flips);
+
+  // Runner::run's loop head for the lanes that took the common path (batch_oracle.cpp's
+  // prepare() for one lane, the same operations): the step cap, the last step ending
+  // exactly at t_final. Before it, a rejected step's size against underflow.
+  s.underflow = normal_rejected & (s.h < 1e-14 * lanes::select(1.0 < s.t, s.t, Doubles{} + 1.0));
+  const Mask common = s.plain | normal_rejected;
+  const Doubles capped = lanes::select(s.h > s.h_max, s.h_max, s.h);
+  const Mask last = s.t + capped >= s.t_final - 1e-12 * s.t_final;
+  s.h = lanes::select(common, lanes::select(last, s.t_final - s.t, capped), s.h);
+  s.last = lanes::select(common, last, s.last);
+  const Mask ended = s.plain & ((s.t >= s.t_final) | (s.steps >= s.max_steps));
+  s.attention = (s.busy & ~s.normal) | (normal_accepted & ~s.plain) | ended | s.underflow |
+                (common & s.watch);
 }
 
 /// One iteration of the packs, per instruction set (batch_kernel_*.cpp).

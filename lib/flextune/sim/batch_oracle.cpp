@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -62,8 +63,9 @@ class Lanes {
     std::size_t index = 0;
     const SimulationOptions* options = nullptr;
     std::optional<Scalar> runner;
-    long steps = 0, rejected = 0, kinks = 0, rhs = 0, max_steps = 0;
-    int flips = 0;
+    // Evaluations and accepted steps of the rare paths (this file's code; the common ones
+    // are counted in the lanes' state), kink crossings, the step budget.
+    long rare_steps = 0, kinks = 0, rhs = 0, max_steps = 0;
     bool crossing = false;  // the step being taken is a redo ending at a crossing
     bool cross_last = false;
     int event = -1;
@@ -97,6 +99,7 @@ class Lanes {
     if (task == nullptr) {
       L.busy = false;
       L.runner.reset();
+      s_.busy[l] = s_.normal[l] = s_.watch[l] = 0;
       // Idle: a harmless state (zeros), stepped and ignored until the others finish.
       for (std::size_t i = 0; i < S; ++i) s_.y[i][l] = s_.st.k[0][i][l] = 0;
       s_.h[l] = 1e-4;
@@ -132,6 +135,10 @@ class Lanes {
     s_.max_deflection[l] = r.max_deflection_;
     L.max_steps = o.integrator.max_steps;
     L.deadline = Deadline(o.wall_time_limit_s);
+    s_.busy[l] = s_.normal[l] = -1;
+    s_.watch[l] = std::isfinite(o.wall_time_limit_s) ? -1 : 0;
+    s_.steps[l] = s_.rejections[l] = s_.flips[l] = 0;
+    s_.max_steps[l] = static_cast<double>(o.integrator.max_steps);
 
     V y{};
     for (int i = 0; i < n; ++i) {
@@ -167,34 +174,44 @@ class Lanes {
     const V y = lane_of(s_.y, l);
     out.state.assign(y.begin(), y.begin() + 2 * n);
     out.integrals.assign(1, std::exp(s_.t[l]) * y[2 * n]);
-    out.rhs_evaluations = L.rhs + L.runner->rhs_count_;
-    out.steps = L.steps;
-    out.rejected_steps = L.rejected;
+    const long steps = static_cast<long>(s_.steps[l]);
+    const long rejected = static_cast<long>(s_.rejections[l]);
+    out.rhs_evaluations = L.rhs + (rk::kStepEvaluations + 1) * (steps - L.rare_steps) +
+                          rk::kStepEvaluations * rejected + L.runner->rhs_count_;
+    out.steps = steps;
+    out.rejected_steps = rejected;
     out.kink_crossings = L.kinks;
     (*queue.results)[L.index] = fast::criterion_result(std::move(out), *L.options);
     --busy_count_;
     load(l, queue);
   }
 
-  // Runner::run's loop head for lane l (t < t_final): the step budget, the step cap, the
-  // last step ending exactly at t_final.
-  void prepare(int l, Queue& queue) {
+  // Runner::run's loop head for lane l, its first half: the end, the clock, the step
+  // budget; true when the run has ended (and the lane taken the next one).
+  bool ended(int l, Queue& queue) {
     Lane& L = lane_[l];
     if (s_.t[l] >= s_.t_final[l]) {
       finish(l, queue, true, false, "");
-      return;
+      return true;
     }
     // As Runner::run checks it: at every pass, rejected steps included.
     if (L.deadline.passed()) {
       finish(l, queue, false, false, L.deadline.reason(s_.t[l], s_.t_final[l]), true);
-      return;
+      return true;
     }
-    if (L.steps >= L.max_steps) {
+    if (static_cast<long>(s_.steps[l]) >= L.max_steps) {
       finish(
           l, queue, false, true,
           "dop853: more than max_steps = " + std::to_string(L.max_steps) + " steps before t_final");
-      return;
+      return true;
     }
+    return false;
+  }
+
+  // The whole loop head (t < t_final): the above, then the step cap and the last step
+  // ending exactly at t_final. advance() does the same for the lanes of the common path.
+  void prepare(int l, Queue& queue) {
+    if (ended(l, queue)) return;
     double h = s_.h[l];
     const double t = s_.t[l], t_final = s_.t_final[l];
     if (h > s_.h_max[l]) h = s_.h_max[l];
@@ -237,9 +254,9 @@ class Lanes {
         switched = kSwitchCount;
       }
     }
-    if (wrong_start >= 0 && L.flips < 4) {
+    if (wrong_start >= 0 && s_.flips[l] < 4) {
       set_sign(l, wrong_start, -r.sign_[wrong_start]);
-      ++L.flips;
+      s_.flips[l] += 1;
       V k0;
       r.rhs(t, y, k0);
       set_lane(s_.st.k[0], l, k0);
@@ -252,8 +269,9 @@ class Lanes {
       s_.t[l] = last ? s_.t_final[l] : t + h;
       set_lane(s_.y, l, y_new);
       for (std::size_t i = 0; i < S; ++i) s_.st.k[0][i][l] = s_.st.k[12][i][l];
-      ++L.steps;
-      if (reset_flips) L.flips = 0;
+      s_.steps[l] += 1;
+      ++L.rare_steps;
+      if (reset_flips) s_.flips[l] = 0;
       s_.rejected_last[l] = 0;
       s_.h[l] = h_next;
       prepare(l, queue);
@@ -286,6 +304,7 @@ class Lanes {
     }
     // Redo the step to end just past the crossing (the next iteration), sign still held.
     L.crossing = true;
+    s_.normal[l] = 0;
     L.event = event;
     L.cross_last = last && earliest >= 1.0;
     L.h_after = h;  // as Runner::run: the step was accepted at h, the next one tries h
@@ -305,17 +324,22 @@ class Lanes {
     V k0;
     r.rhs(t, y, k0);
     set_lane(s_.st.k[0], l, k0);
-    ++L.steps;
+    s_.steps[l] += 1;
+    ++L.rare_steps;
     ++L.kinks;
-    L.flips = 0;
+    s_.flips[l] = 0;
     s_.rejected_last[l] = 0;
     s_.h[l] = L.h_after;
     L.crossing = false;
+    s_.normal[l] = -1;
     prepare(l, queue);
   }
 
+  // One iteration: advance() steps every lane and prepares those of the common path for
+  // the next; only the lanes it marks need their own code here. (Before, every lane went
+  // through this loop's branches and prepare() at every iteration: 10 % of the batch's time
+  // at N = 2, perf; docs/performance.md.)
   void iterate(Queue& queue) {
-    for (int l = 0; l < W; ++l) s_.normal[l] = lane_[l].busy && !lane_[l].crossing ? -1 : 0;
     switch (isa_) {
       case BatchIsa::avx512:
         advance_avx512(s_);
@@ -326,28 +350,17 @@ class Lanes {
       default:
         advance_baseline(s_);
     }
-    const Mask& accepted = s_.accepted;
-    const Mask& plain = s_.plain;
-
+    const Mask attention = s_.attention;
     for (int l = 0; l < W; ++l) {
+      if (attention[l] == 0) continue;
       Lane& L = lane_[l];
-      if (!L.busy) continue;
       if (L.crossing) {
         end_crossing(l, queue);
-      } else if (!accepted[l]) {
-        ++L.rejected;
-        L.rhs += rk::kStepEvaluations;
-        if (s_.h[l] < 1e-14 * std::max(1.0, s_.t[l])) {
-          finish(l, queue, false, true,
-                 "dop853: step size underflow at t = " + std::to_string(s_.t[l]) + " s");
-        } else {
-          prepare(l, queue);
-        }
-      } else if (plain[l]) {
-        ++L.steps;
-        L.flips = 0;
-        L.rhs += rk::kStepEvaluations + 1;
-        prepare(l, queue);
+      } else if (s_.underflow[l] != 0) {
+        finish(l, queue, false, true,
+               "dop853: step size underflow at t = " + std::to_string(s_.t[l]) + " s");
+      } else if (!s_.accepted[l] || s_.plain[l]) {
+        ended(l, queue);  // the step cap is advance()'s
       } else {
         special(l, queue, s_.h_next[l], s_.finite[l] != 0, s_.error_out[l] != 0,
                 s_.deflection_out[l] != 0, s_.mismatch[l] != 0);
