@@ -338,9 +338,11 @@ struct Controller {
 };
 
 /// The interpolant of a step, after step() and k[12] = f(t + h, y_new): 3 evaluations.
+/// Its coefficients for the components [begin, end) only (the stages need them all): the
+/// batch oracle locates a crossing of δ on 2 of N = 2's 7, the same bits.
 template <std::size_t S, class F>
 void dense(F& f, double t, double h, const Vec<S>& y, const Vec<S>& y_new, Stages<S>& st,
-           Dense<S>& d) {
+           Dense<S>& d, std::size_t begin = 0, std::size_t end = S) {
   Vec<S>* k = st.k;
   Vec<S> z;
   for (std::size_t i = 0; i < S; ++i) {
@@ -360,7 +362,7 @@ void dense(F& f, double t, double h, const Vec<S>& y, const Vec<S>& y_new, Stage
   f(t + c16 * h, z, k[15]);
   d.t0 = t;
   d.h = h;
-  for (std::size_t i = 0; i < S; ++i) {
+  for (std::size_t i = begin; i < end; ++i) {
     const double diff = y_new[i] - y[i];
     const double bspl = h * k[0][i] - diff;
     d.r[0][i] = y[i];
