@@ -285,8 +285,8 @@ class Lanes {
     rk::Dense<S> dense;
     auto f = [&r](double tt, const V& z, V& dz) { r.rhs(tt, z, dz); };
     // Only q's coefficients when δ is the one function to locate (the usual crossing; the
-    // others read θ or every coordinate): 30 % of these steps' arithmetic outside the
-    // search itself.
+    // others read θ or every coordinate): the other 5 of N = 2's 7 components' were ~40 %
+    // of the interpolant's multiplications (BM_Batch/2: 2-5 % a run, docs/performance.md).
     const bool delta_only = !error_out && !deflection_out && !r.active_[kError] &&
                             !r.active_[kBelowUpper] && !r.active_[kAboveLower];
     rk::dense(f, t, h, y, y_new, st, dense, delta_only ? 1 : 0, delta_only ? n : S);

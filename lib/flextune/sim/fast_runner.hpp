@@ -246,7 +246,8 @@ class Runner {
       }
     };
     // Only the components a function reads: δ = φ·q reads q (1 … n−1), e reads θ, the
-    // saturation regimes u (every coordinate and rate).
+    // saturation regimes u (every coordinate and rate). Sampling the interpolant was most
+    // of the batch oracle's rare steps (perf: 22 % of BM_Batch/2/400; docs/performance.md).
     auto at = [&](double s, std::size_t begin, std::size_t end) -> const V& {
       dense.at(t + s * h, y_at, begin, end);
       return y_at;
