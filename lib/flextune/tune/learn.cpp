@@ -38,10 +38,17 @@ constexpr double kExplorationGap = 0.02;
 constexpr double kSmallestObjective = 1e-300;
 /// The single probe is skipped where the committee's mean is more than this many of its
 /// spreads above the best run (plus the tolerance): there even a committee whose spread is
-/// far too small would not expect the tolerance. Measured on seeds 11, 13 and 14: the probes
-/// that led to a better answer (the best then more than 1 % above J*) had at most 89; those
-/// of no use went up to 1 300 (learn.hpp).
+/// far too small would not expect the tolerance. Measured on seeds 11, 13 and 14 with the
+/// rest of the rule as it is: of the 72 first probes (median 73 spreads), the two that
+/// turned a task from above 1 % of J* to within it were at 36 and 51; a margin of 50 lost
+/// one of them, 70 kept both (6.8-7.5 runs a task), 100 keeps a factor 2 (7.1-7.6), 200
+/// 7.4-7.9 (learn.hpp; these with the whole tolerance for the trust-region step).
 constexpr double kProbeMargin = 100;
+/// A trust-region step is run when it is predicted to improve f by this fraction of the
+/// tolerance (and by more than the committee's error there): on the bowl of test_learn the
+/// committee predicted 9.5e-4 for a step worth 1.5e-3, and the loop stopped 0.15 % above
+/// J* with the whole tolerance; with half, the learn_loop figures moved by ±0.04 runs.
+constexpr double kStepFraction = 0.5;
 /// The penalty per unit of predicted relative violation in the trust-region step (the
 /// exact penalty of minimize(), MinimizeOptions::violation_penalty).
 constexpr double kViolationPenalty = 3.0;
@@ -114,7 +121,7 @@ class Loop {
           // A predicted decrease within the corrected committee's own error at the runs of
           // the region is no prediction (its members are fitted to ~1e-3 of log J, the
           // tolerance): steps that believed one failed in a row as the region shrank.
-          if (step.predicted < std::max(o_.improvement_tolerance, local_error())) {
+          if (step.predicted < std::max(kStepFraction * o_.improvement_tolerance, local_error())) {
             // The committee sees no better point near the best run. Before it is believed,
             // the point of the region where its members disagree most is run once (a probe,
             // which teaches them most about the region), unless they agree there or its
