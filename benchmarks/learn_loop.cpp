@@ -2,7 +2,7 @@
 // a dense reference, over random tasks, every oracle run counted.
 //   ./build/benchmarks/learn_loop [--tasks 24] [--seed 11] [--batch 1] [--members 8]
 //       [--hidden 8] [--anchor 1e-3] [--tolerance 1e-3] [--initial 0] [--cold]
-//       [--budget 30] [--spread-scale 7] [--probes 1] [--verbose] [--compare]
+//       [--budget 30] [--verbose] [--compare]
 // Tasks (θref, Mt, Kp, Kd) are drawn as benchmarks/tune_regret draws them; the reference is
 // tests/dense_optimum.hpp's (a 201-point sweep refined by golden section: ~230 runs).
 // Reported per task: the regret C/C* − 1 at the loop's answer, the runs it spent before it
@@ -95,10 +95,6 @@ int main(int argc, char** argv) {
       learn.initial_points = std::atoi(argv[++i]);
     } else if (a == "--budget" && v) {
       budget = std::atoi(argv[++i]);
-    } else if (a == "--spread-scale" && v) {
-      learn.spread_scale = std::atof(argv[++i]);
-    } else if (a == "--probes" && v) {
-      learn.probes = std::atoi(argv[++i]);
     } else if (a == "--cold") {
       learn.warm_start = false;
     } else if (a == "--only" && v) {
@@ -167,11 +163,11 @@ int main(int argc, char** argv) {
     within += g <= 0.01 ? 1 : 0;
     std::printf(
         "task %2d  %4.1f deg %.2f kg Kp %3.0f Kd %3.0f  Kvc* %7.0f  got %7.0f  regret %+7.3f %%  "
-        "runs %2ld  (within 1 %% after %2d)  %s, %d global + %d local (%d probes)\n",
+        "runs %2ld  (within 1 %% after %2d)  %s, %d global + %d local\n",
         k, theta_deg, base.task.payload_mass_kg, base.task.gains.kp_V_per_rad,
         base.task.gains.kd_V_s_per_rad, kvc_star, r.best.x.empty() ? NAN : r.best.x[0], 100 * g,
         counted.evaluations(), first, std::string(tune::learn_stop_name(r.stop)).c_str(),
-        r.global_steps, r.local_steps, r.probes);
+        r.global_steps, r.local_steps);
     for (Other& o : others) {
       tune::TuneRequest request = base;
       request.strategy = o.strategy;

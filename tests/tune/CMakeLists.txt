@@ -139,11 +139,10 @@ target_compile_definitions(test_schedule_build PRIVATE
 flextune_add_test(test_learn unit test_learn.cpp)
 target_include_directories(test_learn PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 # The learn strategy from the command line: the default task, its loop's report (3 initial
-# runs; measured: 8 loop runs — 3, 4 by expected improvement, 1 probe — stopped converged
-# at Kvc 209 250; 12 with the stopping rule before, whose 4 local runs were probes and a
-# trust-region step that failed, learn.hpp), and misuse refused.
+# runs; measured: 12 loop runs, stopped converged at Kvc 215 325; 11 at Kvc 222 597 from the
+# initial design <random> drew), and misuse refused.
 flextune_add_cli_test(cli_tune_learn integration
-  "\"learn\":\\{\"global_steps\":[0-9]+,\"initial_points\":3,.*\"stop\":\"converged\".*\"stages\":\\[\\{\"evaluations\":8,\"evaluator\":\"oracle\",\"optimizer\":null,\"stage\":\"learning-loop\",\"termination\":\"converged\"\\}\\].*\"strategy\":\"learn\""
+  "\"learn\":\\{\"global_steps\":[0-9]+,\"initial_points\":3,.*\"stop\":\"converged\".*\"stages\":\\[\\{\"evaluations\":12,\"evaluator\":\"oracle\",\"optimizer\":null,\"stage\":\"learning-loop\",\"termination\":\"converged\"\\}\\].*\"strategy\":\"learn\""
   tune --strategy learn --json)
 flextune_add_cli_failure_test(cli_tune_learn_batch_elsewhere unit
   "--learn-batch applies to --strategy learn only" tune --strategy oracle --learn-batch 2)

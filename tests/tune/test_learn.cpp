@@ -1,7 +1,6 @@
 // The learning loop (tune/learn.hpp) and its committee (surrogate/anchored_committee.hpp):
 // analytic objectives with known minima, the stability cliff, a requirement, the
-// budget, no point run twice, the same answer from the same seed, the arm through tune(),
-// the stopping rule on two arm tasks.
+// budget, no point run twice, the same answer from the same seed, the arm through tune().
 #include <flextune/data/design.hpp>
 #include <flextune/surrogate/anchored_committee.hpp>
 #include <flextune/tune/learn.hpp>
@@ -323,62 +322,6 @@ void tunes_the_arm() {
   CHECK_THROWS_WITH(tune::tune(bad), "learn_batch = 65");
 }
 
-// The stopping rule (learn.hpp) on two tasks of benchmarks/learn_loop's choosing seeds, with
-// the values and loop seed (seed · 1000 + task) drawn there. Seed 13's task 21 has two dips:
-// with the bare spread in the expected improvement (spread_scale 1) the loop stopped
-// converged 1.85 % above C*; with the scale it finds the deeper one, in 10 runs, where the
-// probe at every claim took 14 (3 probes) and trusting every step down to the tolerance
-// also 14. Seed 14's task 2: without its one probe (probes 0) the loop stopped after 5
-// runs, 2.35 % above C*; with it, within 1 % in 7. Seed 11's task 11: the point of widest
-// spread has its mean more than 100 spreads above the best, so no probe: 5 runs, where the
-// probe took 7.
-void stops_when_it_knows() {
-  struct Case {
-    double theta_deg, payload_kg, kp, kd;
-    unsigned long long seed;
-    long max_runs;
-    int probes;
-  };
-  const Case cases[] = {
-      {22.336981298221762, 0.4218191875925531, 758.90335698209753, 202.45980706825651, 13021, 10,
-       1},
-      {16.031346996809404, 0.36990839069737191, 670.43800248816228, 281.99949585136528, 14002, 7,
-       1},
-      {17.480596896216841, 0.33307856294692872, 337.50508449784303, 207.81656223175449, 11011, 5,
-       0},
-  };
-  for (const Case& c : cases) {
-    tune::TuneRequest r;
-    r.task.theta_ref_rad = c.theta_deg * M_PI / 180;
-    r.task.payload_mass_kg = c.payload_kg;
-    r.task.gains.kp_V_per_rad = c.kp;
-    r.task.gains.kd_V_s_per_rad = c.kd;
-    const tune::OracleObjective oracle(r.arm, r.task, {"kvc"}, r.law, r.simulation_options());
-    double kvc_star = 0;
-    const double c_star = flextune_test::dense_kvc_optimum(oracle, &kvc_star);
-    tune::LearnOptions o;
-    o.lower = r.lower;
-    o.upper = r.upper;
-    o.log_offset = {r.kvc_log_offset};
-    o.seed = c.seed;
-    const tune::OracleObjective counted(r.arm, r.task, {"kvc"}, r.law, r.simulation_options());
-    const tune::LearnResult got = tune::learn_minimize(counted, o);
-    CHECK(got.best.feasible);
-    CHECK(got.best.objective <= 1.01 * c_star);
-    CHECK(got.stop == tune::LearnStop::converged);
-    CHECK(got.probes == c.probes);
-    CHECK(counted.evaluations() <= c.max_runs);
-    CHECK(got.best.evaluations == counted.evaluations());
-  }
-  tune::LearnOptions bad = unit_box();
-  bad.spread_scale = 0.5;
-  const Bowl bowl(0.3, 2.0, false);
-  CHECK_THROWS_WITH(tune::learn_minimize(bowl, bad), "spread_scale = 0.5: must be in [1, 100]");
-  bad = unit_box();
-  bad.probes = -1;
-  CHECK_THROWS_WITH(tune::learn_minimize(bowl, bad), "probes = -1: must be >= 0");
-}
-
 // Resume: a loop cut short (here by its budget, as a kill would cut it: every run it made
 // is in the archive) and then run whole repeats none of those runs, and answers exactly as
 // a whole run without an archive. The loop's path depends only on the runs' results and
@@ -432,7 +375,6 @@ int main() {
   batches();
   never_asks_twice();
   tunes_the_arm();
-  stops_when_it_knows();
   resumes_from_the_archive();
   return flextune_test::report();
 }

@@ -36,19 +36,6 @@ constexpr double kSamePoint = 1e-9;
 constexpr double kExplorationGap = 0.02;
 /// J = 0 is as good as it gets; its log is capped (as minimize() does).
 constexpr double kSmallestObjective = 1e-300;
-/// The single probe is skipped where the committee's mean is more than this many of its
-/// spreads above the best run (plus the tolerance): there even a committee whose spread is
-/// far too small would not expect the tolerance. Measured on seeds 11, 13 and 14 with the
-/// rest of the rule as it is: of the 72 first probes (median 73 spreads), the two that
-/// turned a task from above 1 % of J* to within it were at 36 and 51; a margin of 50 lost
-/// one of them, 70 kept both (6.8-7.5 runs a task), 100 keeps a factor 2 (7.1-7.6), 200
-/// 7.4-7.9 (learn.hpp; these with the whole tolerance for the trust-region step).
-constexpr double kProbeMargin = 100;
-/// A trust-region step is run when it is predicted to improve f by this fraction of the
-/// tolerance (and by more than the committee's error there): on the bowl of test_learn the
-/// committee predicted 9.5e-4 for a step worth 1.5e-3, and the loop stopped 0.15 % above
-/// J* with the whole tolerance; with half, the learn_loop figures moved by ±0.04 runs.
-constexpr double kStepFraction = 0.5;
 /// The penalty per unit of predicted relative violation in the trust-region step (the
 /// exact penalty of minimize(), MinimizeOptions::violation_penalty).
 constexpr double kViolationPenalty = 3.0;
@@ -118,25 +105,16 @@ class Loop {
           ++result.global_steps;
         } else {
           const Step step = trust_region_step();
-          // A predicted decrease within the corrected committee's own error at the runs of
-          // the region is no prediction (its members are fitted to ~1e-3 of log J, the
-          // tolerance): steps that believed one failed in a row as the region shrank.
-          if (step.predicted < std::max(kStepFraction * o_.improvement_tolerance, local_error())) {
-            // The committee sees no better point near the best run. Before it is believed,
-            // the point of the region where its members disagree most is run once (a probe,
-            // which teaches them most about the region), unless they agree there or its
-            // mean is so far above the best that no plausible spread reaches the best.
+          if (step.predicted < o_.improvement_tolerance) {
+            // The committee sees no better point near the best run: it is believed if its
+            // members agree across the whole region, else the point where they disagree
+            // most is run (a probe, which teaches them most about the region).
             const Probe probe = widest_spread();
-            const double margin =
-                (predict(model_, probe.s.data()).mean - best_f() + o_.improvement_tolerance) /
-                std::max(probe.spread, kMinSpread);
-            if (result.probes >= o_.probes || probe.spread < o_.improvement_tolerance ||
-                margin > kProbeMargin || known(probe.s)) {
+            if (probe.spread < o_.improvement_tolerance || known(probe.s)) {
               result.stop = LearnStop::converged;
               break;
             }
             batch.push_back(probe.s);
-            ++result.probes;
             ++result.local_steps;
           } else if (known(step.s)) {
             // The model's best in the region is a run already made: only a smaller region
@@ -340,10 +318,8 @@ class Loop {
     // The global step explores: next to a run, refining is the trust region's work (the
     // committee's wiggles between close runs would otherwise draw steps of no value).
     if (near_a_run(s)) return 0;
-    // The spread scaled: the members' spread underestimates the committee's error far from
-    // the runs (learn.hpp: without the scale the loop stopped converged 1-30 % above J*).
     const auto y = predict(model, s);
-    const double sd = std::max(o_.spread_scale * y.std, kMinSpread);
+    const double sd = std::max(y.std, kMinSpread);
     const double gap = best_f_for_ei_ - y.mean;
     const double z = gap / sd;
     return p * (gap * normal_cdf(z) + sd * normal_pdf(z));
@@ -474,22 +450,6 @@ class Loop {
     }
     step.valid = true;
     return step;
-  }
-
-  // The largest error of the committee, corrected to match the best run, at the settled
-  // runs inside the trust region (log J).
-  double local_error() const {
-    const Run& c = runs_[static_cast<std::size_t>(best_index())];
-    const double shift = c.f - predict(model_, c.s.data()).mean;
-    double error = 0;
-    for (const Run& r : runs_) {
-      if (!r.settled) continue;
-      bool inside = true;
-      for (std::size_t i = 0; i < n_; ++i) inside = inside && std::fabs(r.s[i] - c.s[i]) <= radius_;
-      if (inside)
-        error = std::max(error, std::fabs(predict(model_, r.s.data()).mean + shift - r.f));
-    }
-    return error;
   }
 
   struct Probe {
@@ -650,13 +610,6 @@ void LearnOptions::validate(std::size_t dimension) const {
     throw std::invalid_argument("trust region: need 0 < min_radius <= initial_radius <= 0.5, got " +
                                 util::number_text(min_radius) + " and " +
                                 util::number_text(initial_radius));
-  }
-  if (!(spread_scale >= 1 && spread_scale <= 100)) {
-    throw std::invalid_argument("spread_scale = " + util::number_text(spread_scale) +
-                                ": must be in [1, 100]");
-  }
-  if (probes < 0) {
-    throw std::invalid_argument("probes = " + std::to_string(probes) + ": must be >= 0");
   }
   if (patience < 1) {
     throw std::invalid_argument("patience = " + std::to_string(patience) + ": must be >= 1");
