@@ -39,6 +39,12 @@
 // count: at a stability cliff most do not settle), or when the budget is
 // spent. Every decision depends only on the runs' results and the seed, so a rerun that
 // is served the same results (the evaluation archive) takes the same path.
+//
+// Kept after measuring a rule that stops sooner (docs/tuning.md, "Stopping sooner"): EI on
+// the spread × 7, at most one probe, trust-region steps only beyond the committee's error
+// at the region's runs. Chosen on learn_loop seeds 11, 13, 14 it spent ~2.2 runs a task
+// fewer there (7.0-7.6 against 9.4-10.0) with 24/24 on each, but on fresh seeds 25 and 26
+// 24/24 and 23/24 (this rule: 24/24 on both), and 22/24 on seed 24: not adopted.
 #pragma once
 
 #include <flextune/surrogate/anchored_committee.hpp>
