@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -90,22 +91,29 @@ void periodic_checkpoint_fails(const fs::path& dir) {
   std::size_t rows_saved = 0;
   bool armed = false;
   // Once a checkpoint is on disk, limit files to its size: the next, larger, one fails.
-  const auto progress = [&](const Progress&) {
-    if (!armed && fs::exists(o.out)) {
+  // Armed from the evaluator (the one thread, threads = 1), which holds its second chunk
+  // until the first chunk's checkpoint exists: so a checkpoint fails while chunks remain,
+  // however the threads are scheduled (armed from the progress callback, a loaded machine
+  // could finish every chunk before the first checkpoint, and nothing failed).
+  int chunks = 0;
+  o.evaluator = [&](const GenerateOptions& options, const std::vector<std::vector<double>>& x) {
+    if (chunks++ > 0 && !armed) {
+      while (!fs::exists(o.out)) std::this_thread::sleep_for(std::chrono::milliseconds(1));
       rows_saved = rows_in(o.out);
       limit.set(static_cast<rlim_t>(fs::file_size(o.out)));
       armed = true;
     }
-    return true;
+    return evaluate_chunk(options, x);
   };
   std::string message;
   bool runtime_error = false;
   try {
-    (void)generate(o, progress);
+    (void)generate(o);
   } catch (const std::runtime_error& e) {
     runtime_error = true;
     message = e.what();
   }
+  o.evaluator = {};
   limit.lift();
   CHECK(armed);
   CHECK(runtime_error);

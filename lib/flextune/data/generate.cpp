@@ -239,9 +239,6 @@ Dataset generate(const GenerateOptions& o, const ProgressCallback& progress,
   return evaluate_points(o, design_points(o), generation_provenance(o), false, progress, summary);
 }
 
-// The chunk's runs go to the batch oracle together (sim/batch_oracle.hpp: several runs per
-// core, each lane bit for bit the single run, so the rows do not depend on who computed
-// them nor with what others); with the metrics recorded it runs them one by one.
 sim::SimulationOptions pattern_options(const GenerateOptions& o, const std::vector<double>& x) {
   sim::SimulationOptions so;
   so.theta_ref_rad = x[0] * kPi / 180.0;
@@ -281,6 +278,9 @@ PatternResult pattern_result(const GenerateOptions& o, const sim::SimulationResu
   return row;
 }
 
+// The chunk's runs go to the batch oracle together (sim/batch_oracle.hpp: several runs per
+// core, each lane bit for bit the single run, so the rows do not depend on who computed
+// them nor with what others); with the metrics recorded it runs them one by one.
 std::vector<PatternResult> evaluate_chunk(const GenerateOptions& o,
                                           const std::vector<std::vector<double>>& points) {
   std::vector<plant::ArmModel> models;

@@ -201,7 +201,7 @@ std::string recipe_difference(const std::string& rank0_text, const std::string& 
 void MpiFarm::serve(data::ChunkQueue& queue, const data::GenerateOptions& options) {
   using clock = std::chrono::steady_clock;
   // With every chunk: the workers evaluate with their own options (parsed from the same
-  // command line, but plant and domain files are read on each node), so each checks them.
+  // command line, but a plant file is read on each node), so each checks them.
   const std::string recipe = data::evaluation_provenance(options).dump();
   const auto serve_start = clock::now();
   const double cpu_start = thread_cpu_s();
