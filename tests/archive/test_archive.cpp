@@ -208,6 +208,27 @@ void test_torn_tail_and_corrupt_record() {
   remove_archive(p);
 }
 
+// An existing empty file is an archive with no records, read-only as a writer sees it
+// (a writer writes the header into it): listed, not refused, and left as it is.
+void test_empty_file() {
+  const fs::path p = fresh("empty");
+  write_all(p, "");
+  {
+    archive::ArchiveOptions o = at(p);
+    o.read_only = true;
+    const archive::Archive a(o);
+    CHECK(a.exists());
+    CHECK(a.size() == 0);
+    CHECK(fs::file_size(p) == 0);
+  }
+  {
+    archive::Archive a(at(p));
+    a.add(key(1), result(1));
+    CHECK(a.find(key(1)).has_value());
+  }
+  remove_archive(p);
+}
+
 void test_cap_drops_the_oldest() {
   const fs::path p = fresh("cap");
   const std::uint64_t cap = archive::kMinMaxBytes;
@@ -357,6 +378,7 @@ int main() {
   test_key_is_exact();
   test_lookup_and_partial_key();
   test_torn_tail_and_corrupt_record();
+  test_empty_file();
   test_cap_drops_the_oldest();
   test_clear_and_refusals();
   test_threads();

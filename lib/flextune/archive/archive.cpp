@@ -238,6 +238,13 @@ Archive::Archive(ArchiveOptions options) : options_(std::move(options)) {
   // A file that is there is checked before anything is written beside it (the lock file):
   // one that is not an archive is refused and left alone, with nothing next to it.
   const bool empty = present && std::filesystem::file_size(options_.path, ec) == 0;
+  // An empty file is an archive with no records, as a writer adopts it (it writes the
+  // header there): listed so too, not refused (it was "not a flextune archive" to `list`
+  // and an archive to `clear` and `tune`).
+  if (options_.read_only && empty) {
+    empty_file_ = true;
+    return;
+  }
   if (!options_.read_only && (!present || empty)) {
     // The default's folder is ours to make; a path the user gave must have its folder.
     if (options_.path == default_archive_path()) {
@@ -469,7 +476,7 @@ void Archive::clear() {
 }
 
 bool Archive::exists() const {
-  return fd_ >= 0;
+  return fd_ >= 0 || empty_file_;
 }
 
 long Archive::size() const {
