@@ -131,40 +131,43 @@ nlohmann::json actuator_limit_provenance(double max_abs_command_V) {
 // can be checked against the integrator it is used with. check_resumable compares it:
 // the default oracle changed (ARKODE to dop853), and a data set begun with one must not
 // be finished with the other; a sidecar that records none was begun with ARKODE.
+namespace {
+
+// What decides a row's values besides its point: shared by the sidecar's recipe and the
+// farm's check of its workers, so that the two cannot drift apart.
+nlohmann::json evaluation_fields(const GenerateOptions& o) {
+  return {{"flextune_version", kFlextuneVersion},
+          {"plant", plant_provenance(o.plant)},
+          {"law", o.law},
+          {"t_final_s", o.t_final_s},
+          {"metrics",
+           o.record_metrics ? nlohmann::json(recorded_metric_names()) : nlohmann::json::array()},
+          {"u_max_V", actuator_limit_provenance(o.max_abs_command_V)},
+          {"integrator", integrator_provenance(generator_integrator())}};
+}
+
+}  // namespace
+
 nlohmann::json generation_provenance(const GenerateOptions& o) {
-  nlohmann::json p = {{"format_version", kDatasetFormatVersion},
-                      {"generator", "flextune dataset"},
-                      {"flextune_version", kFlextuneVersion},
-                      {"design", design_name(o.design)},
-                      {"seed", o.seed},
-                      {"n", o.n},
-                      {"input_names", o.domain.names()},
-                      {"domain", o.domain.to_json()},
-                      {"plant", plant_provenance(o.plant)},
-                      {"law", o.law},
-                      {"t_final_s", o.t_final_s},
-                      {"metrics", o.record_metrics ? nlohmann::json(recorded_metric_names())
-                                                   : nlohmann::json::array()},
-                      {"u_max_V", actuator_limit_provenance(o.max_abs_command_V)},
-                      {"integrator", integrator_provenance(generator_integrator())},
-                      {"criterion", kCriterionDescription}};
+  nlohmann::json p = evaluation_fields(o);
+  p.update({{"format_version", kDatasetFormatVersion},
+            {"generator", "flextune dataset"},
+            {"design", design_name(o.design)},
+            {"seed", o.seed},
+            {"n", o.n},
+            {"input_names", o.domain.names()},
+            {"domain", o.domain.to_json()},
+            {"criterion", kCriterionDescription}});
   if (!o.shard.whole()) p["shard"] = shard_provenance(o.shard, o.n);
   return p;
 }
 
 nlohmann::json evaluation_provenance(const GenerateOptions& o) {
-  return {
-      {"flextune_version", kFlextuneVersion},
-      {"plant", plant_provenance(o.plant)},
-      {"law", o.law},
-      {"t_final_s", o.t_final_s},
-      {"metrics",
-       o.record_metrics ? nlohmann::json(recorded_metric_names()) : nlohmann::json::array()},
-      {"u_max_V", actuator_limit_provenance(o.max_abs_command_V)},
-      {"integrator", integrator_provenance(generator_integrator())},
-      {"eval_time_limit_s",
-       std::isfinite(o.eval_time_limit_s) ? nlohmann::json(o.eval_time_limit_s) : nlohmann::json()},
-      {"retries", o.retries}};
+  nlohmann::json p = evaluation_fields(o);
+  p["eval_time_limit_s"] =
+      std::isfinite(o.eval_time_limit_s) ? nlohmann::json(o.eval_time_limit_s) : nlohmann::json();
+  p["retries"] = o.retries;
+  return p;
 }
 
 std::filesystem::path lock_path(const std::filesystem::path& out) {
