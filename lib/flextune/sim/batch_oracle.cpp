@@ -287,9 +287,8 @@ class Lanes {
     // Only q's coefficients when δ is the one function to locate (the usual crossing; the
     // others read θ or every coordinate): the other 5 of N = 2's 7 components' were ~40 %
     // of the interpolant's multiplications (BM_Batch/2: 2-5 % a run, docs/performance.md).
-    const bool delta_only = !error_out && !deflection_out && !r.active_[kError] &&
-                            !r.active_[kBelowUpper] && !r.active_[kAboveLower];
-    rk::dense(f, t, h, y, y_new, st, dense, delta_only ? 1 : 0, delta_only ? n : S);
+    const auto [first, end] = r.located_components(error_out, deflection_out);
+    rk::dense(f, t, h, y, y_new, st, dense, first, end);
     double earliest = 2.0;
     const int event = r.locate_event(t, h, dense, error_out, deflection_out, earliest);
     if (event < 0) {

@@ -19,6 +19,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace flextune::sim::fast::detail {
@@ -196,6 +197,17 @@ class Runner {
   void rhs(double t, const V& y, V& y_dot) {
     ++rhs_count_;
     arm_rhs<dof, Q>(p_, sign_, active_[kDelta], active_[kBelowUpper], t, y, y_dot, stage_mismatch_);
+  }
+
+  /// The components [first, second) of y that locate_event() reads with these outputs: q
+  /// alone when δ is the one function to locate (the usual crossing), else all of them; so
+  /// a caller may build the interpolant for those only (the batch oracle does).
+  std::pair<std::size_t, std::size_t> located_components(bool error_out,
+                                                         bool deflection_out) const {
+    const bool delta_only = !error_out && !deflection_out && !active_[kError] &&
+                            !active_[kBelowUpper] && !active_[kAboveLower];
+    return delta_only ? std::pair<std::size_t, std::size_t>{1, n}
+                      : std::pair<std::size_t, std::size_t>{0, S};
   }
 
   /// The earliest event of a step [t, t + h] whose end showed one, on its interpolant:
