@@ -66,7 +66,7 @@ if(FLEXTUNE_WITH_MPI)
             -DWORKDIR=${work}/mpi_oracle_runs -DSTUDIES=${PROJECT_SOURCE_DIR}/tests/cli/data/studies
             -P ${CMAKE_CURRENT_SOURCE_DIR}/mpi_oracle_runs.cmake)
   # A worker whose options differ from rank 0's stops the run, named (no CLI: an MPMD
-  # launch is refused before; this is a plant or domain file that differs between nodes).
+  # launch is refused before; this is a plant file that differs between nodes).
   add_executable(test_mpi_recipe_check test_mpi_recipe_check.cpp)
   target_compile_options(test_mpi_recipe_check PRIVATE -Wall -Wextra)
   target_include_directories(test_mpi_recipe_check PRIVATE ${PROJECT_SOURCE_DIR}/tests)

@@ -1,5 +1,5 @@
 // Under mpirun -np 3: a data set's workers evaluate with their own options (each rank
-// parses the command line and reads the plant and domain files on its node), so the MPI
+// parses the command line and reads the plant file on its node), so the MPI
 // farm checks every worker's evaluation provenance against rank 0's
 // (data::evaluation_provenance). Here rank 2 has another law and rank 1 rank 0's: the run
 // on rank 0 must stop with rank 2 and the differing key named, not write rows of two
