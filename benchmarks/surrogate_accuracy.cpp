@@ -16,6 +16,7 @@
 // the simulator runs.
 #include <flextune/data/generate.hpp>
 #include <flextune/surrogate/adaptive_design.hpp>
+#include <flextune/surrogate/distill.hpp>
 #include <flextune/surrogate/train.hpp>
 #include <flextune/util/number_text.hpp>
 
@@ -208,7 +209,9 @@ void usage() {
       "  [--hidden 8,8,8] [--committee 10] [--restarts 2] [--trainer scg|lm] [--patience 600]\n"
       "  [--max-iterations 3000] [--weight-decay 0] [--log-inputs kvc:2e4,theta_ref_deg:0|none]\n"
       "  [--output-margin 0] [--validation-fraction 0.2] [--seed-offset 0] [--scaling-law]\n"
-      "  [--disagreement W (adaptive designs: AdaptiveDesignOptions::disagreement_weight)]\n");
+      "  [--disagreement W (adaptive designs: AdaptiveDesignOptions::disagreement_weight)]\n"
+      "  [--distill N (the network asked for fitted to N patterns labelled by a default\n"
+      "   committee trained first: surrogate/distill.hpp)]\n");
 }
 
 }  // namespace
@@ -223,6 +226,7 @@ int main(int argc, char** argv) try {
   o.threads = 1;  // the measurements share the machine; results do not depend on it
   unsigned seed_offset = 0;
   bool law = false;
+  std::size_t distill_patterns = 0;
   double disagreement = surrogate::AdaptiveDesignOptions{}.disagreement_weight;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -270,6 +274,8 @@ int main(int argc, char** argv) try {
       law = true;
     else if (a == "--disagreement")
       disagreement = number(value());
+    else if (a == "--distill")
+      distill_patterns = std::stoul(value());
     else if (a == "--seed-offset")
       seed_offset = static_cast<unsigned>(std::stoul(value()));
     else {
@@ -302,12 +308,16 @@ int main(int argc, char** argv) try {
   std::printf(
       "network 5-%s-1 x %d committee, %d restarts, %s, patience %d, max_iterations %d, "
       "weight decay %g, log inputs %s, output margin %g, validation fraction %g (single network), "
-      "seed offset %u, threads %u%s\n",
+      "seed offset %u, threads %u%s%s\n",
       hidden.c_str(), o.committee, o.restarts,
       std::string(surrogate::trainer_name(o.trainer)).c_str(), o.patience, o.max_iterations,
       o.weight_decay, logs.empty() ? "none" : logs.c_str(), o.output_bound_margin,
       o.validation_fraction, seed_offset, o.threads,
-      law ? "; fitted on the mpid scaling law (--scaling-law)" : "");
+      law ? "; fitted on the mpid scaling law (--scaling-law)" : "",
+      distill_patterns > 0 ? ("; distilled from a default committee on " +
+                              std::to_string(distill_patterns) + " synthetic patterns")
+                                 .c_str()
+                           : "");
 
   std::vector<data::Dataset> sets;
   if (cv == 0) {
@@ -344,7 +354,11 @@ int main(int argc, char** argv) try {
       std::fflush(stdout);
       continue;
     }
-    const surrogate::TrainSummary s = surrogate::train(law ? scaled_by_law(d) : d, o);
+    surrogate::DistillOptions distill;
+    if (distill_patterns > 0) distill.patterns = distill_patterns;
+    const surrogate::TrainSummary s =
+        distill_patterns > 0 ? surrogate::distill(law ? scaled_by_law(d) : d, o, distill)
+                             : surrogate::train(law ? scaled_by_law(d) : d, o);
     train_time += s.wall_time_s;
     std::printf(" %-10.2f", s.wall_time_s);
     for (std::size_t k = 0; k < sets.size(); ++k) {

@@ -5,6 +5,7 @@
 #include <flextune/data/dataset.hpp>
 #include <flextune/io/atomic_file.hpp>
 #include <flextune/io/plot.hpp>
+#include <flextune/surrogate/distill.hpp>
 #include <flextune/surrogate/train.hpp>
 
 #include <chrono>
@@ -27,6 +28,7 @@ struct TrainCliOptions {
   std::string trainer = "scg";
   std::string outputs;  ///< "" (the criterion alone), "all", or names
   surrogate::TrainOptions train;
+  std::size_t distill = 0;  ///< synthetic patterns; 0: the network is fitted to the data alone
   bool json = false;
 };
 
@@ -126,6 +128,15 @@ void run_train(TrainCliOptions& opt) {
   opt.train.log_offsets = parse_log_inputs(opt.log_inputs);
   opt.train.trainer = surrogate::parse_trainer(opt.trainer);
   opt.train.validate();
+  surrogate::DistillOptions distill;
+  if (opt.distill > 0) {
+    distill.patterns = opt.distill;
+    distill.validate();
+    if (!opt.outputs.empty()) {
+      throw std::invalid_argument(
+          "--distill fits the criterion alone; drop --outputs or --distill");
+    }
+  }
   // A data set's sidecar belongs to it: overwriting it breaks a later resume.
   const auto sidecar = [](const std::string& csv) {
     return csv.empty() ? std::string() : data::sidecar_path(csv).string();
@@ -170,7 +181,8 @@ void run_train(TrainCliOptions& opt) {
       std::fflush(stderr);
     };
   }
-  surrogate::TrainSummary report = surrogate::train(d, options);
+  surrogate::TrainSummary report =
+      opt.distill > 0 ? surrogate::distill(d, options, distill) : surrogate::train(d, options);
   if (tty) std::fprintf(stderr, "\n");
   nlohmann::json result = report.to_json();
   std::vector<surrogate::FitMetrics> extra_fits;  // per output on --test-data
@@ -197,8 +209,14 @@ void run_train(TrainCliOptions& opt) {
   }
   std::cout << "trained " << opt.trainer << " network "
             << report.model.info()["trainer"]["layers"].dump() << " on " << opt.data_file
-            << ", wrote " << opt.out << "\n"
-            << report.brief_report();
+            << ", wrote " << opt.out << "\n";
+  if (opt.distill > 0) {
+    const auto& teacher = report.model.info()["distillation"]["teacher"];
+    std::cout << "  distilled: fitted to the data and to " << opt.distill
+              << " patterns labelled by a committee of " << teacher["committee"].dump() << " x "
+              << teacher["layers"].dump() << " (its classifier kept)\n";
+  }
+  std::cout << report.brief_report();
   if (!opt.test_data.empty()) {
     const auto& t = result["test_data"];
     std::printf(
@@ -285,6 +303,12 @@ void add_train_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--threads", t.threads, "threads for the restarts (0: all cores)")
       ->check(unsigned_in(kMaxThreads))
+      ->capture_default_str();
+  cmd->add_option("--distill", opt->distill,
+                  "fit the network asked for (--hidden, --committee) to the data and to this "
+                  "many more patterns labelled by a committee of the default network trained "
+                  "first on the same data (0: no distillation; docs/surrogate.md)")
+      ->check(unsigned_in(200'000))
       ->capture_default_str();
   cmd->add_option("--test-data", opt->test_data,
                   "an independent data set to report the metrics on as well");

@@ -6,6 +6,7 @@ target_compile_definitions(test_model_io PRIVATE FLEXTUNE_SOURCE_DIR="${PROJECT_
 # Several outputs: their fits, censoring of +inf values, gradients, files, 12 inputs.
 flextune_add_test(test_model_outputs unit test_model_outputs.cpp)
 flextune_add_test(test_train_smooth unit test_train_smooth.cpp)
+flextune_add_test(test_distill unit test_distill.cpp)
 
 # ---- The dataset / train / predict commands, end to end and on bad input. Test files are
 # in data/ (small.csv: 60 LHS patterns, seed 11; model.json: a 5-5-7-1 network trained on
@@ -23,6 +24,18 @@ flextune_add_cli_test(cli_train_lm_json integration "\"test\":{\"nmse\":[-0-9.e]
 flextune_add_cli_test(cli_train_plot integration "wrote cli_model_plot.json"
   train --data ${D}/small.csv --out cli_model_plot.json --hidden 5,7 --restarts 1
         --plot cli_fit.png)
+# A single 5-5-7-1 distilled from a small committee (surrogate/distill.hpp).
+flextune_add_cli_test(cli_train_distill integration
+  "distilled: fitted to the data and to 300 patterns labelled by a committee of 10 x \\[5,8,8,8,1\\].*test: [0-9]+ stable patterns, log C: NMSE"
+  train --data ${D}/small.csv --out cli_model_distill.json --hidden 5,7 --committee 1 --restarts 1
+        --distill 300 --threads 2)
+flextune_add_cli_failure_test(cli_train_distill_outputs unit
+  "--distill fits the criterion alone; drop --outputs or --distill"
+  train --data ${D}/small.csv --out cli_model_distill_outputs.json --distill 300
+        --outputs settling_time_s)
+flextune_add_cli_failure_test(cli_train_distill_too_many unit
+  "--distill: .*200000"
+  train --data ${D}/small.csv --out cli_model_distill_big.json --distill 300000)
 flextune_add_cli_test(cli_predict integration
   "case,theta_ref_deg,payload_kg,kp,kd,kvc,criterion_predicted,stable_predicted,stable_probability\nA,24,"
   predict --model cli_model.json --input ${D}/cases.csv)

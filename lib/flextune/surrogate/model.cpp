@@ -488,6 +488,13 @@ Model Model::from_json(const nlohmann::json& j, const std::string& source) {
   if (j.contains("flextune_version")) info["flextune_version"] = j["flextune_version"];
   // The default surrogate's recipe: compared with the wanted one when read from the cache.
   if (j.contains("recipe")) info["recipe"] = j["recipe"];
+  // A distilled network's teacher and synthetic design (surrogate/distill.hpp).
+  if (j.contains("distillation")) {
+    if (!j["distillation"].is_object()) {
+      throw std::invalid_argument(source + ": 'distillation' must be a JSON object");
+    }
+    info["distillation"] = j["distillation"];
+  }
   try {
     Model model(std::move(inputs), std::move(outputs), std::move(classifier), constant,
                 std::move(info));

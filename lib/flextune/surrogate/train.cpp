@@ -621,7 +621,8 @@ TrainSummary train(const data::Dataset& all, const TrainOptions& o) {
   for (auto r : cls_rows) n_unstable += d.stable[r] ? 0 : 1;
   const int per_output = K * o.restarts;
   const int regressor_fits = static_cast<int>(n_out) * per_output;
-  const int total_fits = regressor_fits + (n_unstable > 0 ? o.classifier_restarts : 0);
+  const bool classifier_fitted = o.fit_classifier && n_unstable > 0;
+  const int total_fits = regressor_fits + (classifier_fitted ? o.classifier_restarts : 0);
   int fits_done = 0;
   std::mutex progress_mutex;
   const auto fitted = [&] {
@@ -675,7 +676,9 @@ TrainSummary train(const data::Dataset& all, const TrainOptions& o) {
   cls_sizes.insert(cls_sizes.end(), o.classifier_hidden.begin(), o.classifier_hidden.end());
   cls_sizes.push_back(1);
   nlohmann::json cls_info;
-  if (n_unstable == 0) {
+  if (!o.fit_classifier) {
+    cls_info = {{"kind", "constant"}, {"why", "not fitted (TrainOptions::fit_classifier)"}};
+  } else if (n_unstable == 0) {
     cls_info = {{"kind", "constant"}, {"why", "no unstable pattern among the training data"}};
   } else {
     const Eigen::MatrixXd Uc = scaled(cls_rows);

@@ -155,6 +155,9 @@ struct TrainOptions {
   int classifier_restarts = 4;
   double classifier_weight_decay = 0.03;
   int classifier_max_iterations = 1000;  ///< also capped by max_iterations
+  /// false: no classifier is fitted (the model calls every input stable), for a caller that
+  /// supplies its own, as distill() does with its teacher's.
+  bool fit_classifier = true;
   /// Data sets with more patterns are refused (≥ 1): every iteration of every fit passes
   /// over all of them. 200 000 is 900 times the default design (flextune dataset
   /// writes up to 1e7).
