@@ -21,8 +21,12 @@ namespace flextune::surrogate {
 struct DistillOptions {
   /// Synthetic inputs: a Latin hypercube of this many points in the data set's domain
   /// (uniform in physical units, as the fresh sets it is scored on), labelled by the
-  /// teacher; 1 .. 200 000. The default was chosen by measurement (docs/surrogate.md,
-  /// "A single network distilled from the committee").
+  /// teacher; 1 .. 200 000. Chosen by measurement for a single 5-5-7-1 student on eight
+  /// 220-pattern adaptive designs (seeds 21-28) scored on four validation sets (seeds
+  /// 5001-5004; never used for reporting), mean NMSE of log C: 1000 0.0211, 4000 0.0128,
+  /// 16 000 no better on the two designs run (0.0086, 0.0291 against 0.0085, 0.0129) at
+  /// four times the cost; undistilled with 8 restarts 0.0355. On fresh designs and sets:
+  /// 0.0103 (docs/surrogate.md, "A single network distilled from the committee").
   std::size_t patterns = 4000;
   /// The teacher's fit. Its seed, test_fraction, log_offsets, threads and progress are the
   /// student's (so the teacher never sees the student's test rows and both scale the
