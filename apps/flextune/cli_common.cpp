@@ -179,7 +179,8 @@ void add_plant_options(CLI::App& cmd, PlantOptions& plant) {
       ->check(integer());
 }
 
-plant::ArmParams arm_params(const PlantOptions& plant, double payload_kg) {
+plant::ArmParams arm_params(const PlantOptions& plant, double payload_kg,
+                            const std::string& payload_source) {
   plant::ArmParams params;
   if (!plant.plant_file.empty()) {
     const nlohmann::json j = io::read_json_file(plant.plant_file);
@@ -198,8 +199,23 @@ plant::ArmParams arm_params(const PlantOptions& plant, double payload_kg) {
     io::apply_plant_json(j, plant.plant_file, params);
   }
   if (plant.modes) params.modes = *plant.modes;
+  // The plant's rules name its symbols (EI, N, Mt); the option or file that gave the
+  // value is named in front of them.
+  const auto checked = [](const plant::ArmParams& p, const std::string& source) {
+    try {
+      p.validate();
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(source + ": " + e.what());
+    }
+  };
+  if (plant.modes) {
+    plant::ArmParams modes_only;
+    modes_only.modes = *plant.modes;
+    checked(modes_only, "--modes");
+  }
+  if (!plant.plant_file.empty()) checked(params, plant.plant_file);  // the default payload
   params.payload_mass_kg = payload_kg;
-  params.validate();
+  checked(params, payload_source);
   return params;
 }
 

@@ -81,7 +81,10 @@ void add_plant_options(CLI::App& cmd, PlantOptions& plant);
 /// DESIGN defaults, overridden by the plant file (io::apply_plant_json), then by --modes and the
 /// task's payload. A plant file holding Mt is refused: the payload is the task's (--payload-kg, or
 /// the data set's payload_kg range), and a silent override would hide which one was used.
-plant::ArmParams arm_params(const PlantOptions& plant, double payload_kg);
+/// `payload_source` names where payload_kg came from in an error (an option, or for
+/// dataset the domain's bound).
+plant::ArmParams arm_params(const PlantOptions& plant, double payload_kg,
+                            const std::string& payload_source = "--payload-kg");
 
 /// Prints a JSON object on stdout (one line, newline-terminated).
 void print_json(const nlohmann::json& j);

@@ -54,7 +54,7 @@ data::GenerateOptions generate_options(const DatasetOptions& opt) {
   if (!opt.domain_file.empty()) {
     g.domain.apply_json(io::read_json_file(opt.domain_file), opt.domain_file);
   }
-  g.plant = arm_params(opt.plant, g.domain.variables[1].lower);
+  g.plant = arm_params(opt.plant, g.domain.variables[1].lower, "--domain's payload_kg lower bound");
   g.law = opt.law;
   g.t_final_s = opt.t_final_s;
   g.record_metrics = opt.metrics;

@@ -16,12 +16,14 @@ flextune_add_cli_test(cli_simulate_plot integration "criterion"
 flextune_add_cli_failure_test(cli_bad_nan_gain unit "--kvc: 'nan' is not a finite number"
   simulate --kvc nan)
 flextune_add_cli_failure_test(cli_bad_negative_payload unit
-  "Mt \\(payload mass, kg\\) = -1: must be non-negative" simulate --payload-kg -1)
-flextune_add_cli_failure_test(cli_bad_negative_rigidity unit "EI \\(flexural rigidity"
+  "--payload-kg: invalid arm parameter Mt \\(payload mass, kg\\) = -1: must be non-negative"
+  simulate --payload-kg -1)
+flextune_add_cli_failure_test(cli_bad_negative_rigidity unit
+  "negative_plant.json: invalid arm parameter EI \\(flexural rigidity"
   simulate --plant ${data}/negative_plant.json)
-flextune_add_cli_failure_test(cli_bad_modes_zero unit "N \\(retained modes\\) = 0"
+flextune_add_cli_failure_test(cli_bad_modes_zero unit "--modes: invalid arm parameter N \\(retained modes\\) = 0"
   simulate --modes 0)
-flextune_add_cli_failure_test(cli_bad_modes_nine unit "N \\(retained modes\\) = 9"
+flextune_add_cli_failure_test(cli_bad_modes_nine unit "--modes: invalid arm parameter N \\(retained modes\\) = 9"
   simulate --modes 9)
 flextune_add_cli_failure_test(cli_bad_law unit "--law: pid not in" simulate --law pid)
 # The number of modes from the file and from --modes: refused, not the option's silently

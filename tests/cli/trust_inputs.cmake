@@ -26,7 +26,7 @@ flextune_add_cli_failure_test(ti_u_max_nan unit "--u-max: 'nan' must be a finite
   simulate --u-max nan)
 flextune_add_cli_failure_test(ti_relay_epsilon_negative unit
   "--relay-epsilon: '-1' must be a finite number >= 0" simulate --law mpid-relay --relay-epsilon -1)
-flextune_add_cli_failure_test(ti_modes_negative unit "N \\(retained modes\\) = -1: must be between 1 and 5"
+flextune_add_cli_failure_test(ti_modes_negative unit "--modes: invalid arm parameter N \\(retained modes\\) = -1: must be between 1 and 5"
   simulate --modes -1)
 flextune_add_cli_failure_test(ti_theta_nan unit "--theta-ref-deg: 'nan' must be a finite number"
   simulate --theta-ref-deg nan)
@@ -65,7 +65,15 @@ flextune_add_cli_failure_test(ti_plant_payload unit
   "payload_plant.json: 'Mt' is not a plant parameter here: the payload is the task's \\(--payload-kg"
   simulate --plant ${data}/payload_plant.json --payload-kg 0.5)
 flextune_add_cli_failure_test(ti_payload_huge unit
-  "Mt \\(payload mass, kg\\) = 1e\\+308: must be at most 10000" simulate --payload-kg 1e308)
+  "--payload-kg: invalid arm parameter Mt \\(payload mass, kg\\) = 1e\\+308: must be at most 10000"
+  simulate --payload-kg 1e308)
+# The same rule for dataset names the domain's bound, which is where its payload comes from.
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/ti_negative_payload_domain.json
+  "{\"payload_kg\": [-1, 0.5]}")
+flextune_add_cli_failure_test(ti_dataset_payload_domain unit
+  "--domain's payload_kg lower bound: invalid arm parameter Mt \\(payload mass, kg\\) = -1"
+  dataset --n 4 --domain ${CMAKE_CURRENT_BINARY_DIR}/ti_negative_payload_domain.json
+          --out ti_negative_payload.csv)
 flextune_add_cli_failure_test(ti_rigidity_huge unit
   "EI \\(flexural rigidity, N m\\^2\\) = 1e\\+308: must be at most 1000000000"
   simulate --plant ${data}/huge_rigidity_plant.json)
