@@ -64,18 +64,21 @@ void Mlp::forward(const Eigen::MatrixXd& X, Cache& cache) const {
 void Mlp::backward(const Cache& cache, const Eigen::RowVectorXd& delta_out,
                    Eigen::VectorXd& grad) const {
   grad.setZero(parameter_count_);
-  Eigen::MatrixXd delta = delta_out;  // dE/dz of the current layer (out × N)
+  cache.delta.resize(static_cast<std::size_t>(layers()));
+  cache.delta.back() = delta_out;
   for (int l = layers() - 1; l >= 0; --l) {
     const int in = sizes_[l], out = sizes_[l + 1];
     Eigen::Map<const Eigen::MatrixXd> W(weights.data() + offsets_[l], out, in);
     Eigen::Map<Eigen::MatrixXd> gW(grad.data() + offsets_[l], out, in);
     Eigen::Map<Eigen::VectorXd> gb(grad.data() + offsets_[l] + in * out, out);
+    const Eigen::MatrixXd& delta = cache.delta[static_cast<std::size_t>(l)];  // out × N
     gW.noalias() = delta * cache.a[l].transpose();
     gb = delta.rowwise().sum();
     if (l > 0) {
       // tanh' = 1 − a².
-      Eigen::MatrixXd next = W.transpose() * delta;
-      delta = (next.array() * (1.0 - cache.a[l].array().square())).matrix();
+      Eigen::MatrixXd& below = cache.delta[static_cast<std::size_t>(l - 1)];
+      below.noalias() = W.transpose() * delta;
+      below.array() *= 1.0 - cache.a[l].array().square();
     }
   }
 }

@@ -52,6 +52,11 @@ class Mlp {
   /// output of layer l; the last is the linear output (1 × N).
   struct Cache {
     std::vector<Eigen::MatrixXd> a;
+    /// backward()'s dE/dz per layer, kept between calls at their sizes: one buffer resized
+    /// from layer to layer was freed and allocated at every layer of every iteration, and
+    /// glibc grew and trimmed its heap each time (a 4 220-pattern fit, train --distill
+    /// 4000: 12 of its 50 s in the kernel).
+    mutable std::vector<Eigen::MatrixXd> delta;
   };
   void forward(const Eigen::MatrixXd& X, Cache& cache) const;
   /// Gradient wrt the weights of Σ_n delta(n) · out_n, from a forward() cache.
