@@ -2,7 +2,7 @@
 // a dense reference, over random tasks, every oracle run counted.
 //   ./build/benchmarks/learn_loop [--tasks 24] [--seed 11] [--batch 1] [--members 8]
 //       [--hidden 8] [--anchor 1e-3] [--tolerance 1e-3] [--initial 0] [--cold]
-//       [--budget 30] [--verbose] [--compare]
+//       [--budget 30] [--threads 0] [--references FILE] [--verbose] [--compare]
 // Tasks (θref, Mt, Kp, Kd) are drawn as benchmarks/tune_regret draws them; the reference is
 // tests/dense_optimum.hpp's (a 201-point sweep refined by golden section: ~230 runs).
 // Reported per task: the regret C/C* − 1 at the loop's answer, the runs it spent before it
@@ -10,7 +10,10 @@
 // within 1 %, and why it stopped; then mean and worst over the tasks. --compare adds the
 // other strategies through tune() on the same tasks, each oracle run recorded: `oracle`
 // (DIRECT-L + BOBYQA, 16 runs), `surrogate-then-oracle` with the default surrogate (its
-// 400 data-set runs counted, as on a new plant) and `sweep` (40 points).
+// 400 data-set runs counted, as on a new plant) and `sweep` (40 points). --threads sets
+// the committee's threads (0: every core; the answer is the same); --references FILE keeps
+// each task's dense reference (read from FILE, appended to it) so that another run on the
+// seed does not repeat its sweep (the figures are the same).
 #include <flextune/tune/default_surrogate.hpp>
 #include <flextune/tune/learn.hpp>
 #include <flextune/tune/tune.hpp>
@@ -24,7 +27,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <limits>
+#include <map>
 #include <random>
 #include <string>
 #include <vector>
@@ -70,7 +75,8 @@ int main(int argc, char** argv) {
   int tasks = 24, budget = 30;
   unsigned long seed = 11;
   bool verbose = false, compare = false;
-  int only = -1;  // run only this task (the others are drawn and skipped)
+  int only = -1;               // run only this task (the others are drawn and skipped)
+  std::string reference_file;  // the dense references, kept between runs of the benchmark
   tune::LearnOptions learn;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -97,6 +103,10 @@ int main(int argc, char** argv) {
       budget = std::atoi(argv[++i]);
     } else if (a == "--cold") {
       learn.warm_start = false;
+    } else if (a == "--threads" && v) {
+      learn.committee.threads = static_cast<unsigned>(std::atoi(argv[++i]));
+    } else if (a == "--references" && v) {
+      reference_file = argv[++i];
     } else if (a == "--only" && v) {
       only = std::atoi(argv[++i]);
     } else if (a == "--compare") {
@@ -129,6 +139,17 @@ int main(int argc, char** argv) {
                       {}});
     others.push_back({"sweep (40 points)", tune::Strategy::sweep, 0, {}, {}, {}});
   }
+  // The dense reference of each (seed, task), read from and appended to --references: a
+  // task's reference is the same each time (~230 runs of the deterministic oracle), so a
+  // second run of the benchmark on the seed need not repeat it.
+  std::map<std::pair<unsigned long, int>, std::pair<double, double>> references;
+  if (!reference_file.empty()) {
+    std::ifstream in(reference_file);
+    unsigned long s = 0;
+    int t = 0;
+    double c = 0, k = 0;
+    while (in >> s >> t >> c >> k) references[{s, t}] = {c, k};
+  }
   std::mt19937_64 rng(seed);
   std::vector<double> regret, spent, to_one_percent;
   int within = 0;
@@ -140,8 +161,21 @@ int main(int argc, char** argv) {
     if (only >= 0 && k != only) continue;
     const tune::OracleObjective oracle(base.arm, base.task, {"kvc"}, base.law,
                                        base.simulation_options());
-    double kvc_star = 0;
-    const double c_star = flextune_test::dense_kvc_optimum(oracle, &kvc_star);
+    double kvc_star = 0, c_star = 0;
+    const auto known = references.find({seed, k});
+    if (known != references.end()) {
+      c_star = known->second.first;
+      kvc_star = known->second.second;
+    } else {
+      c_star = flextune_test::dense_kvc_optimum(oracle, &kvc_star);
+      if (!reference_file.empty()) {
+        std::FILE* out = std::fopen(reference_file.c_str(), "a");
+        if (out) {
+          std::fprintf(out, "%lu %d %.17g %.17g\n", seed, k, c_star, kvc_star);
+          std::fclose(out);
+        }
+      }
+    }
     learn.seed = seed * 1000 + static_cast<unsigned long>(k);
     const tune::OracleObjective counted(base.arm, base.task, {"kvc"}, base.law,
                                         base.simulation_options());
