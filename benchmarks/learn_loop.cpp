@@ -1,25 +1,19 @@
-// The learning loop's cost on one gain (issue 11): oracle runs to an answer
-// within 1 % of a dense reference, over random tasks, every oracle run counted.
-//   ./build/benchmarks/learn_loop [--tasks 24] [--seed 11] [--batch 1]
-//   [--members 8]
+// The learning loop's cost on one gain (issue 11): oracle runs to an answer within 1 % of
+// a dense reference, over random tasks, every oracle run counted.
+//   ./build/benchmarks/learn_loop [--tasks 24] [--seed 11] [--batch 1] [--members 8]
 //       [--hidden 8] [--anchor 1e-3] [--tolerance 1e-3] [--initial 0] [--cold]
 //       [--budget 30] [--threads 0] [--references FILE] [--verbose] [--compare]
-// Tasks (θref, Mt, Kp, Kd) are drawn as benchmarks/tune_regret draws them; the
-// reference is tests/dense_optimum.hpp's (a 201-point sweep refined by golden
-// section: ~230 runs). Reported per task: the regret C/C* − 1 at the loop's
-// answer, the runs it spent before it stopped (what a user pays: it does not
-// know C*), the runs after which its best was first within 1 %, and why it
-// stopped; then mean and worst over the tasks. --compare adds the other
-// strategies through tune() on the same tasks, each oracle run recorded:
-// `oracle` (DIRECT-L + BOBYQA, 16 runs), `surrogate-then-oracle` with the
-// default surrogate (its 400 data-set runs counted, as on a new plant) and
-// `sweep` (40 points). --threads sets the committee's threads (0: every core;
-// the answer is the same); --references FILE keeps each task's dense reference
-// (read from FILE, appended to it) so that another run on the seed does not
-// repeat its sweep (the figures are the same). Experimental (this commit only,
-// reverted after): --rule 1 and the flags after it select the stop rules
-// measured in docs/tuning.md, "Stopping sooner, calibrated"; FT_* environment
-// knobs in learn.cpp.
+// Tasks (θref, Mt, Kp, Kd) are drawn as benchmarks/tune_regret draws them; the reference is
+// tests/dense_optimum.hpp's (a 201-point sweep refined by golden section: ~230 runs).
+// Reported per task: the regret C/C* − 1 at the loop's answer, the runs it spent before it
+// stopped (what a user pays: it does not know C*), the runs after which its best was first
+// within 1 %, and why it stopped; then mean and worst over the tasks. --compare adds the
+// other strategies through tune() on the same tasks, each oracle run recorded: `oracle`
+// (DIRECT-L + BOBYQA, 16 runs), `surrogate-then-oracle` with the default surrogate (its
+// 400 data-set runs counted, as on a new plant) and `sweep` (40 points). --threads sets
+// the committee's threads (0: every core; the answer is the same); --references FILE keeps
+// each task's dense reference (read from FILE, appended to it) so that another run on the
+// seed does not repeat its sweep (the figures are the same).
 #include <flextune/tune/default_surrogate.hpp>
 #include <flextune/tune/learn.hpp>
 #include <flextune/tune/tune.hpp>
@@ -82,8 +76,7 @@ int main(int argc, char** argv) {
   unsigned long seed = 11;
   bool verbose = false, compare = false;
   int only = -1;               // run only this task (the others are drawn and skipped)
-  std::string reference_file;  // the dense references, kept between runs of the
-                               // benchmark
+  std::string reference_file;  // the dense references, kept between runs of the benchmark
   tune::LearnOptions learn;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -110,28 +103,6 @@ int main(int argc, char** argv) {
       budget = std::atoi(argv[++i]);
     } else if (a == "--cold") {
       learn.warm_start = false;
-    } else if (a == "--rule" && v) {
-      learn.rule = std::atoi(argv[++i]);
-    } else if (a == "--cal-source" && v) {
-      learn.calibration_source = std::atoi(argv[++i]);
-    } else if (a == "--cal-scale" && v) {
-      learn.calibration_scale = std::atof(argv[++i]);
-    } else if (a == "--cal-min" && v) {
-      learn.calibration_min = std::atof(argv[++i]);
-    } else if (a == "--cal-max" && v) {
-      learn.calibration_max = std::atof(argv[++i]);
-    } else if (a == "--cal-slack" && v) {
-      learn.calibration_slack = std::atof(argv[++i]);
-    } else if (a == "--no-ei-cal") {
-      learn.ei_calibrated = false;
-    } else if (a == "--no-residual") {
-      learn.residual_test = false;
-    } else if (a == "--bound-box") {
-      learn.bound_region = 1;
-    } else if (a == "--max-probes" && v) {
-      learn.max_probes = std::atoi(argv[++i]);
-    } else if (a == "--patience" && v) {
-      learn.patience = std::atoi(argv[++i]);
     } else if (a == "--threads" && v) {
       learn.committee.threads = static_cast<unsigned>(std::atoi(argv[++i]));
     } else if (a == "--references" && v) {
@@ -168,10 +139,9 @@ int main(int argc, char** argv) {
                       {}});
     others.push_back({"sweep (40 points)", tune::Strategy::sweep, 0, {}, {}, {}});
   }
-  // The dense reference of each (seed, task), read from and appended to
-  // --references: a task's reference is the same each time (~230 runs of the
-  // deterministic oracle), so a second run of the benchmark on the seed need
-  // not repeat it.
+  // The dense reference of each (seed, task), read from and appended to --references: a
+  // task's reference is the same each time (~230 runs of the deterministic oracle), so a
+  // second run of the benchmark on the seed need not repeat it.
   std::map<std::pair<unsigned long, int>, std::pair<double, double>> references;
   if (!reference_file.empty()) {
     std::ifstream in(reference_file);
@@ -226,8 +196,7 @@ int main(int argc, char** argv) {
     to_one_percent.push_back(first < 0 ? std::numeric_limits<double>::infinity() : first);
     within += g <= 0.01 ? 1 : 0;
     std::printf(
-        "task %2d  %4.1f deg %.2f kg Kp %3.0f Kd %3.0f  Kvc* %7.0f  got %7.0f  "
-        "regret %+7.3f %%  "
+        "task %2d  %4.1f deg %.2f kg Kp %3.0f Kd %3.0f  Kvc* %7.0f  got %7.0f  regret %+7.3f %%  "
         "runs %2ld  (within 1 %% after %2d)  %s, %d global + %d local\n",
         k, theta_deg, base.task.payload_mass_kg, base.task.gains.kp_V_per_rad,
         base.task.gains.kd_V_s_per_rad, kvc_star, r.best.x.empty() ? NAN : r.best.x[0], 100 * g,
@@ -256,11 +225,9 @@ int main(int argc, char** argv) {
   };
   auto worst = [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); };
   std::printf(
-      "\nlearn, %d tasks, seed %lu, batch %d, committee %d x %d, "
-      "anchor %g, tolerance %g%s:\n"
+      "\nlearn, %d tasks, seed %lu, batch %d, committee %d x %d, anchor %g, tolerance %g%s:\n"
       "  regret mean %.3f %%, worst %.3f %%, within 1 %%: %d/%d\n"
-      "  oracle runs spent: mean %.2f, worst %.0f; runs until first "
-      "within 1 %%: mean %.2f, "
+      "  oracle runs spent: mean %.2f, worst %.0f; runs until first within 1 %%: mean %.2f, "
       "worst %.0f\n  %.1f ms per task (loop and oracle)\n",
       tasks, seed, learn.batch, learn.committee.members, learn.committee.hidden[0],
       learn.committee.anchor_weight, learn.improvement_tolerance, learn.warm_start ? "" : ", cold",
@@ -270,8 +237,7 @@ int main(int argc, char** argv) {
     int ok = 0;
     for (double g : o.regret) ok += g <= 0.01 ? 1 : 0;
     std::printf(
-        "%-44s regret mean %.3f %%, worst %.3f %%, within 1 %%: %d/%d; runs "
-        "spent mean %.1f, "
+        "%-44s regret mean %.3f %%, worst %.3f %%, within 1 %%: %d/%d; runs spent mean %.1f, "
         "worst %.0f; runs until first within 1 %%: mean %.2f, worst %.0f\n",
         o.name.c_str(), 100 * mean(o.regret), 100 * worst(o.regret), ok, tasks, mean(o.spent),
         worst(o.spent), mean(o.to_one_percent), worst(o.to_one_percent));

@@ -7,8 +7,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -42,11 +40,6 @@ constexpr double kSmallestObjective = 1e-300;
 /// exact penalty of minimize(), MinimizeOptions::violation_penalty).
 constexpr double kViolationPenalty = 3.0;
 
-double knob(const char* name, double fallback) {
-  const char* v = std::getenv(name);
-  return v ? std::atof(v) : fallback;
-}
-
 double normal_cdf(double z) {
   return 0.5 * std::erfc(-z / std::sqrt(2.0));
 }
@@ -62,8 +55,6 @@ struct Run {
   std::vector<double> excess;  ///< per requirement (settled only)
   bool accepted = false;       ///< settled and every requirement holds
   double violation = kInf;     ///< Σ max(0, excess) (settled only)
-  char kind = 'i';             ///< initial, global, local (trust region), probe
-  double mu = 0, sd = -1;      ///< the committee's prediction before the run (sd < 0: none)
 };
 
 class Loop {
@@ -81,7 +72,7 @@ class Loop {
     LearnResult result;
     result.initial_points =
         std::min(o_.initial_points > 0 ? o_.initial_points : initial_design_size(n_), o_.budget);
-    evaluate(latin_hypercube(result.initial_points), 'i');
+    evaluate(latin_hypercube(result.initial_points));
     int without_progress = 0;
     while (true) {
       if (spent() >= static_cast<std::size_t>(o_.budget)) {
@@ -93,17 +84,17 @@ class Loop {
       const double before = best_f();
       const int local_before = result.local_steps;
       std::vector<std::vector<double>> batch;
-      char kind = 'g';
       const std::size_t q =
           std::min<std::size_t>(static_cast<std::size_t>(o_.batch), o_.budget - spent());
       if (best_index() < 0) {
-        spread_scale_ = 1;
+        // No accepted run: look where the requirements (and settling) most likely hold; where
+        // that is a run already made (the probability is 0 everywhere the committees have
+        // seen, and DIRECT-L keeps its first point), in the largest hole of the cube instead.
         std::vector<double> s = maximise(model_, requirement_models_, Acquisition::feasibility);
         if (known(s)) s = farthest_point();
         batch.push_back(std::move(s));
         ++result.global_steps;
-      } else if (o_.rule == 0) {
-        spread_scale_ = 1;
+      } else {
         const std::vector<double> s_ei =
             maximise(model_, requirement_models_, Acquisition::improvement);
         const double ei =
@@ -115,61 +106,23 @@ class Loop {
         } else {
           const Step step = trust_region_step();
           if (step.predicted < o_.improvement_tolerance) {
+            // The committee sees no better point near the best run: it is believed if its
+            // members agree across the whole region, else the point where they disagree
+            // most is run (a probe, which teaches them most about the region).
             const Probe probe = widest_spread();
             if (probe.spread < o_.improvement_tolerance || known(probe.s)) {
               result.stop = LearnStop::converged;
               break;
             }
             batch.push_back(probe.s);
-            kind = 'p';
             ++result.local_steps;
           } else if (known(step.s)) {
+            // The model's best in the region is a run already made: only a smaller region
+            // can tell more.
             radius_ *= 0.25;
           } else {
             batch.push_back(step.s);
-            kind = 'l';
             pending_step_ = step;
-            ++result.local_steps;
-          }
-          if (radius_ < o_.min_radius) {
-            result.stop = LearnStop::radius;
-            break;
-          }
-        }
-      } else {
-        kappa_ = calibration();
-        probe_kappa_ = std::max(knob("FT_PROBE_MIN", 0), knob("FT_PROBE_FACTOR", 1) * kappa_);
-        spread_scale_ = o_.ei_calibrated ? kappa_ : 1.0;
-        const std::vector<double> s_ei =
-            maximise(model_, requirement_models_, Acquisition::improvement);
-        const double ei =
-            acquisition(model_, requirement_models_, s_ei.data(), Acquisition::improvement);
-        result.last_expected_improvement = ei;
-        if (ei >= o_.improvement_tolerance && !known(s_ei)) {
-          batch.push_back(s_ei);
-          ++result.global_steps;
-        } else {
-          const Step step = trust_region_step();
-          const double needed = o_.residual_test
-                                    ? std::max(o_.improvement_tolerance, region_residual())
-                                    : o_.improvement_tolerance;
-          if (step.predicted >= needed && !known(step.s)) {
-            batch.push_back(step.s);
-            kind = 'l';
-            pending_step_ = step;
-            ++result.local_steps;
-          } else if (step.predicted >= needed) {
-            radius_ *= 0.25;
-          } else {
-            const LowProbe probe = lowest_bound(o_.bound_region == 1);
-            if (probe.bound >= best_f() - o_.improvement_tolerance || known(probe.s) ||
-                probes_ >= o_.max_probes) {
-              result.stop = LearnStop::converged;
-              break;
-            }
-            ++probes_;
-            batch.push_back(probe.s);
-            kind = 'p';
             ++result.local_steps;
           }
           if (radius_ < o_.min_radius) {
@@ -179,8 +132,10 @@ class Loop {
         }
       }
       fill_with_liars(batch, q);
-      if (!batch.empty()) evaluate(batch, kind);
+      if (!batch.empty()) evaluate(batch);
       update_radius();
+      // Soft convergence counts the local steps that fail; a global step that finds
+      // nothing has still taught the committee about a region (near a cliff, most do).
       const bool local = result.local_steps > local_before;
       if (best_f() < before - o_.improvement_tolerance) {
         without_progress = 0;
@@ -196,107 +151,6 @@ class Loop {
     result.best = best_result();
     result.best_after = best_after_;
     return result;
-  }
-
-  // The committee's spread, calibrated on the loop's runs: the largest ratio of an error
-  // to the spread predicted there.
-  double calibration() {
-    double k = 0;
-    if (o_.calibration_source == 0) {
-      k = o_.calibration_scale;
-    } else if (o_.calibration_source == 1) {
-      // Prequential: each run the loop chose, against the committee that chose it.
-      std::vector<double> z;
-      for (const Run& r : runs_) {
-        if (!r.settled || r.sd < 0) continue;
-        const double e = std::max(0.0, std::fabs(r.f - r.mu) - o_.calibration_slack);
-        z.push_back(e / std::max(r.sd, kMinSpread));
-      }
-      k = statistic(z) * o_.calibration_scale;
-    } else {
-      // Leave-one-out: each settled run against the committee fitted without it.
-      std::vector<std::size_t> settled;
-      std::vector<double> z, slopes;
-      for (std::size_t i = 0; i < runs_.size(); ++i)
-        if (runs_[i].settled) settled.push_back(i);
-      if (settled.size() >= 3) {
-        for (std::size_t leave : settled) {
-          std::vector<Run> rest;
-          for (std::size_t i : settled)
-            if (i != leave) rest.push_back(runs_[i]);
-          surrogate::AnchoredCommittee m = model_;
-          const auto X = inputs(rest);
-          Eigen::VectorXd y(static_cast<Eigen::Index>(rest.size()));
-          for (std::size_t i = 0; i < rest.size(); ++i) y(static_cast<Eigen::Index>(i)) = rest[i].f;
-          surrogate::AnchoredCommitteeOptions c = o_.committee;
-          c.seed = o_.committee.seed;
-          m.fit(X, y, std::vector<bool>(rest.size(), false), c, true);
-          const auto p = predict(m, runs_[leave].s.data());
-          const double e = std::max(0.0, std::fabs(runs_[leave].f - p.mean) - o_.calibration_slack);
-          z.push_back(e / std::max(p.std, kMinSpread));
-          double d = kInf;
-          for (const Run& r : rest) d = std::min(d, distance(r.s.data(), runs_[leave].s.data()));
-          slopes.push_back(e / std::max(d, 1e-9));
-        }
-      }
-      k = statistic(z) * o_.calibration_scale;
-      if (knob("FT_DIST", 0) > 0) {
-        std::sort(slopes.begin(), slopes.end());
-        const int kind = static_cast<int>(knob("FT_DIST_STAT", 1));
-        double L = 0;
-        if (!slopes.empty()) L = kind == 0 ? slopes.back() : slopes[slopes.size() / 2];
-        slope_ = L * knob("FT_DIST_SCALE", 1);
-      }
-    }
-    return std::min(o_.calibration_max, std::max(o_.calibration_min, k));
-  }
-
-  double distance(const double* a, const double* b) const {
-    double d = 0;
-    for (std::size_t i = 0; i < n_; ++i) d = std::max(d, std::fabs(a[i] - b[i]));
-    return d;
-  }
-  double nearest_run(const double* s) const {
-    double d = kInf;
-    for (const Run& r : runs_) d = std::min(d, distance(r.s.data(), s));
-    return d;
-  }
-
-  static double statistic(std::vector<double> z) {
-    if (z.empty()) return 0;
-    const int kind = static_cast<int>(knob("FT_CAL_STAT", 0));
-    std::sort(z.begin(), z.end());
-    if (kind == 0) return z.back();
-    if (kind == 1) {
-      const std::size_t n = z.size();
-      const double med = n % 2 ? z[n / 2] : 0.5 * (z[n / 2 - 1] + z[n / 2]);
-      return med / 0.6745;
-    }
-    if (kind == 2) {
-      double s = 0;
-      for (double v : z) s += v * v;
-      return std::sqrt(s / static_cast<double>(z.size()));
-    }
-    const double q = knob("FT_CAL_Q", 0.75);
-    const std::size_t i =
-        std::min(z.size() - 1, static_cast<std::size_t>(q * static_cast<double>(z.size())));
-    return z[i];
-  }
-
-  // The corrected committee's largest error at the runs in the trust region (it is shifted
-  // to match the best run, so elsewhere it misses by what it misfits).
-  double region_residual() const {
-    const Run& c = runs_[static_cast<std::size_t>(best_index())];
-    const double shift = c.f - predict(model_, c.s.data()).mean;
-    double worst = 0;
-    for (const Run& r : runs_) {
-      if (!r.settled) continue;
-      bool inside = true;
-      for (std::size_t i = 0; i < n_; ++i) inside = inside && std::fabs(r.s[i] - c.s[i]) <= radius_;
-      if (!inside) continue;
-      worst = std::max(worst, std::fabs(predict(model_, r.s.data()).mean + shift - r.f));
-    }
-    return worst;
   }
 
  private:
@@ -319,7 +173,7 @@ class Loop {
     return data::unit_design(data::DesignKind::lhs, static_cast<std::size_t>(points), n_, o_.seed);
   }
 
-  void evaluate(const std::vector<std::vector<double>>& batch, char kind) {
+  void evaluate(const std::vector<std::vector<double>>& batch) {
     std::vector<std::vector<double>> gains;
     for (const auto& s : batch) gains.push_back(coordinates_.to_gains(s.data()));
     const std::vector<Evaluation> got = objective_.evaluate_all(gains);
@@ -327,12 +181,6 @@ class Loop {
       Run r;
       r.s = batch[k];
       r.e = got[k];
-      r.kind = k == 0 ? kind : 'q';
-      if (kind != 'i' && model_.fitted()) {
-        const auto p = predict(model_, r.s.data());
-        r.mu = p.mean;
-        r.sd = p.std;
-      }
       r.settled = r.e.feasible && std::isfinite(r.e.objective) && r.e.objective >= 0;
       if (r.settled) {
         if (r.e.requirement_values.size() != m_) {
@@ -348,15 +196,6 @@ class Loop {
           r.violation += std::max(0.0, r.excess.back());
         }
         r.accepted = r.violation == 0;
-      }
-      static const bool trace = std::getenv("FLEXTUNE_LEARN_TRACE") != nullptr;
-      if (trace) {
-        std::fprintf(
-            stderr,
-            "  run %2zu %c s %.5f mu %+.5f sd %.2e f %+.5f (best %+.5f) kappa %.3g r %.3g z %.3g\n",
-            runs_.size() + 1, r.kind, r.s[0], r.mu, r.sd, r.settled ? r.f : NAN,
-            std::min(best_f(), r.accepted ? r.f : kInf), kappa_, radius_,
-            r.sd > 0 && r.settled ? std::fabs(r.f - r.mu) / r.sd : NAN);
       }
       runs_.push_back(std::move(r));
       best_after_.push_back(
@@ -480,8 +319,7 @@ class Loop {
     // committee's wiggles between close runs would otherwise draw steps of no value).
     if (near_a_run(s)) return 0;
     const auto y = predict(model, s);
-    double sd = std::max(spread_scale_ * y.std, kMinSpread);
-    if (slope_ > 0) sd = std::max(sd, slope_ * nearest_run(s));
+    const double sd = std::max(y.std, kMinSpread);
     const double gap = best_f_for_ei_ - y.mean;
     const double z = gap / sd;
     return p * (gap * normal_cdf(z) + sd * normal_pdf(z));
@@ -638,37 +476,6 @@ class Loop {
     return p;
   }
 
-  // The lowest calibrated bound, mean − κ·spread, of the committee shifted to the best run,
-  // in the trust region (or the whole box).
-  struct LowProbe {
-    std::vector<double> s;
-    double bound = 0;
-  };
-  LowProbe lowest_bound(bool whole_box) const {
-    const Run& c = runs_[static_cast<std::size_t>(best_index())];
-    std::vector<double> lo(n_), hi(n_);
-    for (std::size_t i = 0; i < n_; ++i) {
-      lo[i] = whole_box ? 0.0 : std::max(0.0, c.s[i] - radius_);
-      hi[i] = whole_box ? 1.0 : std::min(1.0, c.s[i] + radius_);
-    }
-    struct Data {
-      const Loop* loop;
-      double shift;
-    } data{this, c.f - predict(model_, c.s.data()).mean};
-    const auto f = [](unsigned, const double* s, double*, void* d) {
-      const Data& x = *static_cast<const Data*>(d);
-      const auto p = x.loop->predict(x.loop->model_, s);
-      if (x.loop->settling_.fitted() && x.loop->predict(x.loop->settling_, s).mean < 0) return kInf;
-      return p.mean + x.shift - x.loop->probe_kappa_ * p.std;
-    };
-    LowProbe p;
-    p.s = c.s;
-    double v = 0;
-    direct_l(f, &data, lo, hi, static_cast<int>(200 * n_), p.s, v);
-    p.bound = f(static_cast<unsigned>(n_), p.s.data(), nullptr, &data);
-    return p;
-  }
-
   double corrected_merit(const double* s, double shift, const std::vector<double>& shifts) const {
     double v = predict(model_, s).mean + shift;
     // A point the settling committee puts beyond the cliff is no step.
@@ -760,8 +567,6 @@ class Loop {
   surrogate::AnchoredCommittee settling_;  ///< +1 settled, −1 not (once a run has not settled)
   Step pending_step_;
   double best_f_for_ei_ = kInf;
-  double spread_scale_ = 1, kappa_ = 1, probe_kappa_ = 1, slope_ = 0;
-  int probes_ = 0;
 };
 
 }  // namespace

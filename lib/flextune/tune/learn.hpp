@@ -73,16 +73,6 @@ struct LearnOptions {
   double initial_radius = 0.25, min_radius = 1e-3;
   int patience = 5;  ///< trust-region steps in a row without improvement before stopping (≥ 1)
   unsigned long long seed = 1;
-  // Experimental stop rules, measured in docs/tuning.md ("Stopping sooner, calibrated") and
-  // reverted: 0 is main's rule; 1 the calibrated family (with FT_* environment knobs read
-  // in learn.cpp; FLEXTUNE_LEARN_TRACE prints each run with its prediction).
-  int rule = 0;
-  int calibration_source = 2;  ///< 0 fixed scale, 1 prequential, 2 leave-one-out
-  double calibration_scale = 1, calibration_min = 1, calibration_max = 1e3;
-  double calibration_slack = 0;
-  bool ei_calibrated = true, residual_test = true;
-  int bound_region = 0;  ///< 0 trust region, 1 whole box
-  int max_probes = 1000;
   /// Throws std::invalid_argument naming the field, its value and the rule.
   void validate(std::size_t dimension) const;
 };
