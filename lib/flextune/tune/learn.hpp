@@ -45,6 +45,16 @@
 // at the region's runs. Chosen on learn_loop seeds 11, 13, 14 it spent ~2.2 runs a task
 // fewer there (7.0-7.6 against 9.4-10.0) with 24/24 on each, but on fresh seeds 25 and 26
 // 24/24 and 23/24 (this rule: 24/24 on both), and 22/24 on seed 24: not adopted.
+// Kept again after measuring a spread calibrated on the loop's own runs (docs/tuning.md,
+// "Stopping sooner, calibrated"; the code is commit 661a981, reverted by the next): the
+// ratio of the errors to the spread, prequential (each run against the committee that
+// chose it) or leave-one-out, as the factor in EI and in a lower confidence bound that
+// decides the probe, or a floor growing with the distance to the nearest run. On the
+// choosing seeds 11, 13, 14, 31-33 (learn_loop, 144 tasks; this rule: 141 within 1 %, 10.1
+// runs spent mean) they kept 135-143 of 144 at 8.6-10.5 runs; only the fixed × 7 kept 144
+// (8.0 runs; 8.7 without the residual test), and it lost 3 of 96 on seeds 23-26 (this
+// rule: 0), so nothing was adopted.
+// Fresh seeds 27-30: fixed × 7 96/96, 7.9 runs; this rule 95/96, 9.8.
 #pragma once
 
 #include <flextune/surrogate/anchored_committee.hpp>
