@@ -76,3 +76,12 @@ target_compile_options(learn_loop PRIVATE -Wall -Wextra)
 add_executable(learn_analytic learn_analytic.cpp)
 target_link_libraries(learn_analytic PRIVATE flextune::flextune)
 target_compile_options(learn_analytic PRIVATE -Wall -Wextra)
+
+# learn_loop --references: a second run reads each task's dense reference from the file and
+# prints the same figures (tests/learn_loop_references.cmake).
+if(FLEXTUNE_BUILD_TESTS)
+  add_test(NAME bench_learn_loop_references
+    COMMAND ${CMAKE_COMMAND} -DLOOP=$<TARGET_FILE:learn_loop> -DWORK=${CMAKE_CURRENT_BINARY_DIR}
+            -P ${PROJECT_SOURCE_DIR}/tests/learn_loop_references.cmake)
+  set_tests_properties(bench_learn_loop_references PROPERTIES LABELS integration TIMEOUT 300)
+endif()
