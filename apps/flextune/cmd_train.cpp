@@ -185,6 +185,7 @@ void run_train(TrainCliOptions& opt) {
       opt.distill > 0 ? surrogate::distill(d, options, distill) : surrogate::train(d, options);
   if (tty) std::fprintf(stderr, "\n");
   nlohmann::json result = report.to_json();
+  if (opt.distill > 0) result["distillation"] = report.model.info()["distillation"];
   std::vector<surrogate::FitMetrics> extra_fits;  // per output on --test-data
   if (!opt.test_data.empty()) {
     nlohmann::json outputs = nlohmann::json::array();

@@ -29,6 +29,10 @@ flextune_add_cli_test(cli_train_distill integration
   "distilled: fitted to the data and to 300 patterns labelled by a committee of 10 x \\[5,8,8,8,1\\].*test: [0-9]+ stable patterns, log C: NMSE"
   train --data ${D}/small.csv --out cli_model_distill.json --hidden 5,7 --committee 1 --restarts 1
         --distill 300 --threads 2)
+flextune_add_cli_test(cli_train_distill_json integration
+  "\"distillation\":{\"real_patterns\":48,\"synthetic_design\":\"lhs\",\"synthetic_patterns\":200,"
+  train --data ${D}/small.csv --out cli_model_distill_json.json --hidden 5,7 --committee 1
+        --restarts 1 --distill 200 --threads 2 --json)
 flextune_add_cli_failure_test(cli_train_distill_outputs unit
   "--distill fits the criterion alone; drop --outputs or --distill"
   train --data ${D}/small.csv --out cli_model_distill_outputs.json --distill 300
