@@ -12,8 +12,9 @@
 // (DIRECT-L + BOBYQA, 16 runs), `surrogate-then-oracle` with the default surrogate (its
 // 400 data-set runs counted, as on a new plant) and `sweep` (40 points). --threads sets
 // the committee's threads (0: every core; the answer is the same); --references FILE keeps
-// each task's dense reference (read from FILE, appended to it) so that another run on the
-// seed does not repeat its sweep (the figures are the same).
+// each task's dense reference (read from FILE, appended to it; a line is used only for the
+// task it was made for) so that another run on the seed does not repeat its sweep (the
+// figures are the same).
 #include <flextune/tune/default_surrogate.hpp>
 #include <flextune/tune/learn.hpp>
 #include <flextune/tune/tune.hpp>
@@ -139,16 +140,28 @@ int main(int argc, char** argv) {
                       {}});
     others.push_back({"sweep (40 points)", tune::Strategy::sweep, 0, {}, {}, {}});
   }
-  // The dense reference of each (seed, task), read from and appended to --references: a
-  // task's reference is the same each time (~230 runs of the deterministic oracle), so a
-  // second run of the benchmark on the seed need not repeat it.
-  std::map<std::pair<unsigned long, int>, std::pair<double, double>> references;
+  // The dense reference of each task, read from and appended to --references: a task's
+  // reference is the same each time (~230 runs of the deterministic oracle), so a second run
+  // of the benchmark on the seed need not repeat it. A line is used only for the task it
+  // was made for: its θref, Mt, Kp and Kd, exact (another seed, a changed task draw or a
+  // hand-edited line for another task is swept again, not read).
+  const auto task_key = [](const tune::Task& t) {
+    char text[128];
+    std::snprintf(text, sizeof text, "%.17g %.17g %.17g %.17g", t.theta_ref_rad, t.payload_mass_kg,
+                  t.gains.kp_V_per_rad, t.gains.kd_V_s_per_rad);
+    return std::string(text);
+  };
+  std::map<std::string, std::pair<double, double>> references;
   if (!reference_file.empty()) {
     std::ifstream in(reference_file);
     unsigned long s = 0;
     int t = 0;
+    tune::Task task;
     double c = 0, k = 0;
-    while (in >> s >> t >> c >> k) references[{s, t}] = {c, k};
+    while (in >> s >> t >> task.theta_ref_rad >> task.payload_mass_kg >> task.gains.kp_V_per_rad >>
+           task.gains.kd_V_s_per_rad >> c >> k) {
+      references[task_key(task)] = {c, k};
+    }
   }
   std::mt19937_64 rng(seed);
   std::vector<double> regret, spent, to_one_percent;
@@ -162,7 +175,7 @@ int main(int argc, char** argv) {
     const tune::OracleObjective oracle(base.arm, base.task, {"kvc"}, base.law,
                                        base.simulation_options());
     double kvc_star = 0, c_star = 0;
-    const auto known = references.find({seed, k});
+    const auto known = references.find(task_key(base.task));
     if (known != references.end()) {
       c_star = known->second.first;
       kvc_star = known->second.second;
@@ -171,7 +184,8 @@ int main(int argc, char** argv) {
       if (!reference_file.empty()) {
         std::FILE* out = std::fopen(reference_file.c_str(), "a");
         if (out) {
-          std::fprintf(out, "%lu %d %.17g %.17g\n", seed, k, c_star, kvc_star);
+          std::fprintf(out, "%lu %d %s %.17g %.17g\n", seed, k, task_key(base.task).c_str(), c_star,
+                       kvc_star);
           std::fclose(out);
         }
       }
