@@ -132,9 +132,8 @@ class Archive {
   class WriteLock;
   ArchiveOptions options_;
   int fd_ = -1;
-  int lock_fd_ = -1;
-  bool empty_file_ = false;  ///< read-only, on an existing empty file: no records ///<
-                             ///< "<path>.lock", opened at the first write
+  int lock_fd_ = -1;                 ///< "<path>.lock", opened at the first write
+  bool empty_file_ = false;          ///< read-only, on an existing empty file: no records
   std::uint64_t loaded_offset_ = 0;  ///< bytes parsed into the index
   std::uint64_t file_bytes_ = 0;
   long corrupt_ = 0, dropped_ = 0, next_sequence_ = 0;
