@@ -118,19 +118,6 @@ data::Dataset fresh_set(const fs::path& dir, std::size_t n, std::uint64_t seed) 
   return data::generate(g);
 }
 
-data::Dataset subset(const data::Dataset& d, const std::vector<std::size_t>& rows) {
-  data::Dataset s;
-  s.domain = d.domain;
-  s.source = d.source;
-  for (std::size_t r : rows) {
-    s.inputs.push_back(d.inputs[r]);
-    s.criterion.push_back(d.criterion[r]);
-    s.stable.push_back(d.stable[r]);
-    s.index.push_back(d.index[r]);
-  }
-  return s;
-}
-
 // --scaling-law (an experiment, not a model option): the mpid law u = Kp e + Kd ė +
 // Kvc |δ| δ̇ on the linear arm scales exactly with the step: δ(t; θref, Kvc) =
 // (θref/θ0) δ(t; θ0, Kvc θref/θ0), so C = (θref/θ0)² C(θ0, Mt, Kp, Kd, Kvc θref/θ0)
@@ -180,7 +167,7 @@ surrogate::FitMetrics cross_validate(const data::Dataset& d, const surrogate::Tr
     for (std::size_t k = 0; k < perm.size(); ++k) {
       (static_cast<int>(k % static_cast<std::size_t>(folds)) == f ? held : fit).push_back(perm[k]);
     }
-    const surrogate::TrainSummary s = surrogate::train(subset(d, fit), o);
+    const surrogate::TrainSummary s = surrogate::train(data::select_rows(d, fit), o);
     for (std::size_t r : held) {
       if (!d.stable[r]) continue;
       const double zh = s.model.predict_transformed(0, d.inputs[r].data());

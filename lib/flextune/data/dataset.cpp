@@ -27,8 +27,7 @@ std::size_t Dataset::failed_count() const {
       std::count_if(criterion.begin(), criterion.end(), [](double c) { return std::isnan(c); }));
 }
 
-Dataset without_failed(const Dataset& d) {
-  if (d.failed_count() == 0) return d;
+Dataset select_rows(const Dataset& d, const std::vector<std::size_t>& rows) {
   Dataset out = d;
   out.inputs.clear();
   out.criterion.clear();
@@ -36,8 +35,7 @@ Dataset without_failed(const Dataset& d) {
   out.index.clear();
   out.reason.clear();
   for (auto& column : out.metric_values) column.clear();
-  for (std::size_t r = 0; r < d.size(); ++r) {
-    if (d.failed(r)) continue;
+  for (const std::size_t r : rows) {
     out.inputs.push_back(d.inputs[r]);
     out.criterion.push_back(d.criterion[r]);
     out.stable.push_back(d.stable[r]);
@@ -48,6 +46,15 @@ Dataset without_failed(const Dataset& d) {
     }
   }
   return out;
+}
+
+Dataset without_failed(const Dataset& d) {
+  if (d.failed_count() == 0) return d;
+  std::vector<std::size_t> kept;
+  for (std::size_t r = 0; r < d.size(); ++r) {
+    if (!d.failed(r)) kept.push_back(r);
+  }
+  return select_rows(d, kept);
 }
 
 std::size_t Dataset::missing_rows() const {

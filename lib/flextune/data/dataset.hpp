@@ -76,6 +76,9 @@ struct Dataset {
   const std::vector<double>* metric_column(std::string_view name) const;
 };
 
+/// The data set's rows `rows` (indices, in that order) with every column of theirs; the
+/// domain, metric names, provenance and source as they are.
+Dataset select_rows(const Dataset& data, const std::vector<std::size_t>& rows);
 /// The data set without its failed rows (the trainers' view: a failed evaluation says
 /// nothing about the map learnt).
 Dataset without_failed(const Dataset& data);

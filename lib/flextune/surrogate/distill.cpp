@@ -50,21 +50,19 @@ TrainSummary distill(const data::Dataset& all, const TrainOptions& student,
   teacher_options.outputs.clear();
   const TrainSummary teacher = train(d, teacher_options);
 
-  // The student's data: the real non-test rows as they are, then the synthetic points.
+  // The student's data: the real non-test rows as they are, then the synthetic points
+  // (the criterion alone: no metric columns, no reasons).
   std::vector<char> is_test(d.size(), 0);
   for (std::size_t r : teacher.test_rows) is_test[r] = 1;
-  data::Dataset augmented;
-  augmented.domain = d.domain;
-  augmented.source = d.source;
   std::vector<std::size_t> real_rows;
   for (std::size_t r = 0; r < d.size(); ++r) {
-    if (is_test[r]) continue;
-    real_rows.push_back(r);
-    augmented.inputs.push_back(d.inputs[r]);
-    augmented.criterion.push_back(d.criterion[r]);
-    augmented.stable.push_back(d.stable[r]);
-    augmented.index.push_back(d.index.empty() ? -1 : d.index[r]);
+    if (!is_test[r]) real_rows.push_back(r);
   }
+  data::Dataset augmented = data::select_rows(d, real_rows);
+  augmented.metric_names.clear();
+  augmented.metric_values.clear();
+  augmented.reason.clear();
+  augmented.index.resize(augmented.size(), -1);
   const auto points = data::unit_design(data::DesignKind::lhs, o.patterns, d.domain.size(),
                                         student.seed ^ kSyntheticSeedSalt);
   std::size_t synthetic_stable = 0;
