@@ -7,6 +7,8 @@ target_compile_definitions(test_model_io PRIVATE FLEXTUNE_SOURCE_DIR="${PROJECT_
 flextune_add_test(test_model_outputs unit test_model_outputs.cpp)
 flextune_add_test(test_train_smooth unit test_train_smooth.cpp)
 flextune_add_test(test_distill unit test_distill.cpp)
+# Ordinary kriging, the learning loop's second model, against the equations written out.
+flextune_add_test(test_kriging unit test_kriging.cpp)
 
 # ---- The dataset / train / predict commands, end to end and on bad input. Test files are
 # in data/ (small.csv: 60 LHS patterns, seed 11; model.json: a 5-5-7-1 network trained on
