@@ -314,12 +314,67 @@ void tunes_the_arm() {
   CHECK(s.stages[0].evaluations + 1 == s.oracle_evaluations);
   CHECK(s.to_json()["strategy"] == "learn");
   CHECK(s.to_json()["learn"]["stop"] == std::string(tune::learn_stop_name(s.learn->stop)));
+  CHECK(s.to_json()["learn"]["model"] == "committee");
+  tune::TuneRequest with_kriging = r;
+  with_kriging.learn_model = tune::LearnModel::kriging;
+  const tune::TuneSummary k = tune::tune(with_kriging);
+  CHECK(k.feasible);
+  CHECK(k.objective_oracle <= 1.01 * c_star);
+  CHECK(k.to_json()["learn"]["model"] == "kriging");
+  CHECK(k.learn->stop == tune::LearnStop::converged);
   tune::TuneRequest bad = r;
   bad.optimizer = tune::Optimizer::bobyqa;
   CHECK_THROWS_WITH(tune::tune(bad), "the learn strategy chooses its points itself");
   bad = r;
   bad.learn_batch = 65;
   CHECK_THROWS_WITH(tune::tune(bad), "learn_batch = 65");
+}
+
+// Kriging as the loop's model (LearnOptions::model): the interior minimum, the cliff and
+// the requirement as the committee meets them, nothing asked twice, the same path from the
+// same seed, and the arm within 1 % of its dense optimum through tune().
+void kriging_learns() {
+  tune::LearnOptions o = unit_box();
+  o.model = tune::LearnModel::kriging;
+  {
+    const Bowl bowl(0.3, 2.0, false);
+    const Counted runs(bowl);
+    const tune::LearnResult r = tune::learn_minimize(runs, o);
+    CHECK(r.best.feasible);
+    CHECK(r.best.objective <= 1.001);
+    CHECK(r.stop == tune::LearnStop::converged);
+    CHECK(none_twice(runs));
+    // Measured: 6 runs, |g − 0.3| = 0.0014 (the committee: 6 runs, 0.011): kriging's mean
+    // is exact at the runs, so its trust-region step lands closer.
+    CHECK(r.best.evaluations <= 6);
+    CHECK_NEAR(r.best.x[0], 0.3, 0, 0.003);
+    const Counted again(bowl);
+    (void)tune::learn_minimize(again, o);
+    CHECK(again.asked() == runs.asked());
+  }
+  {
+    const Bowl bowl(0.8, 0.55, false);
+    const tune::LearnResult r = tune::learn_minimize(bowl, o);
+    CHECK(r.best.feasible);
+    CHECK(r.best.x[0] <= 0.55);
+    CHECK_NEAR(r.best.x[0], 0.55, 0, 0.02);
+    CHECK(r.stop != tune::LearnStop::budget);
+  }
+  {
+    const Bowl bowl(0.3, 2.0, true);
+    tune::LearnOptions with = o;
+    with.requirement_bounds = {0.2};
+    const tune::LearnResult r = tune::learn_minimize(bowl, with);
+    CHECK(r.best.feasible);
+    CHECK(r.best.x[0] <= 0.2);
+    CHECK_NEAR(r.best.x[0], 0.2, 0, 0.02);
+  }
+  tune::LearnOptions bad = o;
+  bad.kriging.nugget = 2;
+  CHECK_THROWS_WITH(tune::learn_minimize(Bowl(0.3, 2.0, false), bad), "kriging nugget = 2");
+  CHECK(tune::learn_model_from_name("kriging") == tune::LearnModel::kriging);
+  CHECK_THROWS_WITH(tune::learn_model_from_name("gp"),
+                    "unknown learn model 'gp' (expected committee, kriging)");
 }
 
 // Resume: a loop cut short (here by its budget, as a kill would cut it: every run it made
@@ -375,6 +430,7 @@ int main() {
   batches();
   never_asks_twice();
   tunes_the_arm();
+  kriging_learns();
   resumes_from_the_archive();
   return flextune_test::report();
 }

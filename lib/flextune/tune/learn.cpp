@@ -1,5 +1,6 @@
 #include <flextune/data/design.hpp>
 #include <flextune/tune/learn.hpp>
+#include <flextune/util/joined.hpp>
 #include <flextune/util/named.hpp>
 #include <flextune/util/number_text.hpp>
 
@@ -18,11 +19,16 @@ namespace {
 
 constexpr util::Named<LearnStop> kStops[] = {
     {LearnStop::converged, "converged",
-     "the committee expects no step to improve the objective by the tolerance"},
+     "the model of the runs expects no step to improve the objective by the tolerance"},
     {LearnStop::radius, "trust-region-minimum", "the trust region fell below its minimum"},
     {LearnStop::no_progress, "no-progress",
      "several trust-region steps in a row did not improve the objective by the tolerance"},
     {LearnStop::budget, "budget", "the oracle budget was spent"},
+};
+
+constexpr util::Named<LearnModel> kModels[] = {
+    {LearnModel::committee, "committee", "an anchored committee of small networks"},
+    {LearnModel::kriging, "kriging", "ordinary kriging (a Gaussian process, Matern 5/2)"},
 };
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -46,6 +52,39 @@ double normal_cdf(double z) {
 double normal_pdf(double z) {
   return std::exp(-0.5 * z * z) / std::sqrt(2.0 * M_PI);
 }
+
+// The loop's model of one quantity on the runs: the anchored committee (its members'
+// spread the uncertainty) or kriging (its standard error), by LearnOptions::model.
+class Model {
+ public:
+  struct Prediction {
+    double mean = 0, std = 0;
+  };
+  void fit(const Eigen::MatrixXd& X, const Eigen::VectorXd& y, const LearnOptions& o,
+           unsigned long long seed) {
+    if (o.model == LearnModel::kriging) {
+      kriging_.fit(X, y, o.kriging, o.warm_start);
+      return;
+    }
+    surrogate::AnchoredCommitteeOptions c = o.committee;
+    c.seed = seed;
+    committee_.fit(X, y, std::vector<bool>(static_cast<std::size_t>(y.size()), false), c,
+                   o.warm_start);
+  }
+  bool fitted() const { return committee_.fitted() || kriging_.fitted(); }
+  Prediction predict(const double* x) const {
+    if (kriging_.fitted()) {
+      const auto p = kriging_.predict(x);
+      return {p.mean, p.std};
+    }
+    const auto p = committee_.predict(x);
+    return {p.mean, p.std};
+  }
+
+ private:
+  surrogate::AnchoredCommittee committee_;
+  surrogate::Kriging kriging_;
+};
 
 struct Run {
   std::vector<double> s;  ///< unit cube
@@ -106,16 +145,28 @@ class Loop {
         } else {
           const Step step = trust_region_step();
           if (step.predicted < o_.improvement_tolerance) {
-            // The committee sees no better point near the best run: it is believed if its
-            // members agree across the whole region, else the point where they disagree
-            // most is run (a probe, which teaches them most about the region).
-            const Probe probe = widest_spread();
-            if (probe.spread < o_.improvement_tolerance || known(probe.s)) {
+            // The model sees no better point near the best run. The committee is believed
+            // if its members agree across the whole region, else the point where they
+            // disagree most is run (a probe, which teaches them most about the region);
+            // kriging, whose error is honest next to runs too, if its expected improvement
+            // anywhere in the region is below the tolerance, else that point is run.
+            const bool kriging = o_.model == LearnModel::kriging;
+            const Probe probe = kriging ? best_local_improvement() : widest_spread();
+            const bool believed = probe.spread < o_.improvement_tolerance || known(probe.s);
+            if (believed && kriging && improved_last_ && !known(step.s)) {
+              // Kriging's mean between runs close together can promise too little right
+              // after a step that gained more than it promised: the step is taken anyway
+              // while steps keep gaining.
+              batch.push_back(step.s);
+              pending_step_ = step;
+              ++result.local_steps;
+            } else if (believed) {
               result.stop = LearnStop::converged;
               break;
+            } else {
+              batch.push_back(probe.s);
+              ++result.local_steps;
             }
-            batch.push_back(probe.s);
-            ++result.local_steps;
           } else if (known(step.s)) {
             // The model's best in the region is a run already made: only a smaller region
             // can tell more.
@@ -137,7 +188,8 @@ class Loop {
       // Soft convergence counts the local steps that fail; a global step that finds
       // nothing has still taught the committee about a region (near a cliff, most do).
       const bool local = result.local_steps > local_before;
-      if (best_f() < before - o_.improvement_tolerance) {
+      improved_last_ = best_f() < before - o_.improvement_tolerance;
+      if (improved_last_) {
         without_progress = 0;
       } else if (local) {
         ++without_progress;
@@ -154,7 +206,9 @@ class Loop {
   }
 
  private:
-  enum class Acquisition { improvement, feasibility };
+  /// improvement: EI away from the runs (the global step); local_improvement: EI anywhere
+  /// (kriging's probe in the trust region); feasibility: the probability alone.
+  enum class Acquisition { improvement, local_improvement, feasibility };
 
   struct Step {
     std::vector<double> s;
@@ -165,6 +219,14 @@ class Loop {
   };
 
   std::size_t spent() const { return runs_.size(); }
+
+  // DIRECT-L's evaluations per gain when it maximises the acquisition. Kriging's expected
+  // improvement is a landscape of narrow peaks between runs (short length-scales): 1000
+  // per gain, chosen on Branin seeds 1001-1030 (300: 30/30 within 1 % in 25.7 evaluations
+  // mean, 1000: 30/30 in 24.4, 3000: 29/30, nugget 1e-8); on the arm the choice changes
+  // nothing measurable (learn_loop seeds 11, 13, 14, 31-33). The committee's 300 is as it
+  // was chosen.
+  int direct_evaluations_per_gain() const { return o_.model == LearnModel::kriging ? 1000 : 300; }
 
   // data::unit_design's Latin hypercube (the best of several by maximin) from the seed: the
   // same points on every platform, where <random>'s distributions and std::shuffle are
@@ -237,9 +299,8 @@ class Loop {
                        [&](const Run& r) { return same_point(r.s, s); });
   }
 
-  // The committees on the runs (and the liars among them).
-  void fit(surrogate::AnchoredCommittee& model, std::vector<surrogate::AnchoredCommittee>& req,
-           surrogate::AnchoredCommittee& settling, const std::vector<Run>& runs) {
+  // The models on the runs (and the liars among them).
+  void fit(Model& model, std::vector<Model>& req, Model& settling, const std::vector<Run>& runs) {
     const auto X = inputs(runs);
     double worst = -kInf;
     for (const Run& r : runs) {
@@ -247,7 +308,6 @@ class Loop {
     }
     const Eigen::Index count = static_cast<Eigen::Index>(runs.size());
     if (!std::isfinite(worst)) return;  // nothing settled: nothing to learn a J from
-    surrogate::AnchoredCommitteeOptions c = o_.committee;
     std::vector<std::size_t> settled;
     for (std::size_t k = 0; k < runs.size(); ++k) {
       if (runs[k].settled) settled.push_back(k);
@@ -258,8 +318,7 @@ class Loop {
       Eigen::VectorXd label(count);
       for (Eigen::Index k = 0; k < count; ++k)
         label(k) = runs[static_cast<std::size_t>(k)].settled ? 1.0 : -1.0;
-      c.seed = o_.committee.seed + 104729;
-      settling.fit(X, label, std::vector<bool>(runs.size(), false), c, o_.warm_start);
+      settling.fit(X, label, o_, o_.committee.seed + 104729);
     }
     // J and the requirements' excesses on the settled runs alone.
     Eigen::MatrixXd Xs(static_cast<Eigen::Index>(n_), static_cast<Eigen::Index>(settled.size()));
@@ -268,14 +327,12 @@ class Loop {
     Eigen::VectorXd y(static_cast<Eigen::Index>(settled.size()));
     for (std::size_t k = 0; k < settled.size(); ++k)
       y(static_cast<Eigen::Index>(k)) = runs[settled[k]].f;
-    c.seed = o_.committee.seed;
-    model.fit(Xs, y, std::vector<bool>(settled.size(), false), c, o_.warm_start);
+    model.fit(Xs, y, o_, o_.committee.seed);
     for (std::size_t j = 0; j < m_; ++j) {
       Eigen::VectorXd g(static_cast<Eigen::Index>(settled.size()));
       for (std::size_t k = 0; k < settled.size(); ++k)
         g(static_cast<Eigen::Index>(k)) = runs[settled[k]].excess[j];
-      c.seed = o_.committee.seed + 7919 * (j + 1);
-      req[j].fit(Xs, g, std::vector<bool>(settled.size(), false), c, o_.warm_start);
+      req[j].fit(Xs, g, o_, o_.committee.seed + 7919 * (j + 1));
     }
   }
 
@@ -289,14 +346,13 @@ class Loop {
     return X;
   }
 
-  surrogate::AnchoredCommittee::Prediction predict(const surrogate::AnchoredCommittee& c,
-                                                   const double* s) const {
+  Model::Prediction predict(const Model& c, const double* s) const {
     double x[surrogate::kMaxLayerWidth];
     for (std::size_t i = 0; i < n_; ++i) x[i] = 2 * s[i] - 1;
     return c.predict(x);
   }
 
-  double feasibility(const std::vector<surrogate::AnchoredCommittee>& req, const double* s) const {
+  double feasibility(const std::vector<Model>& req, const double* s) const {
     double p = 1;
     if (settling_.fitted()) {
       const auto g = predict(settling_, s);
@@ -310,14 +366,13 @@ class Loop {
     return p;
   }
 
-  double acquisition(const surrogate::AnchoredCommittee& model,
-                     const std::vector<surrogate::AnchoredCommittee>& req, const double* s,
+  double acquisition(const Model& model, const std::vector<Model>& req, const double* s,
                      Acquisition a) const {
     const double p = feasibility(req, s);
     if (a == Acquisition::feasibility || !model.fitted()) return p;
     // The global step explores: next to a run, refining is the trust region's work (the
     // committee's wiggles between close runs would otherwise draw steps of no value).
-    if (near_a_run(s)) return 0;
+    if (a == Acquisition::improvement && near_a_run(s)) return 0;
     const auto y = predict(model, s);
     const double sd = std::max(y.std, kMinSpread);
     const double gap = best_f_for_ei_ - y.mean;
@@ -326,17 +381,16 @@ class Loop {
   }
 
   // argmax of the acquisition over the unit cube: DIRECT-L, then BOBYQA from its best.
-  std::vector<double> maximise(const surrogate::AnchoredCommittee& model,
-                               const std::vector<surrogate::AnchoredCommittee>& req,
-                               Acquisition a) {
+  std::vector<double> maximise(const Model& model, const std::vector<Model>& req, Acquisition a,
+                               std::vector<double> lo = {}, std::vector<double> hi = {}) {
     best_f_for_ei_ = best_f();
     if (a == Acquisition::feasibility && !model.fitted() && (req.empty() || !req[0].fitted())) {
       return farthest_point();
     }
     struct Data {
       const Loop* loop;
-      const surrogate::AnchoredCommittee* model;
-      const std::vector<surrogate::AnchoredCommittee>* req;
+      const Model* model;
+      const std::vector<Model>* req;
       Acquisition a;
     } data{this, &model, &req, a};
     const auto f = [](unsigned n, const double* s, double*, void* d) {
@@ -344,10 +398,11 @@ class Loop {
       const Data& x = *static_cast<const Data*>(d);
       return -x.loop->acquisition(*x.model, *x.req, s, x.a);
     };
-    const std::vector<double> lo(n_, 0.0), hi(n_, 1.0);
-    std::vector<double> s(n_, 0.5);
+    if (lo.empty()) lo.assign(n_, 0.0), hi.assign(n_, 1.0);
+    std::vector<double> s(n_);
+    for (std::size_t i = 0; i < n_; ++i) s[i] = 0.5 * (lo[i] + hi[i]);
     double value = 0;
-    direct_l(f, &data, lo, hi, static_cast<int>(300 * n_), s, value);
+    direct_l(f, &data, lo, hi, static_cast<int>(direct_evaluations_per_gain() * n_), s, value);
     polish(f, &data, s, lo, hi);
     return s;
   }
@@ -454,8 +509,23 @@ class Loop {
 
   struct Probe {
     std::vector<double> s;
-    double spread = 0;
+    double spread = 0;  ///< the committee's spread at s, or kriging's expected improvement
   };
+  // Kriging's probe: the point of largest expected improvement in the trust region, next to
+  // runs too (its standard error vanishes at a run, so EI there is honest).
+  Probe best_local_improvement() {
+    const Run& c = runs_[static_cast<std::size_t>(best_index())];
+    std::vector<double> lo(n_), hi(n_);
+    for (std::size_t i = 0; i < n_; ++i) {
+      lo[i] = std::max(0.0, c.s[i] - radius_);
+      hi[i] = std::min(1.0, c.s[i] + radius_);
+    }
+    Probe p;
+    p.s = maximise(model_, requirement_models_, Acquisition::local_improvement, lo, hi);
+    p.spread = acquisition(model_, requirement_models_, p.s.data(), Acquisition::local_improvement);
+    return p;
+  }
+
   // The point of the trust region where the objective's committee disagrees most.
   Probe widest_spread() const {
     const Run& c = runs_[static_cast<std::size_t>(best_index())];
@@ -508,9 +578,9 @@ class Loop {
   void fill_with_liars(std::vector<std::vector<double>>& batch, std::size_t q) {
     if (batch.empty() || batch.size() >= q) return;
     std::vector<Run> with_lies = runs_;
-    surrogate::AnchoredCommittee model = model_;
-    std::vector<surrogate::AnchoredCommittee> req = requirement_models_;
-    surrogate::AnchoredCommittee settling = settling_;
+    Model model = model_;
+    std::vector<Model> req = requirement_models_;
+    Model settling = settling_;
     while (batch.size() < q) {
       Run lie;
       lie.s = batch.back();
@@ -562,11 +632,12 @@ class Loop {
   double radius_;
   std::vector<Run> runs_;
   std::vector<double> best_after_;
-  surrogate::AnchoredCommittee model_;
-  std::vector<surrogate::AnchoredCommittee> requirement_models_;
-  surrogate::AnchoredCommittee settling_;  ///< +1 settled, −1 not (once a run has not settled)
+  Model model_;
+  std::vector<Model> requirement_models_;
+  Model settling_;  ///< +1 settled, −1 not (once a run has not settled)
   Step pending_step_;
   double best_f_for_ei_ = kInf;
+  bool improved_last_ = false;  ///< the last batch improved the best by the tolerance
 };
 
 }  // namespace
@@ -576,6 +647,18 @@ std::string_view learn_stop_name(LearnStop stop) {
 }
 std::string_view learn_stop_description(LearnStop stop) {
   return util::entry_of(kStops, stop).description;
+}
+
+std::string_view learn_model_name(LearnModel model) {
+  return util::entry_of(kModels, model).name;
+}
+std::vector<std::string> learn_model_names() {
+  return util::names_of(kModels);
+}
+LearnModel learn_model_from_name(std::string_view name) {
+  if (const auto* m = util::entry_named(kModels, name)) return m->value;
+  throw std::invalid_argument("unknown learn model '" + std::string(name) + "' (expected " +
+                              util::joined(util::names_of(kModels)) + ")");
 }
 
 int initial_design_size(std::size_t dimension) {
@@ -602,6 +685,7 @@ void LearnOptions::validate(std::size_t dimension) const {
     throw std::invalid_argument("batch = " + std::to_string(batch) + ": must be in 1..64");
   }
   committee.validate();
+  kriging.validate();
   if (!(improvement_tolerance > 0 && improvement_tolerance < 1)) {
     throw std::invalid_argument("improvement_tolerance = " +
                                 util::number_text(improvement_tolerance) + ": must be in (0, 1)");

@@ -58,13 +58,27 @@
 #pragma once
 
 #include <flextune/surrogate/anchored_committee.hpp>
+#include <flextune/surrogate/kriging.hpp>
 #include <flextune/tune/minimize.hpp>
 #include <flextune/tune/objective.hpp>
 
+#include <string>
 #include <string_view>
 #include <vector>
 
 namespace flextune::tune {
+
+/// The model the loop fits to its runs (for J, each requirement and settling).
+enum class LearnModel {
+  committee,  ///< anchored committee of small networks (surrogate/anchored_committee.hpp)
+  kriging,    ///< ordinary kriging, Matérn 5/2 (surrogate/kriging.hpp)
+};
+/// "committee", "kriging".
+std::string_view learn_model_name(LearnModel model);
+/// Every model's name, in the enum's order.
+std::vector<std::string> learn_model_names();
+/// The model of that name; throws std::invalid_argument naming the names otherwise.
+LearnModel learn_model_from_name(std::string_view name);
 
 struct LearnOptions {
   std::vector<double> lower, upper;        ///< bounds per gain, lower < upper, finite
@@ -74,7 +88,9 @@ struct LearnOptions {
   /// Initial Latin-hypercube runs (0: automatic, see initial_design_size()).
   int initial_points = 0;
   int batch = 1;  ///< q ≥ 1 points per iteration
-  surrogate::AnchoredCommitteeOptions committee;
+  LearnModel model = LearnModel::committee;
+  surrogate::AnchoredCommitteeOptions committee;  ///< for LearnModel::committee
+  surrogate::KrigingOptions kriging;              ///< for LearnModel::kriging
   /// Refit each committee from its last weights (true) or from its anchors.
   bool warm_start = true;
   /// In f = log J: 1e-3 is an expected gain of 0.1 % in J.
