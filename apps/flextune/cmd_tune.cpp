@@ -26,6 +26,7 @@ struct TuneCliOptions {
   int refine_budget = tune::TuneRequest{}.refine_budget;
   int learn_batch = tune::TuneRequest{}.learn_batch;
   unsigned long long learn_seed = tune::TuneRequest{}.learn_seed;
+  std::string learn_model{tune::learn_model_name(tune::TuneRequest{}.learn_model)};
   std::string plot_path;
   bool json = false;
   bool allow_model_mismatch = false;
@@ -55,6 +56,7 @@ constexpr StudyKeyOfOption kStudyKeyOfOption[] = {
     {"--refine-budget", "refine_budget"},
     {"--learn-batch", "learn_batch"},
     {"--learn-seed", "learn_seed"},
+    {"--learn-model", "learn_model"},
 };
 
 int run_tune(const TuneCliOptions& o) {
@@ -92,6 +94,7 @@ int run_tune(const TuneCliOptions& o) {
   request.refine_budget = o.refine_budget;
   request.learn_batch = o.learn_batch;
   request.learn_seed = o.learn_seed;
+  request.learn_model = tune::learn_model_from_name(o.learn_model);
   request.allow_model_mismatch = o.allow_model_mismatch;
   request.validate();  // before the (possibly long) model build
   surrogate::Model model;
@@ -188,6 +191,12 @@ void add_tune_command(CLI::App& app) {
                       "the learn strategy's seed (initial design and committee)")
           ->check(integer_in(0, 2147483647))  // the study file's learn_seed range
           ->capture_default_str();
+  CLI::Option* learn_model =
+      cmd->add_option("--learn-model", o->learn_model,
+                      "the learn strategy's model of the runs: committee (anchored networks) or "
+                      "kriging (a Gaussian process); docs/tuning.md compares them")
+          ->check(CLI::IsMember(tune::learn_model_names()))
+          ->capture_default_str();
   cmd->add_option("--plot", o->plot_path,
                   "responses with Kvc = 0, tuned and too large; with --study, tuned and untuned "
                   "with the requirement bounds");
@@ -197,7 +206,7 @@ void add_tune_command(CLI::App& app) {
       "--study", o->study_path,
       "a study file (JSON: gains, objective, requirements, ...; flextune study --template)");
   cmd->callback([o, cmd, study, points, optimizer, model, oracle_budget, refine_budget, learn_batch,
-                 learn_seed] {
+                 learn_seed, learn_model] {
     if (study->count() > 0) {
       for (const StudyKeyOfOption& k : kStudyKeyOfOption) {
         if (cmd->get_option(k.option)->count() > 0) {
@@ -211,10 +220,10 @@ void add_tune_command(CLI::App& app) {
       if (code != 0) throw CLI::RuntimeError(code);
       return;
     }
-    if ((learn_batch->count() > 0 || learn_seed->count() > 0) && o->strategy != "learn") {
-      throw std::invalid_argument(
-          std::string(learn_batch->count() > 0 ? "--learn-batch" : "--learn-seed") +
-          " applies to --strategy learn only");
+    for (const CLI::Option* option : {learn_batch, learn_seed, learn_model}) {
+      if (option->count() > 0 && o->strategy != "learn") {
+        throw std::invalid_argument(option->get_name() + " applies to --strategy learn only");
+      }
     }
     if (o->strategy == "learn" && optimizer->count() > 0) {
       throw std::invalid_argument("--optimizer " + o->optimizer +

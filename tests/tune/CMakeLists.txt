@@ -144,6 +144,14 @@ target_include_directories(test_learn PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 flextune_add_cli_test(cli_tune_learn integration
   "\"learn\":\\{\"global_steps\":[0-9]+,\"initial_points\":3,.*\"stop\":\"converged\".*\"stages\":\\[\\{\"evaluations\":12,\"evaluator\":\"oracle\",\"optimizer\":null,\"stage\":\"learning-loop\",\"termination\":\"converged\"\\}\\].*\"strategy\":\"learn\""
   tune --strategy learn --json)
+# Kriging as the loop's model, from the command line: named in the report, converged.
+flextune_add_cli_test(cli_tune_learn_kriging integration
+  "\"learn\":\\{.*\"model\":\"kriging\",\"stop\":\"converged\".*\"strategy\":\"learn\""
+  tune --strategy learn --learn-model kriging --json)
+flextune_add_cli_failure_test(cli_tune_learn_model_elsewhere unit
+  "--learn-model applies to --strategy learn only" tune --strategy oracle --learn-model kriging)
+flextune_add_cli_failure_test(cli_tune_learn_model_unknown unit
+  "--learn-model: gp not in \\{committee,kriging\\}" tune --strategy learn --learn-model gp)
 flextune_add_cli_failure_test(cli_tune_learn_batch_elsewhere unit
   "--learn-batch applies to --strategy learn only" tune --strategy oracle --learn-batch 2)
 flextune_add_cli_failure_test(cli_tune_learn_negative_seed unit

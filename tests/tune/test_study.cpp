@@ -368,6 +368,19 @@ void test_refusals() {
                 "oracle_budget = 1: the learn strategy needs at least 2 runs");
   CHECK_REFUSED(R"({"strategy": "learn", "uncertain": {"payload_kg": {"plus_minus": 0.1}}})",
                 "uncertain: strategy 'learn' tunes one plant");
+  CHECK_REFUSED(R"({"strategy": "oracle", "learn_model": "kriging"})",
+                "learn_model applies to strategy learn");
+  CHECK_REFUSED(R"({"strategy": "learn", "learn_model": "gp"})",
+                "learn_model: unknown learn model 'gp' (expected committee, kriging)");
+  CHECK_REFUSED(R"({"strategy": "learn", "learn_model": 1})", "learn_model must be a string");
+  CHECK(parse(R"({"strategy": "learn", "learn_model": "kriging"})").request.learn_model ==
+        tune::LearnModel::kriging);
+  CHECK(parse(R"({"strategy": "learn"})").request.learn_model == tune::LearnModel::committee);
+  CHECK_REFUSED(R"({"strategy": "gradient"})",
+                "strategy 'gradient' is not one of surrogate, surrogate-then-oracle, oracle, "
+                "sweep, learn");
+  CHECK_THROWS_WITH(tune::parse_strategy("gradient"),
+                    "(expected surrogate, surrogate-then-oracle, oracle, sweep, learn)");
   CHECK_REFUSED(R"({"strategy": "oracle", "optimizer": "brent",
                     "gains": {"kp": {"min": 300, "max": 800}, "kvc": {"min": 0, "max": 1e6}}})",
                 "optimizer 'brent' minimises over one variable, not 2 tuned gains");

@@ -30,8 +30,8 @@ std::string_view strategy_name(Strategy strategy) {
 
 Strategy parse_strategy(std::string_view name) {
   if (const auto* s = util::entry_named(kStrategies, name)) return s->value;
-  throw std::invalid_argument("unknown strategy '" + std::string(name) +
-                              "' (expected surrogate, surrogate-then-oracle, oracle or sweep)");
+  throw std::invalid_argument("unknown strategy '" + std::string(name) + "' (expected " +
+                              util::joined(util::names_of(kStrategies)) + ")");
 }
 
 std::vector<std::string> strategy_names() {

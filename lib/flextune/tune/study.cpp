@@ -340,7 +340,7 @@ const std::vector<std::string>& study_keys() {
                                                 "sweep_points",  "uncertain",
                                                 "robust",        "uncertainty_sampling",
                                                 "schedule",      "learn_batch",
-                                                "learn_seed"};
+                                                "learn_seed",    "learn_model"};
   return keys;
 }
 
@@ -420,6 +420,7 @@ Study parse_study(const nlohmann::json& j, const std::string& source) {
                 "strategy oracle, surrogate-then-oracle (its fallback) and learn");
   check_applies(in, j, "learn_batch", s, {Strategy::learn}, "strategy learn");
   check_applies(in, j, "learn_seed", s, {Strategy::learn}, "strategy learn");
+  check_applies(in, j, "learn_model", s, {Strategy::learn}, "strategy learn");
   if (s == Strategy::learn && r.optimizer) {
     in.refuse("optimizer '" + std::string(optimizer_name(*r.optimizer)) +
               "': the learn strategy chooses its points itself");
@@ -440,6 +441,14 @@ Study parse_study(const nlohmann::json& j, const std::string& source) {
   if (j.contains("learn_seed")) {
     r.learn_seed =
         static_cast<unsigned long long>(in.integer(j["learn_seed"], "learn_seed", 0, 2147483647));
+  }
+  if (j.contains("learn_model")) {
+    const std::string name = in.text(j["learn_model"], "learn_model");
+    try {
+      r.learn_model = learn_model_from_name(name);
+    } catch (const std::invalid_argument& e) {
+      in.refuse(std::string("learn_model: ") + e.what());
+    }
   }
   if (j.contains("refine_budget")) {
     r.refine_budget = in.integer(j["refine_budget"], "refine_budget", 1, kMaxOracleBudget);
@@ -588,6 +597,8 @@ oracle_budget  simulator runs of the oracle strategy and of the fallback to it, 
                gain without requirements (learn: 30), else 40 per tuned gain).
 learn_batch    learn: points per iteration, run together, 1..64 (default 1).
 learn_seed     learn: seed of the initial design and the committee (default 1).
+learn_model    learn: "committee" (anchored networks, default) or "kriging" (a
+               Gaussian process), the model fitted to the runs.
 refine_budget  simulator runs refining the network's proposal (surrogate-then-oracle),
                1..1000 (default automatic: 6 for one gain without requirements, else 24).
 surrogate_budget  network evaluations of the global search (surrogate strategies),
@@ -671,7 +682,8 @@ std::string describe_study(const Study& study) {
       out << ", " << r.sweep_points << " points per gain";
       break;
     case Strategy::learn:
-      out << ", oracle budget " << b.oracle_budget << ", batch " << r.learn_batch;
+      out << ", oracle budget " << b.oracle_budget << ", batch " << r.learn_batch << ", model "
+          << learn_model_name(r.learn_model);
       break;
   }
   out << "\n";

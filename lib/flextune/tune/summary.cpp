@@ -202,6 +202,7 @@ nlohmann::json TuneSummary::to_json() const {
   j["fallback"] = std::string(fallback_name(fallback));
   if (learn) {
     j["learn"] = {{"stop", std::string(learn_stop_name(learn->stop))},
+                  {"model", std::string(learn_model_name(learn->model))},
                   {"initial_points", learn->initial_points},
                   {"iterations", learn->iterations},
                   {"global_steps", learn->global_steps},

@@ -183,6 +183,7 @@ class Tuning {
     o.batch = request_.learn_batch;
     o.seed = request_.learn_seed;
     o.committee.seed = request_.learn_seed;
+    o.model = request_.learn_model;
     const LearnResult r = learn_minimize(*oracle_, o);
     const Termination t = r.stop == LearnStop::converged     ? Termination::converged
                           : r.stop == LearnStop::radius      ? Termination::x_tolerance
@@ -192,6 +193,7 @@ class Tuning {
         {Stage::learning_loop, Evaluator::oracle, Optimizer::direct_l, r.best.evaluations, t});
     LearnReport report;
     report.stop = r.stop;
+    report.model = o.model;
     report.initial_points = r.initial_points;
     report.iterations = r.iterations;
     report.global_steps = r.global_steps;

@@ -132,6 +132,8 @@ struct TuneRequest {
   /// and committee; the answer depends on nothing else.
   int learn_batch = 1;
   unsigned long long learn_seed = 1;
+  /// `learn`: the model fitted to the runs (LearnOptions::model; docs/tuning.md compares them).
+  LearnModel learn_model = LearnModel::committee;
   /// surrogate-then-oracle: relative |J_oracle − J_surrogate| / J_oracle above which the
   /// network is not trusted and the oracle takes over.
   double disagreement_tolerance = 0.5;
@@ -227,6 +229,7 @@ std::string_view fallback_description(Fallback fallback);
 /// The `learn` strategy's loop: why it stopped and how it spent its runs.
 struct LearnReport {
   LearnStop stop = LearnStop::budget;
+  LearnModel model = LearnModel::committee;
   int initial_points = 0;  ///< the initial design's runs
   int iterations = 0, global_steps = 0, local_steps = 0;
   double last_expected_improvement = 0;  ///< in log J, at the last iteration
