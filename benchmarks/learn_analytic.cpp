@@ -3,7 +3,8 @@
 // over seeds, to compare with the kriging-EGO figures quoted there (21–25 on Branin,
 // 131–170 on Hartmann-6).
 //   ./build/benchmarks/learn_analytic [--seeds 30] [--first-seed 1] [--function branin|hartmann6]
-//       [--budget 0] [--batch 1]
+//       [--budget 0] [--batch 1] [--model committee|kriging] [--nugget 1e-8]
+//       [--tolerance 1e-3]
 // Branin on [−5, 10] × [0, 15], f* = 0.397887; Hartmann-6 on [0, 1]⁶, f* = −3.32237
 // (Dixon & Szegő 1978; the constants as in Jones, Schonlau & Welch 1998). The loop
 // minimises log J, so it sees J = f for Branin (> 0) and J = f + 4 for Hartmann-6; the
@@ -82,7 +83,8 @@ class Analytic final : public tune::Objective {
 int main(int argc, char** argv) {
   int seeds = 30, budget = 0, batch = 1;
   unsigned long first_seed = 1;
-  std::string function = "branin";
+  std::string function = "branin", model = "committee";
+  tune::LearnOptions o;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool v = i + 1 < argc;
@@ -94,6 +96,12 @@ int main(int argc, char** argv) {
       function = argv[++i];
     } else if (a == "--budget" && v) {
       budget = std::atoi(argv[++i]);
+    } else if (a == "--nugget" && v) {
+      o.kriging.nugget = std::atof(argv[++i]);
+    } else if (a == "--tolerance" && v) {
+      o.improvement_tolerance = std::atof(argv[++i]);
+    } else if (a == "--model" && v) {
+      model = argv[++i];
     } else if (a == "--batch" && v) {
       batch = std::atoi(argv[++i]);
     } else {
@@ -106,7 +114,6 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "--function: branin or hartmann6, not %s\n", function.c_str());
     return 2;
   }
-  tune::LearnOptions o;
   if (hartmann) {
     o.lower.assign(6, 0.0);
     o.upper.assign(6, 1.0);
@@ -116,6 +123,12 @@ int main(int argc, char** argv) {
   }
   o.budget = budget > 0 ? budget : hartmann ? 250 : 60;
   o.batch = batch;
+  try {
+    o.model = tune::learn_model_from_name(model);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "--model: %s\n", e.what());
+    return 2;
+  }
   const double f_star = hartmann ? -3.32237 : 0.397887;
   std::vector<double> to_one;
   int reached = 0, converged = 0;
@@ -136,9 +149,9 @@ int main(int argc, char** argv) {
   double mean = 0;
   for (double x : to_one) mean += x / static_cast<double>(to_one.size());
   std::printf(
-      "\n%s, %d seeds from %lu, budget %d, batch %d: within 1 %% on %d; evaluations to 1 %% "
+      "\n%s, %s, %d seeds from %lu, budget %d, batch %d: within 1 %% on %d; evaluations to 1 %% "
       "mean %.1f, median %.0f, worst %.0f (a seed that never reached it counts the budget); "
       "stopped converged on %d\n",
-      function.c_str(), seeds, first_seed, o.budget, batch, reached, mean,
+      function.c_str(), model.c_str(), seeds, first_seed, o.budget, batch, reached, mean,
       to_one[to_one.size() / 2], to_one.back(), converged);
 }

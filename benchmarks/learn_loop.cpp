@@ -3,6 +3,7 @@
 //   ./build/benchmarks/learn_loop [--tasks 24] [--seed 11] [--batch 1] [--members 8]
 //       [--hidden 8] [--anchor 1e-3] [--tolerance 1e-3] [--initial 0] [--cold]
 //       [--budget 30] [--threads 0] [--references FILE] [--verbose] [--compare]
+//       [--model committee|kriging]
 // Tasks (θref, Mt, Kp, Kd) are drawn as benchmarks/tune_regret draws them; the reference is
 // tests/dense_optimum.hpp's (a 201-point sweep refined by golden section: ~230 runs).
 // Reported per task: the regret C/C* − 1 at the loop's answer, the runs it spent before it
@@ -32,6 +33,7 @@
 #include <limits>
 #include <map>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -102,6 +104,15 @@ int main(int argc, char** argv) {
       learn.initial_points = std::atoi(argv[++i]);
     } else if (a == "--budget" && v) {
       budget = std::atoi(argv[++i]);
+    } else if (a == "--model" && v) {
+      try {
+        learn.model = tune::learn_model_from_name(argv[++i]);
+      } catch (const std::invalid_argument& e) {
+        std::fprintf(stderr, "--model: %s\n", e.what());
+        return 2;
+      }
+    } else if (a == "--nugget" && v) {
+      learn.kriging.nugget = std::atof(argv[++i]);
     } else if (a == "--cold") {
       learn.warm_start = false;
     } else if (a == "--threads" && v) {
@@ -238,15 +249,22 @@ int main(int argc, char** argv) {
     return s / static_cast<double>(v.size());
   };
   auto worst = [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); };
+  char model_text[96];
+  if (learn.model == tune::LearnModel::kriging) {
+    std::snprintf(model_text, sizeof model_text, "kriging, nugget %g", learn.kriging.nugget);
+  } else {
+    std::snprintf(model_text, sizeof model_text, "committee %d x %d, anchor %g",
+                  learn.committee.members, learn.committee.hidden[0],
+                  learn.committee.anchor_weight);
+  }
   std::printf(
-      "\nlearn, %d tasks, seed %lu, batch %d, committee %d x %d, anchor %g, tolerance %g%s:\n"
+      "\nlearn, %d tasks, seed %lu, batch %d, %s, tolerance %g%s:\n"
       "  regret mean %.3f %%, worst %.3f %%, within 1 %%: %d/%d\n"
       "  oracle runs spent: mean %.2f, worst %.0f; runs until first within 1 %%: mean %.2f, "
       "worst %.0f\n  %.1f ms per task (loop and oracle)\n",
-      tasks, seed, learn.batch, learn.committee.members, learn.committee.hidden[0],
-      learn.committee.anchor_weight, learn.improvement_tolerance, learn.warm_start ? "" : ", cold",
-      100 * mean(regret), 100 * worst(regret), within, tasks, mean(spent), worst(spent),
-      mean(to_one_percent), worst(to_one_percent), 1e3 * wall_s / tasks);
+      tasks, seed, learn.batch, model_text, learn.improvement_tolerance,
+      learn.warm_start ? "" : ", cold", 100 * mean(regret), 100 * worst(regret), within, tasks,
+      mean(spent), worst(spent), mean(to_one_percent), worst(to_one_percent), 1e3 * wall_s / tasks);
   for (const Other& o : others) {
     int ok = 0;
     for (double g : o.regret) ok += g <= 0.01 ? 1 : 0;

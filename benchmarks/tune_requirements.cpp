@@ -3,7 +3,7 @@
 //   ./build/benchmarks/tune_requirements [--problems 12] [--seed 7] [--reference-runs 2000]
 //       [--oracle-budgets 30,60,120,240] [--no-surrogate] [--threads 2]
 //       [--problems-file F] [--penalty 10] [--corrections 8] [--refine-budget 24]
-//       [--only K] [--verbose] [--learn]
+//       [--only K] [--verbose] [--learn] [--learn-model committee|kriging]
 // --learn adds the learn strategy (its automatic budget: 40 runs per gain), and for it the
 // runs until its best accepted run was first within 1 % of J*;
 // --oracle-budgets none skips the oracle strategy; --only K runs the strategies on problem K
@@ -41,6 +41,7 @@
 #include <mutex>
 #include <random>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -259,6 +260,7 @@ int main(int argc, char** argv) {
   std::vector<int> budgets = {30, 60, 120, 240};
   std::string problems_file;
   bool surrogates = true, verbose = false, learn = false;
+  tune::LearnModel learn_model = tune::TuneRequest{}.learn_model;
   int only = -1;
   double penalty = tune::MinimizeOptions{}.violation_penalty;
   int corrections = tune::TuneRequest{}.corrections, refine_budget = 0;
@@ -277,6 +279,13 @@ int main(int argc, char** argv) {
       verbose = true;
     } else if (a == "--learn") {
       learn = true;
+    } else if (a == "--learn-model" && has_value) {
+      try {
+        learn_model = tune::learn_model_from_name(argv[++i]);
+      } catch (const std::invalid_argument& e) {
+        std::fprintf(stderr, "--learn-model: %s\n", e.what());
+        return 2;
+      }
     } else if (a == "--no-surrogate") {
       surrogates = false;
     } else if (a == "--problems-file" && has_value) {
@@ -369,6 +378,7 @@ int main(int argc, char** argv) {
     parallel(problems, threads, [&](int k) {
       tune::TuneRequest r = set[k].request;
       r.strategy = tune::Strategy::learn;
+      r.learn_model = learn_model;
       const tune::TuneSummary summary = tune::tune(r);
       outcomes[k] = judge(set[k], summary);
       const std::vector<double>& best = summary.learn->best_after;
@@ -379,7 +389,7 @@ int main(int argc, char** argv) {
         }
       }
     });
-    print_row("learn", outcomes);
+    print_row("learn (" + std::string(tune::learn_model_name(learn_model)) + ")", outcomes);
     int reached = 0, within = 0;
     double sum = 0, worst = 0;
     for (const Outcome& o : outcomes) {
