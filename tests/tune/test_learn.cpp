@@ -194,6 +194,81 @@ void meets_a_requirement() {
   CHECK(r.best.violation == 0);
 }
 
+// J = 1 + (g − 0.3)² with the requirement g ≤ 0.2137 read on a grid of 1e-3 (as settling
+// times are read on the metrics' grid): a step aimed exactly at the bound lands a grid step
+// beyond it, fails, and the region shrinks. The loop aims inside by its margin (learn.cpp,
+// kRequirementMargin), so it ends next to the bound. Measured: the committee at 0.2129
+// (without the margin 0.2015, 12 grid steps short), kriging at 0.2118.
+class GridRequirement final : public tune::Objective {
+ public:
+  GridRequirement() : Objective({"kvc"}, {"g"}) {}
+  tune::Evaluation evaluate(const double* g) const override {
+    count();
+    tune::Evaluation e;
+    e.feasible = true;
+    e.objective = 1 + (g[0] - 0.3) * (g[0] - 0.3);
+    e.requirement_values = {std::ceil(g[0] * 1000 - 1e-9) / 1000};
+    return e;
+  }
+};
+
+void meets_a_grid_requirement() {
+  for (const tune::LearnModel model : {tune::LearnModel::committee, tune::LearnModel::kriging}) {
+    tune::LearnOptions o = unit_box();
+    o.model = model;
+    o.requirement_bounds = {0.2137};
+    const GridRequirement objective;
+    const tune::LearnResult r = tune::learn_minimize(objective, o);
+    CHECK(r.best.feasible);
+    CHECK(r.best.requirement_values[0] <= 0.2137);
+    CHECK_NEAR(r.best.x[0], 0.2137, 0, 0.0025);
+    CHECK(r.stop != tune::LearnStop::radius);
+  }
+}
+
+// J = 1 + |g − (0.9, 0.9)|² on two gains with the requirement |g − (0.3, 0.4)| / 0.05 ≤ 1: a
+// disk of radius 0.05 that the initial design (6 runs) misses. Before an accepted run, the
+// loop alternates restoring steps (the trust region on log J + penalty × violation around
+// the least violating run) with the probability of feasibility. Measured, seed 1: the first
+// accepted run is the 8th with either model (the probability alone: the 13th with the
+// committee, the 10th with kriging), and the answer is on the disk's edge nearest (0.9, 0.9).
+class Disk final : public tune::Objective {
+ public:
+  Disk() : Objective({"a", "b"}, {"r"}) {}
+  tune::Evaluation evaluate(const double* g) const override {
+    count();
+    tune::Evaluation e;
+    e.feasible = true;
+    e.objective = 1 + (g[0] - 0.9) * (g[0] - 0.9) + (g[1] - 0.9) * (g[1] - 0.9);
+    e.requirement_values = {std::hypot(g[0] - 0.3, g[1] - 0.4) / 0.05};
+    return e;
+  }
+};
+
+void restores_feasibility() {
+  // The closest point of the disk to (0.9, 0.9): J = 1 + (|(0.6, 0.5)| − 0.05)².
+  const double j_star = 1 + std::pow(std::hypot(0.6, 0.5) - 0.05, 2);
+  for (const tune::LearnModel model : {tune::LearnModel::committee, tune::LearnModel::kriging}) {
+    tune::LearnOptions o;
+    o.lower = {0, 0};
+    o.upper = {1, 1};
+    o.budget = 60;
+    o.model = model;
+    o.requirement_bounds = {1.0};
+    const tune::LearnResult r = tune::learn_minimize(Disk(), o);
+    std::size_t first = r.best_after.size();
+    for (std::size_t k = 0; k < r.best_after.size(); ++k) {
+      if (std::isfinite(r.best_after[k])) {
+        first = k + 1;
+        break;
+      }
+    }
+    CHECK(first <= 8);
+    CHECK(r.best.feasible);
+    CHECK_NEAR(r.best.objective, j_star, 1e-3, 0);
+  }
+}
+
 void budget_and_seed() {
   const Bowl small(0.3, 2.0, false);
   tune::LearnOptions o = unit_box();
@@ -426,6 +501,8 @@ int main() {
   finds_interior_minimum();
   stops_at_the_cliff();
   meets_a_requirement();
+  meets_a_grid_requirement();
+  restores_feasibility();
   budget_and_seed();
   batches();
   never_asks_twice();

@@ -45,6 +45,12 @@ constexpr double kSmallestObjective = 1e-300;
 /// The penalty per unit of predicted relative violation in the trust-region step (the
 /// exact penalty of minimize(), MinimizeOptions::violation_penalty).
 constexpr double kViolationPenalty = 3.0;
+/// The trust-region step aims this far (relative excess) inside each requirement's bound.
+/// A step aimed at the bound itself landed a grid step of the settling time beyond it
+/// (excess 4e-4), failed the ratio test and shrank the region to its minimum 3-4 % short of
+/// J* (tune_requirements seed 9, kriging). Chosen on seed 13's problems (0 / 1e-3 / 3e-3 /
+/// 1e-2: kriging 11 / 11 / 10 / 9 of 12 within 1 %; the committee 6 / 8 of 12 for 0 / 1e-3).
+constexpr double kRequirementMargin = 1e-3;
 
 double normal_cdf(double z) {
   return 0.5 * std::erfc(-z / std::sqrt(2.0));
@@ -125,7 +131,29 @@ class Loop {
       std::vector<std::vector<double>> batch;
       const std::size_t q =
           std::min<std::size_t>(static_cast<std::size_t>(o_.batch), o_.budget - spent());
-      if (best_index() < 0) {
+      const bool had_accepted = best_index() >= 0;
+      // No accepted run yet, but a settled one: every other iteration a restoring step, the
+      // trust region's step around the least violating run on the merit log J + penalty ×
+      // violation, between the global steps that maximise the probability of feasibility.
+      // The probability alone draws the loop to the cube's corners, where the models are
+      // least sure; restoring steps alone crawl and never look elsewhere. Chosen on the
+      // requirement problems of tune_requirements seeds 9 and 13, both models, against the
+      // probability alone and restoring at every iteration (docs/tuning.md).
+      bool restoring = false;
+      if (!had_accepted && !restored_last_ && least_violating_index() >= 0 &&
+          radius_ >= o_.min_radius) {
+        const Step step = trust_region_step(least_violating_index());
+        if (step.predicted >= o_.improvement_tolerance && !known(step.s)) {
+          batch.push_back(step.s);
+          pending_step_ = step;
+          ++result.local_steps;
+          restoring = true;
+        }
+      }
+      restored_last_ = restoring;
+      if (restoring) {
+        // the step is in the batch
+      } else if (!had_accepted) {
         // No accepted run: look where the requirements (and settling) most likely hold; where
         // that is a run already made (the probability is 0 everywhere the committees have
         // seen, and DIRECT-L keeps its first point), in the largest hole of the cube instead.
@@ -143,7 +171,7 @@ class Loop {
           batch.push_back(s_ei);
           ++result.global_steps;
         } else {
-          const Step step = trust_region_step();
+          const Step step = trust_region_step(best_index());
           if (step.predicted < o_.improvement_tolerance) {
             // The model sees no better point near the best run. The committee is believed
             // if its members agree across the whole region, else the point where they
@@ -185,9 +213,12 @@ class Loop {
       fill_with_liars(batch, q);
       if (!batch.empty()) evaluate(batch);
       update_radius();
+      // The restoring steps' region says nothing of the accepted run's neighbourhood.
+      if (!had_accepted && best_index() >= 0) radius_ = o_.initial_radius;
       // Soft convergence counts the local steps that fail; a global step that finds
-      // nothing has still taught the committee about a region (near a cliff, most do).
-      const bool local = result.local_steps > local_before;
+      // nothing has still taught the committee about a region (near a cliff, most do), and
+      // a restoring step cannot improve a best that does not exist yet.
+      const bool local = result.local_steps > local_before && !restoring;
       improved_last_ = best_f() < before - o_.improvement_tolerance;
       if (improved_last_) {
         without_progress = 0;
@@ -216,6 +247,7 @@ class Loop {
     double centre_f = 0;
     bool on_edge = false;  ///< s on the trust region's boundary
     bool valid = false;
+    bool centre_accepted = true;
   };
 
   std::size_t spent() const { return runs_.size(); }
@@ -263,6 +295,18 @@ class Loop {
       best_after_.push_back(
           best_index() < 0 ? kInf : runs_[static_cast<std::size_t>(best_index())].e.objective);
     }
+  }
+
+  int least_violating_index() const {
+    int pick = -1;
+    double least = kInf;
+    for (std::size_t k = 0; k < runs_.size(); ++k) {
+      if (runs_[k].settled && runs_[k].violation < least) {
+        least = runs_[k].violation;
+        pick = static_cast<int>(k);
+      }
+    }
+    return pick;
   }
 
   int best_index() const {
@@ -464,10 +508,11 @@ class Loop {
   }
 
   // The corrected committee's minimum in the trust region around the best accepted run.
-  Step trust_region_step() {
-    const Run& c = runs_[static_cast<std::size_t>(best_index())];
+  Step trust_region_step(int centre) {
+    const Run& c = runs_[static_cast<std::size_t>(centre)];
     Step step;
-    step.centre_f = c.f;
+    step.centre_accepted = c.accepted;
+    step.centre_f = c.accepted ? c.f : c.f + kViolationPenalty * c.violation;
     const double shift = c.f - predict(model_, c.s.data()).mean;
     std::vector<double> shifts(m_);
     for (std::size_t j = 0; j < m_; ++j) {
@@ -498,7 +543,7 @@ class Loop {
     polish(f, &data, s, lo, hi);
     value = corrected_merit(s.data(), shift, shifts);
     step.s = s;
-    step.predicted = c.f - value;
+    step.predicted = step.centre_f - value;
     for (std::size_t i = 0; i < n_; ++i) {
       const bool inside_cube = s[i] > 0 && s[i] < 1;
       if (inside_cube && (s[i] <= lo[i] + 1e-6 || s[i] >= hi[i] - 1e-6)) step.on_edge = true;
@@ -551,7 +596,8 @@ class Loop {
     // A point the settling committee puts beyond the cliff is no step.
     if (settling_.fitted() && predict(settling_, s).mean < 0) return kInf;
     for (std::size_t j = 0; j < m_; ++j) {
-      v += kViolationPenalty * std::max(0.0, predict(requirement_models_[j], s).mean + shifts[j]);
+      v += kViolationPenalty *
+           std::max(0.0, predict(requirement_models_[j], s).mean + shifts[j] + kRequirementMargin);
     }
     return v;
   }
@@ -564,7 +610,11 @@ class Loop {
     const auto run =
         std::find_if(runs_.rbegin(), runs_.rend(), [&](const Run& x) { return x.s == step.s; });
     if (run == runs_.rend()) return;
-    const double actual = run->accepted ? step.centre_f - run->f : -kInf;
+    const double actual =
+        step.centre_accepted
+            ? (run->accepted ? step.centre_f - run->f : -kInf)
+            : (run->settled ? step.centre_f - (run->f + kViolationPenalty * run->violation)
+                            : -kInf);
     const double ratio = step.predicted > 0 ? actual / step.predicted : -kInf;
     if (ratio < 0.25) {
       radius_ *= 0.25;
@@ -638,6 +688,7 @@ class Loop {
   Step pending_step_;
   double best_f_for_ei_ = kInf;
   bool improved_last_ = false;  ///< the last batch improved the best by the tolerance
+  bool restored_last_ = false;  ///< the last iteration was a restoring step
 };
 
 }  // namespace

@@ -12,6 +12,10 @@
 //      "f at least the worst settled f", as the global surrogate's training does: the same
 //      figures on 72 tasks of the arm, and on a bowl whose minimum lies beyond a cliff the
 //      censored fit stopped with J 1.1 % above the value at the cliff, the label committee 0.1 %.)
+//      Or, with LearnModel::kriging, ordinary kriging in place of each committee
+//      (surrogate/kriging.hpp): its standard error, zero at a run, is the uncertainty; its
+//      probe in the trust region is the point of largest expected improvement there, and a
+//      step that gained is followed by another (docs/tuning.md, "Kriging as the loop's model").
 //   3. Infill: the point of largest expected improvement of f over the best accepted run,
 //      times the probability that the run settles and every requirement holds
 //      (Schonlau's constrained EI; the global step keeps 0.02 of the cube from every run),
@@ -21,7 +25,9 @@
 //      region step instead: the committee, shifted to match the oracle at the best run (a
 //      zeroth-order additive correction; the oracle has no gradient), minimised where the
 //      settling committee predicts a settled run, in a box
-//      of half-width `radius` around it; the ratio of actual to predicted decrease updates
+//      of half-width `radius` around it, each requirement aimed 1e-3 inside its bound (a
+//      step aimed at a bound read on the metrics' grid landed a grid step beyond it); the
+//      ratio of actual to predicted decrease updates
 //      the radius as Dakota's surrogate-based local method does (below 0.25: × 0.25; above
 //      0.75 with the step on the box's edge: × 2).
 //   5. Batches of q points: the first as above, the others by the constant liar (the
