@@ -144,6 +144,10 @@ target_include_directories(test_learn PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 flextune_add_cli_test(cli_tune_learn integration
   "\"learn\":\\{\"global_steps\":[0-9]+,\"initial_points\":3,.*\"stop\":\"converged\".*\"stages\":\\[\\{\"evaluations\":12,\"evaluator\":\"oracle\",\"optimizer\":null,\"stage\":\"learning-loop\",\"termination\":\"converged\"\\}\\].*\"strategy\":\"learn\""
   tune --strategy learn --json)
+# The text report names the loop's model and why it stopped.
+flextune_add_cli_test(cli_tune_learn_report integration
+  "note: the learning loop \\(kriging\\) stopped: the model of the runs expects no step to improve the objective by the tolerance \\([0-9]+ oracle runs\\)"
+  tune --strategy learn --learn-model kriging)
 # Kriging as the loop's model, from the command line: named in the report, converged.
 flextune_add_cli_test(cli_tune_learn_kriging integration
   "\"learn\":\\{.*\"model\":\"kriging\",\"stop\":\"converged\".*\"strategy\":\"learn\""

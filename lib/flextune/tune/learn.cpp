@@ -507,7 +507,8 @@ class Loop {
     return s;
   }
 
-  // The corrected committee's minimum in the trust region around the best accepted run.
+  // The corrected model's minimum in the trust region around run `centre`: the best accepted
+  // run, or before any is accepted the least violating one (a restoring step).
   Step trust_region_step(int centre) {
     const Run& c = runs_[static_cast<std::size_t>(centre)];
     Step step;

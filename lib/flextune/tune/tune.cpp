@@ -202,9 +202,9 @@ class Tuning {
     report.trust_radius = r.radius;
     report.best_after = r.best_after;
     summary_.learn = report;
-    summary_.notes.push_back(
-        "the learning loop stopped: " + std::string(learn_stop_description(r.stop)) + " (" +
-        std::to_string(r.best.evaluations) + " oracle runs)");
+    summary_.notes.push_back("the learning loop (" + std::string(learn_model_name(o.model)) +
+                             ") stopped: " + std::string(learn_stop_description(r.stop)) + " (" +
+                             std::to_string(r.best.evaluations) + " oracle runs)");
     return r.best;
   }
 
