@@ -144,6 +144,14 @@ target_include_directories(test_learn PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 flextune_add_cli_test(cli_tune_learn integration
   "\"learn\":\\{\"global_steps\":[0-9]+,\"initial_points\":3,.*\"stop\":\"converged\".*\"stages\":\\[\\{\"evaluations\":12,\"evaluator\":\"oracle\",\"optimizer\":null,\"stage\":\"learning-loop\",\"termination\":\"converged\"\\}\\].*\"strategy\":\"learn\""
   tune --strategy learn --json)
+# Batches while no run has settled (Kvc beyond the stability cliff everywhere): the liars
+# asked an unfitted model for a prediction and the command died with "predict before
+# fit" (exit 1); now exit 3, no settled gain, with either model.
+foreach(model committee kriging)
+  flextune_add_cli_failure_test_code(cli_tune_learn_batch_unsettled_${model} integration 3
+    "note: no settled gain found in bounds"
+    tune --strategy learn --learn-model ${model} --learn-batch 2 --kvc-min 3e6 --kvc-max 1e7)
+endforeach()
 # The text report names the loop's model and why it stopped.
 flextune_add_cli_test(cli_tune_learn_report integration
   "note: the learning loop \\(kriging\\) stopped: the model of the runs expects no step to improve the objective by the tolerance \\([0-9]+ oracle runs\\)"

@@ -79,6 +79,7 @@ class Model {
   }
   bool fitted() const { return committee_.fitted() || kriging_.fitted(); }
   Prediction predict(const double* x) const {
+    if (!fitted()) throw std::logic_error("learn: a model asked for a prediction before its fit");
     if (kriging_.fitted()) {
       const auto p = kriging_.predict(x);
       return {p.mean, p.std};
@@ -489,7 +490,8 @@ class Loop {
 
   // Nothing settled yet: the point of the cube farthest from every run (maximin), searched
   // by DIRECT-L.
-  std::vector<double> farthest_point() const {
+  std::vector<double> farthest_point() const { return farthest_point(runs_); }
+  std::vector<double> farthest_point(const std::vector<Run>& runs) const {
     const auto f = [](unsigned n, const double* s, double*, void* d) {
       const auto& runs = *static_cast<const std::vector<Run>*>(d);
       double nearest = kInf;
@@ -502,7 +504,7 @@ class Loop {
     };
     std::vector<double> s(n_, 0.5);
     double value = 0;
-    direct_l(f, const_cast<std::vector<Run>*>(&runs_), std::vector<double>(n_, 0.0),
+    direct_l(f, const_cast<std::vector<Run>*>(&runs), std::vector<double>(n_, 0.0),
              std::vector<double>(n_, 1.0), static_cast<int>(300 * n_), s, value);
     return s;
   }
@@ -635,14 +637,22 @@ class Loop {
     while (batch.size() < q) {
       Run lie;
       lie.s = batch.back();
-      const auto y = predict(model, lie.s.data());
+      // Before any run has settled there is nothing to predict: the lie is a run that did
+      // not settle, and the next point the one farthest from every run and lie.
       lie.settled = model.fitted();
-      lie.f = y.mean;
-      for (std::size_t j = 0; j < m_; ++j) lie.excess.push_back(predict(req[j], lie.s.data()).mean);
+      if (lie.settled) {
+        lie.f = predict(model, lie.s.data()).mean;
+        for (std::size_t j = 0; j < m_; ++j) {
+          lie.excess.push_back(predict(req[j], lie.s.data()).mean);
+        }
+      }
       with_lies.push_back(lie);
       fit(model, req, settling, with_lies);
-      const std::vector<double> s = maximise(
-          model, req, best_index() < 0 ? Acquisition::feasibility : Acquisition::improvement);
+      const std::vector<double> s =
+          !model.fitted()
+              ? farthest_point(with_lies)
+              : maximise(model, req,
+                         best_index() < 0 ? Acquisition::feasibility : Acquisition::improvement);
       // Not a run, nor a point of the batch (two maximisers a rounding error apart are one).
       bool repeated = known(s);
       for (const auto& b : batch) repeated = repeated || same_point(b, s);
