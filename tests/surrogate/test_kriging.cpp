@@ -175,6 +175,27 @@ void one_observation() {
   CHECK(k.predict(&far).std > 1.0);
 }
 
+// Beyond 150 observations the length-scales come from an even spread of 150 of them, the
+// predictor from all: it reproduces every one of 200 observations.
+void many_observations() {
+  const int n = 200;
+  Eigen::MatrixXd X(2, n);
+  Eigen::VectorXd y(n);
+  for (int k = 0; k < n; ++k) {
+    X(0, k) = -1 + 2 * std::fmod(0.5 + k * 0.618034, 1.0);
+    X(1, k) = -1 + 2 * (k + 0.5) / n;
+    // A smooth trend and a ripple of 0.01 that only the observation itself knows: a model
+    // built on a subset of them would miss the others by about that much.
+    y(k) = std::sin(3 * X(0, k)) + X(1, k) * X(1, k) + 0.01 * std::sin(1000.0 * k);
+  }
+  surrogate::Kriging k;
+  k.fit(X, y, {}, false);
+  double worst = 0;
+  for (int i = 0; i < n; ++i) worst = std::max(worst, std::fabs(k.predict(&X(0, i)).mean - y(i)));
+  // Measured: 1.4e-4 (the nugget, raised where R is nearly singular, smooths a little).
+  CHECK(worst < 1e-3);
+}
+
 void bad_input() {
   Eigen::MatrixXd X(1, 3);
   X << -1, 0, 1;
@@ -208,6 +229,7 @@ int main() {
   maximises_the_likelihood();
   interpolates();
   one_observation();
+  many_observations();
   bad_input();
   return flextune_test::report();
 }

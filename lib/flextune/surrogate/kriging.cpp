@@ -22,6 +22,12 @@ constexpr double kDefaultLengthScale = 1.0;
 /// The fixed starts of the likelihood search: isotropic length-scales (inputs' unit), short,
 /// medium and long, so that a fit does not depend on where the last one ended only.
 constexpr double kStarts[] = {0.2, 0.8, 3.2};
+/// The length-scales are chosen on at most this many observations (an even spread by
+/// index), the prediction uses all: the likelihood search is O(N³) per evaluation and a few
+/// hundred evaluations per fit, so at budgets of hundreds of runs it, not the oracle, took
+/// the time (300 runs on three gains: over a minute; every measurement in docs/tuning.md
+/// has at most 121 runs, so none is affected).
+constexpr int kLikelihoodObservations = 150;
 
 double matern52(double d2) {
   const double d = std::sqrt(5.0 * d2);
@@ -72,19 +78,21 @@ void KrigingOptions::validate() const {
 }
 
 double Kriging::deviance(const double* theta) const {
-  const Eigen::Index d = X_.rows();
+  const Eigen::MatrixXd& X = likelihood_X_;
+  const Eigen::VectorXd& t = likelihood_t_;
+  const Eigen::Index d = X.rows();
   Eigen::VectorXd inv_length(d);
   for (Eigen::Index i = 0; i < d; ++i) inv_length(i) = std::exp(-theta[i]);
-  const Eigen::LLT<Eigen::MatrixXd> llt(correlation(X_, inv_length, options_.nugget));
+  const Eigen::LLT<Eigen::MatrixXd> llt(correlation(X, inv_length, options_.nugget));
   if (llt.info() != Eigen::Success) return kInf;
-  const Eigen::VectorXd one = Eigen::VectorXd::Ones(X_.cols());
+  const Eigen::VectorXd one = Eigen::VectorXd::Ones(X.cols());
   const Eigen::VectorXd r_inv1 = llt.solve(one);
-  const double mu = r_inv1.dot(t_) / r_inv1.sum();
-  const Eigen::VectorXd residual = t_.array() - mu;
+  const double mu = r_inv1.dot(t) / r_inv1.sum();
+  const Eigen::VectorXd residual = t.array() - mu;
   const double variance =
-      std::max(kMinVariance, residual.dot(llt.solve(residual)) / static_cast<double>(X_.cols()));
+      std::max(kMinVariance, residual.dot(llt.solve(residual)) / static_cast<double>(X.cols()));
   const double log_det = 2 * llt.matrixLLT().diagonal().array().log().sum();
-  const double dev = static_cast<double>(X_.cols()) * std::log(variance) + log_det;
+  const double dev = static_cast<double>(X.cols()) * std::log(variance) + log_det;
   return std::isfinite(dev) ? dev : kInf;
 }
 
@@ -134,6 +142,20 @@ void Kriging::fit(const Eigen::MatrixXd& X, const Eigen::VectorXd& y, const Krig
     // One or two observations say nothing of the variance: the targets' own unit.
     variance_ = std::max(variance_, 1.0);
     return;
+  }
+  // The likelihood on at most kLikelihoodObservations of them, evenly spread by index.
+  if (observations_ <= kLikelihoodObservations) {
+    likelihood_X_ = X_;
+    likelihood_t_ = t_;
+  } else {
+    likelihood_X_.resize(X.rows(), kLikelihoodObservations);
+    likelihood_t_.resize(kLikelihoodObservations);
+    for (int k = 0; k < kLikelihoodObservations; ++k) {
+      const Eigen::Index from = static_cast<Eigen::Index>(static_cast<long long>(k) *
+                                                          observations_ / kLikelihoodObservations);
+      likelihood_X_.col(k) = X_.col(from);
+      likelihood_t_(k) = t_(from);
+    }
   }
   const auto objective = [](unsigned, const double* theta, double*, void* data) {
     return static_cast<const Kriging*>(data)->deviance(theta);

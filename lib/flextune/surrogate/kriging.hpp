@@ -8,7 +8,8 @@
 // one length-scale ℓ_i per input (ARD). μ and σ² have closed forms given ℓ (generalised
 // least squares), so the fit maximises the concentrated likelihood over log ℓ alone,
 // −(N log σ̂² + log det R)/2, by BOBYQA from a few fixed starts and the last fit's ℓ (a warm
-// start); no random start, so a fit depends on its data alone. The prediction's standard
+// start), on at most 150 of the observations (an even spread by index) when there are
+// more; no random start, so a fit depends on its data alone. The prediction's standard
 // deviation is the kriging error including μ's uncertainty:
 //   s² = σ̂² (1 − rᵀR⁻¹r + (1 − 1ᵀR⁻¹r)² / 1ᵀR⁻¹1),
 // zero at an observation, growing between them by construction — the property the
@@ -72,8 +73,10 @@ class Kriging {
   void factorise(const Eigen::VectorXd& length_scale);
 
   KrigingOptions options_;
-  Eigen::MatrixXd X_;  ///< inputs × observations
-  Eigen::VectorXd t_;  ///< standardised targets
+  Eigen::MatrixXd X_;             ///< inputs × observations
+  Eigen::VectorXd t_;             ///< standardised targets
+  Eigen::MatrixXd likelihood_X_;  ///< the observations the likelihood is computed on
+  Eigen::VectorXd likelihood_t_;
   double offset_ = 0, scale_ = 1;
   int observations_ = 0;
   Eigen::VectorXd length_scale_;
