@@ -101,18 +101,19 @@ void Kriging::factorise(const Eigen::VectorXd& length_scale) {
   const Eigen::VectorXd inv_length = length_scale.cwiseInverse();
   // A nugget that leaves R not positive definite in floating point is raised tenfold.
   double nugget = options_.nugget;
+  Eigen::LLT<Eigen::MatrixXd> llt;
   for (int attempt = 0; attempt < 8; ++attempt, nugget *= 10) {
-    llt_.compute(correlation(X_, inv_length, nugget));
-    if (llt_.info() == Eigen::Success) break;
+    llt.compute(correlation(X_, inv_length, nugget));
+    if (llt.info() == Eigen::Success) break;
   }
-  if (llt_.info() != Eigen::Success)
-    throw std::runtime_error("kriging: correlation not factorable");
+  if (llt.info() != Eigen::Success) throw std::runtime_error("kriging: correlation not factorable");
+  lower_ = llt.matrixL();
   const Eigen::VectorXd one = Eigen::VectorXd::Ones(X_.cols());
-  r_inv1_ = llt_.solve(one);
+  r_inv1_ = llt.solve(one);
   one_r_inv_one_ = r_inv1_.sum();
   mu_ = r_inv1_.dot(t_) / one_r_inv_one_;
   const Eigen::VectorXd residual = t_.array() - mu_;
-  alpha_ = llt_.solve(residual);
+  alpha_ = llt.solve(residual);
   variance_ = std::max(kMinVariance, residual.dot(alpha_) / static_cast<double>(X_.cols()));
 }
 
@@ -206,7 +207,7 @@ Kriging::Prediction Kriging::predict(const double* x) const {
   for (Eigen::Index k = 0; k < n; ++k)
     r(k) = matern52(scaled_distance2(x, &X_(0, k), inv_length, d));
   const double mean = mu_ + r.dot(alpha_);
-  const Eigen::VectorXd v = llt_.matrixL().solve(r);
+  const Eigen::VectorXd v = lower_.triangularView<Eigen::Lower>().solve(r);
   const double u = 1 - r_inv1_.dot(r);
   const double s2 = variance_ * (1 - v.squaredNorm() + u * u / one_r_inv_one_);
   return {offset_ + scale_ * mean, scale_ * std::sqrt(std::max(0.0, s2))};

@@ -80,7 +80,9 @@ class Kriging {
   double offset_ = 0, scale_ = 1;
   int observations_ = 0;
   Eigen::VectorXd length_scale_;
-  Eigen::LLT<Eigen::MatrixXd> llt_;
+  /// L of R = L Lᵀ. Kept as a matrix, not as an Eigen::LLT, whose status field is
+  /// uninitialised until a factorisation and so cannot be copied before the first fit.
+  Eigen::MatrixXd lower_;
   Eigen::VectorXd alpha_;   ///< R⁻¹ (t − μ̂ 1)
   Eigen::VectorXd r_inv1_;  ///< R⁻¹ 1
   double one_r_inv_one_ = 1, mu_ = 0, variance_ = 1;
