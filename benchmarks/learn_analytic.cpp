@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -127,6 +128,12 @@ int main(int argc, char** argv) {
     o.model = tune::learn_model_from_name(model);
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "--model: %s\n", e.what());
+    return 2;
+  }
+  try {
+    o.validate(hartmann ? 6 : 2);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "%s\n", e.what());
     return 2;
   }
   const double f_star = hartmann ? -3.32237 : 0.397887;

@@ -135,6 +135,12 @@ int main(int argc, char** argv) {
   learn.lower = defaults.lower;
   learn.upper = defaults.upper;
   learn.log_offset = {defaults.kvc_log_offset};
+  try {
+    learn.validate(1);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  }
 
   std::vector<Other> others;
   surrogate::Model model;
