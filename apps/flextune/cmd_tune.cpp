@@ -222,7 +222,9 @@ void add_tune_command(CLI::App& app) {
     }
     for (const CLI::Option* option : {learn_batch, learn_seed, learn_model}) {
       if (option->count() > 0 && o->strategy != "learn") {
-        throw std::invalid_argument(option->get_name() + " applies to --strategy learn only");
+        throw std::invalid_argument(option->get_name() +
+                                    " applies to --strategy learn only (the strategy is '" +
+                                    o->strategy + "')");
       }
     }
     if (o->strategy == "learn" && optimizer->count() > 0) {

@@ -161,7 +161,8 @@ flextune_add_cli_test(cli_tune_learn_kriging integration
   "\"learn\":\\{.*\"model\":\"kriging\",\"stop\":\"converged\".*\"strategy\":\"learn\""
   tune --strategy learn --learn-model kriging --json)
 flextune_add_cli_failure_test(cli_tune_learn_model_elsewhere unit
-  "--learn-model applies to --strategy learn only" tune --strategy oracle --learn-model kriging)
+  "--learn-model applies to --strategy learn only \\(the strategy is 'oracle'\\)"
+  tune --strategy oracle --learn-model kriging)
 flextune_add_cli_failure_test(cli_tune_learn_model_unknown unit
   "--learn-model: gp not in \\{committee,kriging\\}" tune --strategy learn --learn-model gp)
 flextune_add_cli_failure_test(cli_tune_learn_batch_elsewhere unit
