@@ -158,7 +158,7 @@ flextune_add_cli_test(cli_tune_learn_report integration
   tune --strategy learn --learn-model kriging)
 # Kriging as the loop's model, from the command line: named in the report, converged.
 flextune_add_cli_test(cli_tune_learn_kriging integration
-  "\"learn\":\\{.*\"model\":\"kriging\",\"stop\":\"converged\".*\"strategy\":\"learn\""
+  "\"learn\":\\{.*\"model\":\"kriging\",\"restoring_steps\":0,\"stop\":\"converged\".*\"strategy\":\"learn\""
   tune --strategy learn --learn-model kriging --json)
 flextune_add_cli_failure_test(cli_tune_learn_model_elsewhere unit
   "--learn-model applies to --strategy learn only \\(the strategy is 'oracle'\\)"

@@ -264,6 +264,7 @@ void restores_feasibility() {
       }
     }
     CHECK(first <= 8);
+    CHECK(r.restoring_steps >= 1);
     CHECK(r.best.feasible);
     CHECK_NEAR(r.best.objective, j_star, 1e-3, 0);
   }

@@ -147,7 +147,7 @@ class Loop {
         if (step.predicted >= o_.improvement_tolerance && !known(step.s)) {
           batch.push_back(step.s);
           pending_step_ = step;
-          ++result.local_steps;
+          ++result.restoring_steps;
           restoring = true;
         }
       }
@@ -219,7 +219,7 @@ class Loop {
       // Soft convergence counts the local steps that fail; a global step that finds
       // nothing has still taught the committee about a region (near a cliff, most do), and
       // a restoring step cannot improve a best that does not exist yet.
-      const bool local = result.local_steps > local_before && !restoring;
+      const bool local = result.local_steps > local_before;
       improved_last_ = best_f() < before - o_.improvement_tolerance;
       if (improved_last_) {
         without_progress = 0;

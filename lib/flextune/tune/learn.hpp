@@ -131,6 +131,7 @@ struct LearnResult {
   int iterations = 0;                    ///< infill iterations after the initial design
   int global_steps = 0;                  ///< points chosen by expected improvement
   int local_steps = 0;                   ///< trust-region steps
+  int restoring_steps = 0;               ///< trust-region steps before any run was accepted
   double last_expected_improvement = 0;  ///< the largest, at the last iteration (log J)
   double radius = 0;                     ///< the trust region's at the end
   /// The convergence history, one entry per oracle run: best_after[k] is the best accepted

@@ -207,6 +207,7 @@ nlohmann::json TuneSummary::to_json() const {
                   {"iterations", learn->iterations},
                   {"global_steps", learn->global_steps},
                   {"local_steps", learn->local_steps},
+                  {"restoring_steps", learn->restoring_steps},
                   {"last_expected_improvement", learn->last_expected_improvement},
                   {"trust_radius", learn->trust_radius}};
   }

@@ -198,6 +198,7 @@ class Tuning {
     report.iterations = r.iterations;
     report.global_steps = r.global_steps;
     report.local_steps = r.local_steps;
+    report.restoring_steps = r.restoring_steps;
     report.last_expected_improvement = r.last_expected_improvement;
     report.trust_radius = r.radius;
     report.best_after = r.best_after;

@@ -231,7 +231,7 @@ struct LearnReport {
   LearnStop stop = LearnStop::budget;
   LearnModel model = LearnModel::committee;
   int initial_points = 0;  ///< the initial design's runs
-  int iterations = 0, global_steps = 0, local_steps = 0;
+  int iterations = 0, global_steps = 0, local_steps = 0, restoring_steps = 0;
   double last_expected_improvement = 0;  ///< in log J, at the last iteration
   double trust_radius = 0;               ///< at the end, in the unit cube
   /// The best accepted J after each of the loop's runs (LearnResult::best_after).
