@@ -8,6 +8,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace flextune::surrogate {
 
@@ -57,6 +58,43 @@ Eigen::MatrixXd correlation(const Eigen::MatrixXd& X, const Eigen::VectorXd& inv
   return R;
 }
 
+// The generalised-least-squares estimates given R's factor and the targets t.
+struct Gls {
+  Eigen::VectorXd r_inv1;  ///< R⁻¹ 1
+  Eigen::VectorXd alpha;   ///< R⁻¹ (t − μ̂ 1)
+  double mu = 0, variance = 0;
+};
+Gls gls(const Eigen::LLT<Eigen::MatrixXd>& llt, const Eigen::VectorXd& t) {
+  Gls g;
+  g.r_inv1 = llt.solve(Eigen::VectorXd::Ones(t.size()));
+  g.mu = g.r_inv1.dot(t) / g.r_inv1.sum();
+  const Eigen::VectorXd residual = t.array() - g.mu;
+  g.alpha = llt.solve(residual);
+  g.variance = std::max(kMinVariance, residual.dot(g.alpha) / static_cast<double>(t.size()));
+  return g;
+}
+
+// What the likelihood search sees: the observations and standardised targets it is
+// computed on, and the nugget.
+struct LikelihoodData {
+  const Eigen::MatrixXd* X;
+  const Eigen::VectorXd* t;
+  double nugget;
+};
+
+// −2 × the concentrated log-likelihood at log ℓ = theta; +∞ when R is not positive definite.
+double deviance(const LikelihoodData& data, const double* theta) {
+  const Eigen::MatrixXd& X = *data.X;
+  const Eigen::Index d = X.rows();
+  Eigen::VectorXd inv_length(d);
+  for (Eigen::Index i = 0; i < d; ++i) inv_length(i) = std::exp(-theta[i]);
+  const Eigen::LLT<Eigen::MatrixXd> llt(correlation(X, inv_length, data.nugget));
+  if (llt.info() != Eigen::Success) return kInf;
+  const double log_det = 2 * llt.matrixLLT().diagonal().array().log().sum();
+  const double dev = static_cast<double>(X.cols()) * std::log(gls(llt, *data.t).variance) + log_det;
+  return std::isfinite(dev) ? dev : kInf;
+}
+
 }  // namespace
 
 void KrigingOptions::validate() const {
@@ -77,25 +115,6 @@ void KrigingOptions::validate() const {
   }
 }
 
-double Kriging::deviance(const double* theta) const {
-  const Eigen::MatrixXd& X = likelihood_X_;
-  const Eigen::VectorXd& t = likelihood_t_;
-  const Eigen::Index d = X.rows();
-  Eigen::VectorXd inv_length(d);
-  for (Eigen::Index i = 0; i < d; ++i) inv_length(i) = std::exp(-theta[i]);
-  const Eigen::LLT<Eigen::MatrixXd> llt(correlation(X, inv_length, options_.nugget));
-  if (llt.info() != Eigen::Success) return kInf;
-  const Eigen::VectorXd one = Eigen::VectorXd::Ones(X.cols());
-  const Eigen::VectorXd r_inv1 = llt.solve(one);
-  const double mu = r_inv1.dot(t) / r_inv1.sum();
-  const Eigen::VectorXd residual = t.array() - mu;
-  const double variance =
-      std::max(kMinVariance, residual.dot(llt.solve(residual)) / static_cast<double>(X.cols()));
-  const double log_det = 2 * llt.matrixLLT().diagonal().array().log().sum();
-  const double dev = static_cast<double>(X.cols()) * std::log(variance) + log_det;
-  return std::isfinite(dev) ? dev : kInf;
-}
-
 void Kriging::factorise(const Eigen::VectorXd& length_scale) {
   length_scale_ = length_scale;
   const Eigen::VectorXd inv_length = length_scale.cwiseInverse();
@@ -108,13 +127,12 @@ void Kriging::factorise(const Eigen::VectorXd& length_scale) {
   }
   if (llt.info() != Eigen::Success) throw std::runtime_error("kriging: correlation not factorable");
   lower_ = llt.matrixL();
-  const Eigen::VectorXd one = Eigen::VectorXd::Ones(X_.cols());
-  r_inv1_ = llt.solve(one);
+  Gls g = gls(llt, t_);
+  r_inv1_ = std::move(g.r_inv1);
+  alpha_ = std::move(g.alpha);
   one_r_inv_one_ = r_inv1_.sum();
-  mu_ = r_inv1_.dot(t_) / one_r_inv_one_;
-  const Eigen::VectorXd residual = t_.array() - mu_;
-  alpha_ = llt.solve(residual);
-  variance_ = std::max(kMinVariance, residual.dot(alpha_) / static_cast<double>(X_.cols()));
+  mu_ = g.mu;
+  variance_ = g.variance;
 }
 
 void Kriging::fit(const Eigen::MatrixXd& X, const Eigen::VectorXd& y, const KrigingOptions& options,
@@ -145,21 +163,22 @@ void Kriging::fit(const Eigen::MatrixXd& X, const Eigen::VectorXd& y, const Krig
     return;
   }
   // The likelihood on at most kLikelihoodObservations of them, evenly spread by index.
-  if (observations_ <= kLikelihoodObservations) {
-    likelihood_X_ = X_;
-    likelihood_t_ = t_;
-  } else {
-    likelihood_X_.resize(X.rows(), kLikelihoodObservations);
-    likelihood_t_.resize(kLikelihoodObservations);
+  Eigen::MatrixXd spread_X;
+  Eigen::VectorXd spread_t;
+  LikelihoodData data{&X_, &t_, options.nugget};
+  if (observations_ > kLikelihoodObservations) {
+    spread_X.resize(X.rows(), kLikelihoodObservations);
+    spread_t.resize(kLikelihoodObservations);
     for (int k = 0; k < kLikelihoodObservations; ++k) {
       const Eigen::Index from = static_cast<Eigen::Index>(static_cast<long long>(k) *
                                                           observations_ / kLikelihoodObservations);
-      likelihood_X_.col(k) = X_.col(from);
-      likelihood_t_(k) = t_(from);
+      spread_X.col(k) = X_.col(from);
+      spread_t(k) = t_(from);
     }
+    data = {&spread_X, &spread_t, options.nugget};
   }
-  const auto objective = [](unsigned, const double* theta, double*, void* data) {
-    return static_cast<const Kriging*>(data)->deviance(theta);
+  const auto objective = [](unsigned, const double* theta, double*, void* d) {
+    return deviance(*static_cast<const LikelihoodData*>(d), theta);
   };
   std::vector<double> lo(d, std::log(options.min_length_scale)),
       hi(d, std::log(options.max_length_scale));
@@ -175,18 +194,18 @@ void Kriging::fit(const Eigen::MatrixXd& X, const Eigen::VectorXd& y, const Krig
     nlopt::opt o(nlopt::LN_BOBYQA, static_cast<unsigned>(d));
     o.set_lower_bounds(lo);
     o.set_upper_bounds(hi);
-    o.set_min_objective(objective, this);
+    o.set_min_objective(objective, &data);
     o.set_maxeval(options.max_likelihood_evaluations);
     o.set_xtol_abs(1e-4);
     o.set_initial_step(0.5);
-    double value = deviance(start.data());
+    double value = deviance(data, start.data());
     std::vector<double> theta = start;
     try {
       o.optimize(theta, value);
     } catch (const std::exception&) {
       // Roundoff-limited and forced stops keep the best point found, as elsewhere.
     }
-    value = deviance(theta.data());
+    value = deviance(data, theta.data());
     if (value < best_value) best_value = value, best = theta;
   }
   Eigen::VectorXd length_scale = Eigen::VectorXd::Constant(X.rows(), kDefaultLengthScale);

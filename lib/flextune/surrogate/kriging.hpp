@@ -67,16 +67,11 @@ class Kriging {
   double process_variance() const { return variance_ * scale_ * scale_; }
 
  private:
-  /// −2 × the concentrated log-likelihood at log ℓ = theta (standardised targets); +∞ when
-  /// R is not positive definite.
-  double deviance(const double* theta) const;
   void factorise(const Eigen::VectorXd& length_scale);
 
   KrigingOptions options_;
-  Eigen::MatrixXd X_;             ///< inputs × observations
-  Eigen::VectorXd t_;             ///< standardised targets
-  Eigen::MatrixXd likelihood_X_;  ///< the observations the likelihood is computed on
-  Eigen::VectorXd likelihood_t_;
+  Eigen::MatrixXd X_;  ///< inputs × observations
+  Eigen::VectorXd t_;  ///< standardised targets
   double offset_ = 0, scale_ = 1;
   int observations_ = 0;
   Eigen::VectorXd length_scale_;
