@@ -120,6 +120,8 @@ class Loop {
         std::min(o_.initial_points > 0 ? o_.initial_points : initial_design_size(n_), o_.budget);
     evaluate(latin_hypercube(result.initial_points));
     int without_progress = 0;
+    bool improved_last = false;  // the last batch improved the best by the tolerance
+    bool restored_last = false;  // the last iteration was a restoring step
     while (true) {
       if (spent() >= static_cast<std::size_t>(o_.budget)) {
         result.stop = LearnStop::budget;
@@ -141,7 +143,7 @@ class Loop {
       // requirement problems of tune_requirements seeds 9 and 13, both models, against the
       // probability alone and restoring at every iteration (docs/tuning.md).
       bool restoring = false;
-      if (!had_accepted && !restored_last_ && least_violating_index() >= 0 &&
+      if (!had_accepted && !restored_last && least_violating_index() >= 0 &&
           radius_ >= o_.min_radius) {
         const Step step = trust_region_step(least_violating_index());
         if (step.predicted >= o_.improvement_tolerance && !known(step.s)) {
@@ -151,7 +153,7 @@ class Loop {
           restoring = true;
         }
       }
-      restored_last_ = restoring;
+      restored_last = restoring;
       if (restoring) {
         // the step is in the batch
       } else if (!had_accepted) {
@@ -182,7 +184,7 @@ class Loop {
             const bool kriging = o_.model == LearnModel::kriging;
             const Probe probe = kriging ? best_local_improvement() : widest_spread();
             const bool believed = probe.spread < o_.improvement_tolerance || known(probe.s);
-            if (believed && kriging && improved_last_ && !known(step.s)) {
+            if (believed && kriging && improved_last && !known(step.s)) {
               // Kriging's mean between runs close together can promise too little right
               // after a step that gained more than it promised: the step is taken anyway
               // while steps keep gaining.
@@ -220,8 +222,8 @@ class Loop {
       // nothing has still taught the committee about a region (near a cliff, most do), and
       // a restoring step cannot improve a best that does not exist yet.
       const bool local = result.local_steps > local_before;
-      improved_last_ = best_f() < before - o_.improvement_tolerance;
-      if (improved_last_) {
+      improved_last = best_f() < before - o_.improvement_tolerance;
+      if (improved_last) {
         without_progress = 0;
       } else if (local) {
         ++without_progress;
@@ -252,6 +254,16 @@ class Loop {
   };
 
   std::size_t spent() const { return runs_.size(); }
+
+  // The trust region around run c, within the unit cube.
+  void region(const Run& c, std::vector<double>& lo, std::vector<double>& hi) const {
+    lo.resize(n_);
+    hi.resize(n_);
+    for (std::size_t i = 0; i < n_; ++i) {
+      lo[i] = std::max(0.0, c.s[i] - radius_);
+      hi[i] = std::min(1.0, c.s[i] + radius_);
+    }
+  }
 
   // DIRECT-L's evaluations per gain when it maximises the acquisition. Kriging's expected
   // improvement is a landscape of narrow peaks between runs (short length-scales): 1000
@@ -296,6 +308,12 @@ class Loop {
       best_after_.push_back(
           best_index() < 0 ? kInf : runs_[static_cast<std::size_t>(best_index())].e.objective);
     }
+  }
+
+  // What a trust-region step is judged by: log J plus the penalty on the violation (log J
+  // alone for an accepted run); +∞ for a run that did not settle.
+  static double merit(const Run& r) {
+    return r.settled ? r.f + kViolationPenalty * r.violation : kInf;
   }
 
   int least_violating_index() const {
@@ -515,7 +533,7 @@ class Loop {
     const Run& c = runs_[static_cast<std::size_t>(centre)];
     Step step;
     step.centre_accepted = c.accepted;
-    step.centre_f = c.accepted ? c.f : c.f + kViolationPenalty * c.violation;
+    step.centre_f = merit(c);
     const double shift = c.f - predict(model_, c.s.data()).mean;
     std::vector<double> shifts(m_);
     for (std::size_t j = 0; j < m_; ++j) {
@@ -530,11 +548,8 @@ class Loop {
       const Data& x = *static_cast<const Data*>(d);
       return x.loop->corrected_merit(s, x.shift, *x.shifts);
     };
-    std::vector<double> lo(n_), hi(n_);
-    for (std::size_t i = 0; i < n_; ++i) {
-      lo[i] = std::max(0.0, c.s[i] - radius_);
-      hi[i] = std::min(1.0, c.s[i] + radius_);
-    }
+    std::vector<double> lo, hi;
+    region(c, lo, hi);
     std::vector<double> s = c.s;
     double value = corrected_merit(s.data(), shift, shifts);
     {
@@ -563,11 +578,8 @@ class Loop {
   // runs too (its standard error vanishes at a run, so EI there is honest).
   Probe best_local_improvement() {
     const Run& c = runs_[static_cast<std::size_t>(best_index())];
-    std::vector<double> lo(n_), hi(n_);
-    for (std::size_t i = 0; i < n_; ++i) {
-      lo[i] = std::max(0.0, c.s[i] - radius_);
-      hi[i] = std::min(1.0, c.s[i] + radius_);
-    }
+    std::vector<double> lo, hi;
+    region(c, lo, hi);
     Probe p;
     p.s = maximise(model_, requirement_models_, Acquisition::local_improvement, lo, hi);
     p.spread = acquisition(model_, requirement_models_, p.s.data(), Acquisition::local_improvement);
@@ -577,11 +589,8 @@ class Loop {
   // The point of the trust region where the objective's committee disagrees most.
   Probe widest_spread() const {
     const Run& c = runs_[static_cast<std::size_t>(best_index())];
-    std::vector<double> lo(n_), hi(n_);
-    for (std::size_t i = 0; i < n_; ++i) {
-      lo[i] = std::max(0.0, c.s[i] - radius_);
-      hi[i] = std::min(1.0, c.s[i] + radius_);
-    }
+    std::vector<double> lo, hi;
+    region(c, lo, hi);
     const auto f = [](unsigned, const double* s, double*, void* d) {
       const Loop& loop = *static_cast<const Loop*>(d);
       return -loop.predict(loop.model_, s).std;
@@ -613,11 +622,9 @@ class Loop {
     const auto run =
         std::find_if(runs_.rbegin(), runs_.rend(), [&](const Run& x) { return x.s == step.s; });
     if (run == runs_.rend()) return;
-    const double actual =
-        step.centre_accepted
-            ? (run->accepted ? step.centre_f - run->f : -kInf)
-            : (run->settled ? step.centre_f - (run->f + kViolationPenalty * run->violation)
-                            : -kInf);
+    // From an accepted centre only an accepted run is progress; a restoring step's by merit.
+    const double actual = step.centre_accepted ? (run->accepted ? step.centre_f - run->f : -kInf)
+                                               : step.centre_f - merit(*run);
     const double ratio = step.predicted > 0 ? actual / step.predicted : -kInf;
     if (ratio < 0.25) {
       radius_ *= 0.25;
@@ -665,17 +672,9 @@ class Loop {
     MinimizeResult r;
     r.evaluations = static_cast<long>(runs_.size());
     r.termination = Termination::converged;
+    // The best accepted run, else the least-violating settled one, else the first.
     int pick = best_index();
-    if (pick < 0) {
-      // The least-violating settled run, else the first.
-      double least = kInf;
-      for (std::size_t k = 0; k < runs_.size(); ++k) {
-        if (runs_[k].settled && runs_[k].violation < least) {
-          least = runs_[k].violation;
-          pick = static_cast<int>(k);
-        }
-      }
-    }
+    if (pick < 0) pick = least_violating_index();
     if (pick < 0 && runs_.empty()) return r;
     const Run& b = runs_[static_cast<std::size_t>(std::max(pick, 0))];
     r.x = coordinates_.to_gains(b.s.data());
@@ -698,8 +697,6 @@ class Loop {
   Model settling_;  ///< +1 settled, −1 not (once a run has not settled)
   Step pending_step_;
   double best_f_for_ei_ = kInf;
-  bool improved_last_ = false;  ///< the last batch improved the best by the tolerance
-  bool restored_last_ = false;  ///< the last iteration was a restoring step
 };
 
 }  // namespace
@@ -720,7 +717,7 @@ std::vector<std::string> learn_model_names() {
 LearnModel learn_model_from_name(std::string_view name) {
   if (const auto* m = util::entry_named(kModels, name)) return m->value;
   throw std::invalid_argument("unknown learn model '" + std::string(name) + "' (expected " +
-                              util::joined(util::names_of(kModels)) + ")");
+                              util::joined(learn_model_names()) + ")");
 }
 
 int initial_design_size(std::size_t dimension) {
