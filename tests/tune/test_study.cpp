@@ -221,6 +221,10 @@ void test_objective_plant_and_budgets() {
 
   s = parse(R"({"strategy": "sweep", "sweep_points": 12})");
   CHECK(s.request.strategy == tune::Strategy::sweep && s.request.sweep_points == 12);
+
+  // An integer written as a number with an exponent or a fraction of zero is that integer.
+  s = parse(R"({"strategy": "oracle", "oracle_budget": 1e2, "modes": 3.0})");
+  CHECK(s.request.oracle_budget == 100 && s.request.arm.modes == 3);
 }
 
 void test_template_loads() {
@@ -242,6 +246,11 @@ void test_template_loads() {
         std::string::npos);
   CHECK(described.find("requirements: overshoot_percent <= 2 %; peak_abs_command_V <= 250 V; "
                        "settling_time_s <= 2.5 s\n") != std::string::npos);
+  // The learn strategy's line names every key that sets its path, the seed too.
+  const std::string learn = tune::describe_study(
+      parse(R"({"strategy": "learn", "learn_batch": 2, "learn_seed": 5, "oracle_budget": 20})"));
+  CHECK(learn.find("strategy: learn, oracle budget 20, batch 2, model committee, seed 5\n") !=
+        std::string::npos);
 }
 
 void test_load_study() {
@@ -316,6 +325,8 @@ void test_refusals() {
                 "gains.kp.min must be a number, not true");
   CHECK_REFUSED(R"({"strategy": 3})", "strategy must be a string, not 3");
   CHECK_REFUSED(R"({"modes": 2.5})", "modes must be an integer in 1..5, not 2.5");
+  CHECK_REFUSED(R"({"modes": 6.0})", "modes must be an integer in 1..5, not 6.0");
+  CHECK_REFUSED(R"({"modes": -0.5})", "modes must be an integer in 1..5, not -0.5");
   CHECK_REFUSED(R"({"modes": 9})", "modes must be an integer in 1..5, not 9");
   CHECK_REFUSED(R"({"requirements": ["settling_time_s"]})",
                 R"(requirements must be a JSON object, not ["settling_time_s"])");

@@ -87,6 +87,12 @@ class Reader {
     } else if (v.is_number_integer()) {
       value = v.get<std::int64_t>();
       ok = value >= lo && value <= hi;
+    } else if (v.is_number_float()) {
+      // 1e3 or 1000.0, as JSON writers and hands produce them: an integer when it is one.
+      const double x = v.get<double>();
+      ok = std::isfinite(x) && x == std::floor(x) && x >= static_cast<double>(lo) &&
+           x <= static_cast<double>(hi);
+      value = ok ? static_cast<std::int64_t>(x) : 0;
     }
     if (!ok) {
       refuse(path + " must be an integer in " + std::to_string(lo) + ".." + std::to_string(hi) +
@@ -683,7 +689,7 @@ std::string describe_study(const Study& study) {
       break;
     case Strategy::learn:
       out << ", oracle budget " << b.oracle_budget << ", batch " << r.learn_batch << ", model "
-          << learn_model_name(r.learn_model);
+          << learn_model_name(r.learn_model) << ", seed " << r.learn_seed;
       break;
   }
   out << "\n";
