@@ -93,6 +93,13 @@ class Model {
   surrogate::Kriging kriging_;
 };
 
+// Everything the loop learns from the runs, fitted together (and refitted with the liars).
+struct Models {
+  Model f;                 ///< log J on the settled runs
+  std::vector<Model> req;  ///< each requirement's relative excess on the settled runs
+  Model settling;          ///< +1 settled, −1 not (once a run has not settled)
+};
+
 struct Run {
   std::vector<double> s;  ///< unit cube
   Evaluation e;
@@ -111,8 +118,9 @@ class Loop {
         n_(objective.dimension()),
         m_(o.requirement_bounds.size()),
         coordinates_(o.lower, o.upper, o.log_offset),
-        radius_(o.initial_radius),
-        requirement_models_(m_) {}
+        radius_(o.initial_radius) {
+    models_.req.resize(m_);
+  }
 
   LearnResult run() {
     LearnResult result;
@@ -128,7 +136,7 @@ class Loop {
         break;
       }
       ++result.iterations;
-      fit(model_, requirement_models_, settling_, runs_);
+      fit(models_, runs_);
       const double before = best_f();
       const int local_before = result.local_steps;
       std::vector<std::vector<double>> batch;
@@ -160,15 +168,13 @@ class Loop {
         // No accepted run: look where the requirements (and settling) most likely hold; where
         // that is a run already made (the probability is 0 everywhere the committees have
         // seen, and DIRECT-L keeps its first point), in the largest hole of the cube instead.
-        std::vector<double> s = maximise(model_, requirement_models_, Acquisition::feasibility);
+        std::vector<double> s = maximise(models_, Acquisition::feasibility);
         if (known(s)) s = farthest_point();
         batch.push_back(std::move(s));
         ++result.global_steps;
       } else {
-        const std::vector<double> s_ei =
-            maximise(model_, requirement_models_, Acquisition::improvement);
-        const double ei =
-            acquisition(model_, requirement_models_, s_ei.data(), Acquisition::improvement);
+        const std::vector<double> s_ei = maximise(models_, Acquisition::improvement);
+        const double ei = acquisition(models_, s_ei.data(), Acquisition::improvement);
         result.last_expected_improvement = ei;
         if (ei >= o_.improvement_tolerance && !known(s_ei)) {
           batch.push_back(s_ei);
@@ -363,7 +369,7 @@ class Loop {
   }
 
   // The models on the runs (and the liars among them).
-  void fit(Model& model, std::vector<Model>& req, Model& settling, const std::vector<Run>& runs) {
+  void fit(Models& models, const std::vector<Run>& runs) {
     const auto X = inputs(runs);
     double worst = -kInf;
     for (const Run& r : runs) {
@@ -381,7 +387,7 @@ class Loop {
       Eigen::VectorXd label(count);
       for (Eigen::Index k = 0; k < count; ++k)
         label(k) = runs[static_cast<std::size_t>(k)].settled ? 1.0 : -1.0;
-      settling.fit(X, label, o_, o_.committee.seed + 104729);
+      models.settling.fit(X, label, o_, o_.committee.seed + 104729);
     }
     // J and the requirements' excesses on the settled runs alone.
     Eigen::MatrixXd Xs(static_cast<Eigen::Index>(n_), static_cast<Eigen::Index>(settled.size()));
@@ -390,12 +396,12 @@ class Loop {
     Eigen::VectorXd y(static_cast<Eigen::Index>(settled.size()));
     for (std::size_t k = 0; k < settled.size(); ++k)
       y(static_cast<Eigen::Index>(k)) = runs[settled[k]].f;
-    model.fit(Xs, y, o_, o_.committee.seed);
+    models.f.fit(Xs, y, o_, o_.committee.seed);
     for (std::size_t j = 0; j < m_; ++j) {
       Eigen::VectorXd g(static_cast<Eigen::Index>(settled.size()));
       for (std::size_t k = 0; k < settled.size(); ++k)
         g(static_cast<Eigen::Index>(k)) = runs[settled[k]].excess[j];
-      req[j].fit(Xs, g, o_, o_.committee.seed + 7919 * (j + 1));
+      models.req[j].fit(Xs, g, o_, o_.committee.seed + 7919 * (j + 1));
     }
   }
 
@@ -415,13 +421,17 @@ class Loop {
     return c.predict(x);
   }
 
-  double feasibility(const std::vector<Model>& req, const double* s) const {
-    double p = 1;
-    if (settling_.fitted()) {
-      const auto g = predict(settling_, s);
-      p *= normal_cdf(g.mean / std::max(g.std, kMinSpread));
-    }
-    for (const auto& c : req) {
+  // The probability that a run at s settles.
+  double settling_probability(const Models& models, const double* s) const {
+    if (!models.settling.fitted()) return 1;
+    const auto g = predict(models.settling, s);
+    return normal_cdf(g.mean / std::max(g.std, kMinSpread));
+  }
+
+  // The probability that a run at s settles and meets every requirement.
+  double feasibility(const Models& models, const double* s) const {
+    double p = settling_probability(models, s);
+    for (const auto& c : models.req) {
       if (!c.fitted()) return p;
       const auto g = predict(c, s);
       p *= normal_cdf(-g.mean / std::max(g.std, kMinSpread));
@@ -429,37 +439,41 @@ class Loop {
     return p;
   }
 
-  double acquisition(const Model& model, const std::vector<Model>& req, const double* s,
-                     Acquisition a) const {
-    const double p = feasibility(req, s);
-    if (a == Acquisition::feasibility || !model.fitted()) return p;
+  double acquisition(const Models& models, const double* s, Acquisition a) const {
+    const double p = feasibility(models, s);
+    if (a == Acquisition::feasibility || !models.f.fitted()) return p;
     // The global step explores: next to a run, refining is the trust region's work (the
     // committee's wiggles between close runs would otherwise draw steps of no value).
     if (a == Acquisition::improvement && near_a_run(s)) return 0;
+    return p * expected_improvement(models.f, s, best_f_for_ei_);
+  }
+
+  // The expected improvement of the model's quantity below `best` at s.
+  double expected_improvement(const Model& model, const double* s, double best) const {
     const auto y = predict(model, s);
     const double sd = std::max(y.std, kMinSpread);
-    const double gap = best_f_for_ei_ - y.mean;
+    const double gap = best - y.mean;
     const double z = gap / sd;
-    return p * (gap * normal_cdf(z) + sd * normal_pdf(z));
+    return gap * normal_cdf(z) + sd * normal_pdf(z);
   }
 
   // argmax of the acquisition over the unit cube: DIRECT-L, then BOBYQA from its best.
-  std::vector<double> maximise(const Model& model, const std::vector<Model>& req, Acquisition a,
-                               std::vector<double> lo = {}, std::vector<double> hi = {}) {
+  std::vector<double> maximise(const Models& models, Acquisition a, std::vector<double> lo = {},
+                               std::vector<double> hi = {}) {
     best_f_for_ei_ = best_f();
-    if (a == Acquisition::feasibility && !model.fitted() && (req.empty() || !req[0].fitted())) {
+    if (a == Acquisition::feasibility && !models.f.fitted() &&
+        (models.req.empty() || !models.req[0].fitted())) {
       return farthest_point();
     }
     struct Data {
       const Loop* loop;
-      const Model* model;
-      const std::vector<Model>* req;
+      const Models* models;
       Acquisition a;
-    } data{this, &model, &req, a};
+    } data{this, &models, a};
     const auto f = [](unsigned n, const double* s, double*, void* d) {
       (void)n;
       const Data& x = *static_cast<const Data*>(d);
-      return -x.loop->acquisition(*x.model, *x.req, s, x.a);
+      return -x.loop->acquisition(*x.models, s, x.a);
     };
     if (lo.empty()) lo.assign(n_, 0.0), hi.assign(n_, 1.0);
     std::vector<double> s(n_);
@@ -534,10 +548,10 @@ class Loop {
     Step step;
     step.centre_accepted = c.accepted;
     step.centre_f = merit(c);
-    const double shift = c.f - predict(model_, c.s.data()).mean;
+    const double shift = c.f - predict(models_.f, c.s.data()).mean;
     std::vector<double> shifts(m_);
     for (std::size_t j = 0; j < m_; ++j) {
-      shifts[j] = c.excess[j] - predict(requirement_models_[j], c.s.data()).mean;
+      shifts[j] = c.excess[j] - predict(models_.req[j], c.s.data()).mean;
     }
     struct Data {
       const Loop* loop;
@@ -581,8 +595,8 @@ class Loop {
     std::vector<double> lo, hi;
     region(c, lo, hi);
     Probe p;
-    p.s = maximise(model_, requirement_models_, Acquisition::local_improvement, lo, hi);
-    p.spread = acquisition(model_, requirement_models_, p.s.data(), Acquisition::local_improvement);
+    p.s = maximise(models_, Acquisition::local_improvement, lo, hi);
+    p.spread = acquisition(models_, p.s.data(), Acquisition::local_improvement);
     return p;
   }
 
@@ -593,23 +607,23 @@ class Loop {
     region(c, lo, hi);
     const auto f = [](unsigned, const double* s, double*, void* d) {
       const Loop& loop = *static_cast<const Loop*>(d);
-      return -loop.predict(loop.model_, s).std;
+      return -loop.predict(loop.models_.f, s).std;
     };
     Probe p;
     p.s = c.s;
     double v = 0;
     direct_l(f, const_cast<Loop*>(this), lo, hi, static_cast<int>(200 * n_), p.s, v);
-    p.spread = predict(model_, p.s.data()).std;
+    p.spread = predict(models_.f, p.s.data()).std;
     return p;
   }
 
   double corrected_merit(const double* s, double shift, const std::vector<double>& shifts) const {
-    double v = predict(model_, s).mean + shift;
+    double v = predict(models_.f, s).mean + shift;
     // A point the settling committee puts beyond the cliff is no step.
-    if (settling_.fitted() && predict(settling_, s).mean < 0) return kInf;
+    if (models_.settling.fitted() && predict(models_.settling, s).mean < 0) return kInf;
     for (std::size_t j = 0; j < m_; ++j) {
       v += kViolationPenalty *
-           std::max(0.0, predict(requirement_models_[j], s).mean + shifts[j] + kRequirementMargin);
+           std::max(0.0, predict(models_.req[j], s).mean + shifts[j] + kRequirementMargin);
     }
     return v;
   }
@@ -638,28 +652,26 @@ class Loop {
   void fill_with_liars(std::vector<std::vector<double>>& batch, std::size_t q) {
     if (batch.empty() || batch.size() >= q) return;
     std::vector<Run> with_lies = runs_;
-    Model model = model_;
-    std::vector<Model> req = requirement_models_;
-    Model settling = settling_;
+    Models models = models_;
     while (batch.size() < q) {
       Run lie;
       lie.s = batch.back();
       // Before any run has settled there is nothing to predict: the lie is a run that did
       // not settle, and the next point the one farthest from every run and lie.
-      lie.settled = model.fitted();
+      lie.settled = models.f.fitted();
       if (lie.settled) {
-        lie.f = predict(model, lie.s.data()).mean;
+        lie.f = predict(models.f, lie.s.data()).mean;
+        lie.violation = 0;
         for (std::size_t j = 0; j < m_; ++j) {
-          lie.excess.push_back(predict(req[j], lie.s.data()).mean);
+          lie.excess.push_back(predict(models.req[j], lie.s.data()).mean);
+          lie.violation += std::max(0.0, lie.excess.back());
         }
       }
       with_lies.push_back(lie);
-      fit(model, req, settling, with_lies);
-      const std::vector<double> s =
-          !model.fitted()
-              ? farthest_point(with_lies)
-              : maximise(model, req,
-                         best_index() < 0 ? Acquisition::feasibility : Acquisition::improvement);
+      fit(models, with_lies);
+      const std::vector<double> s = !models.f.fitted() ? farthest_point(with_lies)
+                                    : best_index() < 0 ? maximise(models, Acquisition::feasibility)
+                                                       : maximise(models, Acquisition::improvement);
       // Not a run, nor a point of the batch (two maximisers a rounding error apart are one).
       bool repeated = known(s);
       for (const auto& b : batch) repeated = repeated || same_point(b, s);
@@ -692,9 +704,7 @@ class Loop {
   double radius_;
   std::vector<Run> runs_;
   std::vector<double> best_after_;
-  Model model_;
-  std::vector<Model> requirement_models_;
-  Model settling_;  ///< +1 settled, −1 not (once a run has not settled)
+  Models models_;
   Step pending_step_;
   double best_f_for_ei_ = kInf;
 };
