@@ -420,10 +420,12 @@ void kriging_learns() {
     CHECK(r.best.objective <= 1.001);
     CHECK(r.stop == tune::LearnStop::converged);
     CHECK(none_twice(runs));
-    // Measured: 6 runs, |g − 0.3| = 0.0014 (the committee: 6 runs, 0.011): kriging's mean
-    // is exact at the runs, so its trust-region step lands closer.
-    CHECK(r.best.evaluations <= 6);
-    CHECK_NEAR(r.best.x[0], 0.3, 0, 0.003);
+    // Measured: 5 runs, |g − 0.3| = 0.0066 (the committee: 6 runs, 0.011; J within the
+    // tolerance 1e-3 needs 0.032): kriging's mean is exact at the runs, so its trust-region
+    // step lands closer. A sixth run, to 0.0014, while a step promising less than 0.2 of the
+    // tolerance still followed a gaining one (learn.cpp, kContinuationFraction).
+    CHECK(r.best.evaluations <= 5);
+    CHECK_NEAR(r.best.x[0], 0.3, 0, 0.008);
     const Counted again(bowl);
     (void)tune::learn_minimize(again, o);
     CHECK(again.asked() == runs.asked());
@@ -451,6 +453,30 @@ void kriging_learns() {
   CHECK(tune::learn_model_from_name("kriging") == tune::LearnModel::kriging);
   CHECK_THROWS_WITH(tune::learn_model_from_name("gp"),
                     "unknown learn model 'gp' (expected committee, kriging)");
+}
+
+// Kriging on three gains under requirements, the arm's problem on which a trust-region step
+// that promised less than nothing (its centre inside the 1e-3 aim of a bound) but followed
+// a gaining step found the optimum (tune_requirements seed 9, problem 6): J within 1 % of
+// the reference J* = 2.5031e-5, the better of penalised DIRECT-L and ISRES with 5 319
+// oracle runs, polished by COBYLA under the constraints (gains 300, 187.9, 436 890).
+// Measured: 22 runs, J 0.049 % above J*; without that step 15 runs, 8.9 % above.
+void kriging_meets_requirements_on_the_arm() {
+  tune::TuneRequest r;
+  r.task.theta_ref_rad = 0.3999183525839424;
+  r.task.payload_mass_kg = 0.32958668578599276;
+  r.gains = {"kp", "kd", "kvc"};
+  r.lower = {300, 100, 0};
+  r.upper = {800, 400, 1e6};
+  r.requirements = {{"settling_time_s", 2.6484206308503544},
+                    {"overshoot_percent", 3.7704604071753574},
+                    {"peak_abs_command_V", 232.86114498986302}};
+  r.strategy = tune::Strategy::learn;
+  r.learn_model = tune::LearnModel::kriging;
+  const tune::TuneSummary s = tune::tune(r);
+  CHECK(s.feasible);
+  CHECK(s.objective_oracle <= 1.01 * 2.5031176655473603e-05);
+  CHECK(s.oracle_evaluations <= 22 + 1);
 }
 
 // Resume: a loop cut short (here by its budget, as a kill would cut it: every run it made
@@ -509,6 +535,7 @@ int main() {
   never_asks_twice();
   tunes_the_arm();
   kriging_learns();
+  kriging_meets_requirements_on_the_arm();
   resumes_from_the_archive();
   return flextune_test::report();
 }

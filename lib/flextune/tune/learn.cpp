@@ -51,6 +51,17 @@ constexpr double kViolationPenalty = 3.0;
 /// J* (tune_requirements seed 9, kriging). Chosen on seed 13's problems (0 / 1e-3 / 3e-3 /
 /// 1e-2: kriging 11 / 11 / 10 / 9 of 12 within 1 %; the committee 6 / 8 of 12 for 0 / 1e-3).
 constexpr double kRequirementMargin = 1e-3;
+/// Kriging's continuation after a gaining trust-region step, on a problem without
+/// requirements, only when the step promises this fraction of the tolerance. On the arm's
+/// one gain the continuations promised 1e-8 to 1e-4 and 99 of 101 gained less than the
+/// tolerance (learn_loop seeds 11, 13, 14, 31-33); with requirements the promise is the
+/// aim 1e-3 inside a bound, not a gain, and a step promising less than nothing found the
+/// optimum 8.9 % below (tune_requirements seed 9, problem 6), so they continue as before.
+/// Chosen among 0 (continue always) / 0.01 / 0.1 / 0.2 / 0.3 / 0.5 / 1 (never) on those
+/// seeds: runs spent 7.42 / 7.15 / 6.97 / 6.90 / 6.86 / 6.83 / 6.80 mean, 144 of 144 within
+/// 1 % each; Branin seeds 1001-1030 (0, 0.1, 0.2 and up): 30, 30, 30, 29, 29, 29 of 30;
+/// Hartmann-6 1001-1010 (0, 0.1, 0.2): 8 of 10 in 90.5 each. The largest that kept Branin.
+constexpr double kContinuationFraction = 0.2;
 
 double normal_cdf(double z) {
   return 0.5 * std::erfc(-z / std::sqrt(2.0));
@@ -190,10 +201,12 @@ class Loop {
             const bool kriging = o_.model == LearnModel::kriging;
             const Probe probe = kriging ? best_local_improvement() : widest_spread();
             const bool believed = probe.spread < o_.improvement_tolerance || known(probe.s);
-            if (believed && kriging && improved_last && !known(step.s)) {
+            if (believed && kriging && improved_last && !known(step.s) &&
+                (m_ > 0 || step.predicted >= kContinuationFraction * o_.improvement_tolerance)) {
               // Kriging's mean between runs close together can promise too little right
               // after a step that gained more than it promised: the step is taken anyway
-              // while steps keep gaining.
+              // while steps keep gaining (without requirements, when it promises at least
+              // kContinuationFraction of the tolerance).
               batch.push_back(step.s);
               pending_step_ = step;
               ++result.local_steps;

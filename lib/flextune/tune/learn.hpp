@@ -15,7 +15,8 @@
 //      Or, with LearnModel::kriging, ordinary kriging in place of each committee
 //      (surrogate/kriging.hpp): its standard error, zero at a run, is the uncertainty; its
 //      probe in the trust region is the point of largest expected improvement there, and a
-//      step that gained is followed by another (docs/tuning.md, "Kriging as the loop's model").
+//      step that gained is followed by another (without requirements, only one that promises
+//      0.2 of the tolerance; docs/tuning.md, "Kriging as the loop's model").
 //   3. Infill: the point of largest expected improvement of f over the best accepted run,
 //      times the probability that the run settles and every requirement holds
 //      (Schonlau's constrained EI; the global step keeps 0.02 of the cube from every run),
