@@ -71,8 +71,11 @@ void run_archive(const ArchiveCommandOptions& o) {
   }
   if (o.action == "export") {
     if (o.out.empty()) throw std::invalid_argument("archive export: --out file.csv is required");
-    // The archive is the input: never written over by its own export.
-    io::check_outputs({{"--out", o.out}}, {{"--archive", path.string()}});
+    // The archive is the input: never written over by its own export, nor its lock file
+    // (replaced, it would let two writers lock different files).
+    io::check_outputs({{"--out", o.out}},
+                      {{"--archive", path.string()},
+                       {"--archive's lock file", archive::lock_path(path).string()}});
     const auto a = open(path, true);
     if (!a->exists()) {
       throw std::invalid_argument("--archive: no archive at " + path.string() +

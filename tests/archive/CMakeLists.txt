@@ -78,3 +78,7 @@ flextune_add_cli_failure_test(archive_lock_not_an_output unit
   "--csv .*lk.ftarc.lock is the same file as --archive's lock file .*lk.ftarc.lock"
   schedule --study ${PROJECT_SOURCE_DIR}/tests/cli/data/studies/schedule_key.json
   --out ${work}/lk_schedule.json --csv ${work}/lk.ftarc.lock --archive ${work}/lk.ftarc)
+# The export too (hostile review: `archive export --out a.ftarc.lock` replaced the lock).
+flextune_add_cli_failure_test(archive_export_not_over_lock unit
+  "--out .*lk_export.ftarc.lock is the same file as --archive's lock file .*lk_export.ftarc.lock"
+  archive export --archive ${work}/lk_export.ftarc --out ${work}/lk_export.ftarc.lock)
