@@ -222,9 +222,16 @@ void test_objective_plant_and_budgets() {
   s = parse(R"({"strategy": "sweep", "sweep_points": 12})");
   CHECK(s.request.strategy == tune::Strategy::sweep && s.request.sweep_points == 12);
 
-  // An integer written as a number with an exponent or a fraction of zero is that integer.
+  // An integer written as a number with an exponent or a fraction of zero is that integer,
+  // in the plant's N as in the study's own keys.
   s = parse(R"({"strategy": "oracle", "oracle_budget": 1e2, "modes": 3.0})");
   CHECK(s.request.oracle_budget == 100 && s.request.arm.modes == 3);
+  CHECK(parse(R"({"plant": {"N": 4e0}})").request.arm.modes == 4);
+
+  // The default step is the one a file of 24 deg gives, to the last bit (it was one ulp
+  // apart: another archive key and another answer for "the same" study).
+  CHECK(parse("{}").request.task.theta_ref_rad ==
+        parse(R"({"task": {"theta_ref_deg": 24}})").request.task.theta_ref_rad);
 }
 
 void test_template_loads() {
@@ -345,6 +352,7 @@ void test_refusals() {
   CHECK_REFUSED(R"({"plant": {"EI": -1}})",
                 "plant: invalid arm parameter EI (flexural rigidity, N m^2) = -1");
   CHECK_REFUSED(R"({"plant": {"N": 3}, "modes": 2})", "modes and plant.N both");
+  CHECK_REFUSED(R"({"plant": {"N": 2.5}})", "'N' must be an integer, not 2.5");
   CHECK_REFUSED(R"({"t_final_s": 800})", "t_final_s = 800: must be in [0.001, 700] s");
   // Shorter than one interval of the metrics' grid: refused by the reader, not at the first
   // simulator run.

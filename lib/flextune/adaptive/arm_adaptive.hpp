@@ -10,6 +10,7 @@
 #include <flextune/adaptive/adaptive_pid.hpp>
 #include <flextune/adaptive/systems.hpp>
 #include <flextune/plant/arm.hpp>
+#include <flextune/util/units.hpp>
 
 #include <limits>
 #include <string>
@@ -33,7 +34,7 @@ AdaptiveGains default_arm_gains();
 
 /// The step task of DESIGN §2 with the adaptive PID on output θ.
 struct ArmAdaptiveTask {
-  double theta_ref_rad = 24.0 * 3.14159265358979323846 / 180.0;
+  double theta_ref_rad = util::deg_to_rad(24.0);  // as an option or file of 24 deg reads
   /// τ of smooth_step_reference (> 0): y_M reaches 90 % of θref at t ≈ 3.9 τ.
   double reference_time_constant_s = 0.5;
   double t_final_s = 10.0;          ///< DESIGN §3's ts

@@ -1,6 +1,7 @@
 #include <flextune/io/json_file.hpp>
 #include <flextune/io/plant_file.hpp>
 
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
@@ -38,17 +39,22 @@ void apply_plant_json(const nlohmann::json& j, const std::string& source,
       }
     }
     if (key == "N") {
-      // An integer beyond int's range would wrap into the valid range on conversion.
+      // An integer beyond int's range would wrap into the valid range on conversion; an
+      // integral number written 3.0 or 3e0 is that integer, as in a study file.
+      const bool integral_float = value.is_number_float() && std::isfinite(value.get<double>()) &&
+                                  value.get<double>() == std::floor(value.get<double>());
       const bool in_int_range =
-          value.is_number_integer() &&
-          (value.is_number_unsigned()
-               ? value.get<std::uint64_t>() <= std::numeric_limits<int>::max()
-               : value.get<std::int64_t>() >= std::numeric_limits<int>::min() &&
-                     value.get<std::int64_t>() <= std::numeric_limits<int>::max());
+          integral_float
+              ? std::fabs(value.get<double>()) <= std::numeric_limits<int>::max()
+              : value.is_number_integer() &&
+                    (value.is_number_unsigned()
+                         ? value.get<std::uint64_t>() <= std::numeric_limits<int>::max()
+                         : value.get<std::int64_t>() >= std::numeric_limits<int>::min() &&
+                               value.get<std::int64_t>() <= std::numeric_limits<int>::max());
       if (!in_int_range) {
         throw std::invalid_argument(source + ": 'N' must be an integer, not " + value.dump());
       }
-      params.modes = value.get<int>();
+      params.modes = integral_float ? static_cast<int>(value.get<double>()) : value.get<int>();
       known = true;
     }
     if (!known) {

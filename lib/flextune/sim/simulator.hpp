@@ -6,6 +6,7 @@
 #include <flextune/control/law.hpp>
 #include <flextune/plant/arm.hpp>
 #include <flextune/util/ode.hpp>
+#include <flextune/util/units.hpp>
 
 #include <limits>
 #include <string>
@@ -47,7 +48,7 @@ struct IntegratorSettings {
 };
 
 struct SimulationOptions {
-  double theta_ref_rad = 24.0 * 3.14159265358979323846 / 180.0;
+  double theta_ref_rad = util::deg_to_rad(24.0);  // as an option or file of 24 deg reads
   double t_final_s = 10.0;
   /// Divergence bounds (DESIGN §3): |θ − θref| > π rad, or |δ| > L/2.
   double max_abs_error_rad = 3.14159265358979323846;

@@ -9,6 +9,7 @@
 #include <flextune/sim/metric.hpp>
 #include <flextune/sim/simulator.hpp>
 #include <flextune/surrogate/model.hpp>
+#include <flextune/util/units.hpp>
 
 #include <atomic>
 #include <string>
@@ -18,7 +19,7 @@ namespace flextune::tune {
 
 /// The step task and the gains that stay fixed. θref in radians (SI inside).
 struct Task {
-  double theta_ref_rad = 24.0 * 3.14159265358979323846 / 180.0;
+  double theta_ref_rad = util::deg_to_rad(24.0);  // as an option or file of 24 deg reads
   double payload_mass_kg = 0.5;
   control::Gains gains;  ///< the fixed gains; the tuned ones are overwritten per evaluation
 };
