@@ -154,7 +154,7 @@ foreach(model committee kriging)
 endforeach()
 # The text report names the loop's model and why it stopped.
 flextune_add_cli_test(cli_tune_learn_report integration
-  "note: the learning loop \\(kriging\\) stopped: the model of the runs expects no step to improve the objective by the tolerance \\([0-9]+ oracle runs\\)"
+  "note: the learning loop \\(kriging\\) stopped: the model of the runs expects no step to improve the objective by the tolerance \\([0-9]+ oracle evaluations\\)"
   tune --strategy learn --learn-model kriging)
 # Kriging as the loop's model, from the command line: named in the report, converged.
 flextune_add_cli_test(cli_tune_learn_kriging integration
@@ -163,6 +163,13 @@ flextune_add_cli_test(cli_tune_learn_kriging integration
 flextune_add_cli_failure_test(cli_tune_learn_model_elsewhere unit
   "--learn-model applies to --strategy learn only \\(the strategy is 'oracle'\\)"
   tune --strategy oracle --learn-model kriging)
+# The option named as given, and no hint of a 0 the option refuses (hostile review).
+flextune_add_cli_failure_test(cli_tune_learn_budget_one unit
+  "error: --oracle-budget 1: the learn strategy needs at least 2 runs \\(its initial design and an infill point\\)\n"
+  tune --strategy learn --oracle-budget 1)
+flextune_add_cli_failure_test(cli_tune_learn_budget_cap unit
+  "error: --oracle-budget 401: the learn strategy runs at most 400 \\(it refits its models after every run"
+  tune --strategy learn --oracle-budget 401)
 flextune_add_cli_failure_test(cli_tune_learn_model_unknown unit
   "--learn-model: gp not in \\{committee,kriging\\}" tune --strategy learn --learn-model gp)
 flextune_add_cli_failure_test(cli_tune_learn_batch_elsewhere unit

@@ -385,6 +385,9 @@ void test_refusals() {
   // Refused when read (so by study --check too), not only when tune() runs them.
   CHECK_REFUSED(R"({"strategy": "learn", "oracle_budget": 1})",
                 "oracle_budget = 1: the learn strategy needs at least 2 runs");
+  CHECK_REFUSED(R"({"strategy": "learn", "oracle_budget": 401})",
+                "oracle_budget = 401: the learn strategy runs at most 400 (it refits its models");
+  CHECK(parse(R"({"strategy": "learn", "oracle_budget": 400})").request.oracle_budget == 400);
   CHECK_REFUSED(R"({"strategy": "learn", "uncertain": {"payload_kg": {"plus_minus": 0.1}}})",
                 "uncertain: strategy 'learn' tunes one plant");
   CHECK_REFUSED(R"({"strategy": "oracle", "learn_model": "kriging"})",

@@ -199,7 +199,13 @@ void TuneRequest::validate() const {
     if (oracle_budget == 1) {
       throw std::invalid_argument(
           "oracle_budget = 1: the learn strategy needs at least 2 runs (its initial design "
-          "and an infill point); 0: automatic");
+          "and an infill point)");
+    }
+    if (oracle_budget > kMaxLearnBudget) {
+      throw std::invalid_argument("oracle_budget = " + std::to_string(oracle_budget) +
+                                  ": the learn strategy runs at most " +
+                                  std::to_string(kMaxLearnBudget) + " (" + kLearnBudgetReason +
+                                  ")");
     }
   }
   if (optimizer && *optimizer == Optimizer::brent && gains.size() != 1) {

@@ -599,7 +599,7 @@ optimizer      "direct-l", "crs2", "mlsl", "isres", "bobyqa", "cobyla", "lbfgs",
                "grid" or "brent" (one tuned gain only) (default: the strategy's measured
                choice; not with "sweep").
 oracle_budget  simulator runs of the oracle strategy and of the fallback to it, the cap
-               of learn's, 1..1000 (learn: 2..1000) (default automatic: 16 for one
+               of learn's, 1..1000 (learn: 2..400) (default automatic: 16 for one
                gain without requirements (learn: 30), else 40 per tuned gain).
 learn_batch    learn: points per iteration, run together, 1..64 (default 1).
 learn_seed     learn: seed of the initial design and the committee (default 1).

@@ -205,7 +205,7 @@ class Tuning {
     summary_.learn = report;
     summary_.notes.push_back("the learning loop (" + std::string(learn_model_name(o.model)) +
                              ") stopped: " + std::string(learn_stop_description(r.stop)) + " (" +
-                             std::to_string(r.best.evaluations) + " oracle runs)");
+                             std::to_string(r.best.evaluations) + " oracle evaluations)");
     return r.best;
   }
 

@@ -57,6 +57,12 @@ double gain_cap(const std::string& name);
 /// Budget caps: ~3 ms per oracle run makes 1000 runs about 3 s per call; 1e5 surrogate
 /// evaluations about a second; a sweep of 1e5 oracle runs about 5 minutes.
 inline constexpr int kMaxOracleBudget = 1000;
+/// The learn strategy refits its models after every run, so its cost grows with the square
+/// of its runs: 400 runs on one gain, no run meeting a requirement, took 93 s with the
+/// committee and 13 s with kriging on a 2-core machine (1000 runs: over 420 s and 189 s).
+inline constexpr int kMaxLearnBudget = 400;
+inline constexpr const char* kLearnBudgetReason =
+    "it refits its models after every run; the oracle strategy takes larger budgets";
 inline constexpr int kMaxSurrogateBudget = 100000;
 inline constexpr long kMaxSweepEvaluations = 100000;
 
