@@ -59,8 +59,9 @@ constexpr double kRequirementMargin = 1e-3;
 /// optimum 8.9 % below (tune_requirements seed 9, problem 6), so they continue as before.
 /// Chosen among 0 (continue always) / 0.01 / 0.1 / 0.2 / 0.3 / 0.5 / 1 (never) on those
 /// seeds: runs spent 7.42 / 7.15 / 6.97 / 6.90 / 6.86 / 6.83 / 6.80 mean, 144 of 144 within
-/// 1 % each; Branin seeds 1001-1030 (0, 0.1, 0.2 and up): 30, 30, 30, 29, 29, 29 of 30;
-/// Hartmann-6 1001-1010 (0, 0.1, 0.2): 8 of 10 in 90.5 each. The largest that kept Branin.
+/// 1 % each; Branin seeds 1001-1030 (0 / 0.1 / 0.2 / 0.3 / 0.5 / 1): 30 / 30 / 30 / 29 / 29 /
+/// 29 of 30; Hartmann-6 1001-1010 (0, 0.1, 0.2): 8 of 10 in 90.5 each. The largest that kept
+/// Branin.
 constexpr double kContinuationFraction = 0.2;
 
 double normal_cdf(double z) {
@@ -434,16 +435,13 @@ class Loop {
     return c.predict(x);
   }
 
-  // The probability that a run at s settles.
-  double settling_probability(const Models& models, const double* s) const {
-    if (!models.settling.fitted()) return 1;
-    const auto g = predict(models.settling, s);
-    return normal_cdf(g.mean / std::max(g.std, kMinSpread));
-  }
-
   // The probability that a run at s settles and meets every requirement.
   double feasibility(const Models& models, const double* s) const {
-    double p = settling_probability(models, s);
+    double p = 1;
+    if (models.settling.fitted()) {
+      const auto g = predict(models.settling, s);
+      p *= normal_cdf(g.mean / std::max(g.std, kMinSpread));
+    }
     for (const auto& c : models.req) {
       if (!c.fitted()) return p;
       const auto g = predict(c, s);
