@@ -185,7 +185,7 @@ void add_tune_command(CLI::App& app) {
   CLI::Option* oracle_budget =
       cmd->add_option("--oracle-budget", o->oracle_budget,
                       "oracle evaluations of the oracle strategy (and of the fallback to it), the "
-                      "cap of the learn strategy's (at least 2); default: automatic (16 for one "
+                      "cap of the learn strategy's (2..400); default: automatic (16 for one "
                       "gain; learn: 30)")
           ->check(integer_in(1, tune::kMaxOracleBudget));
   CLI::Option* refine_budget =
