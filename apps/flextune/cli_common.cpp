@@ -263,6 +263,19 @@ bool stderr_is_terminal() {
   return isatty(STDERR_FILENO) == 1;
 }
 
+LearnProgressLine::LearnProgressLine(tune::TuneRequest& request) : request_(request) {
+  if (request.strategy != tune::Strategy::learn || !stderr_is_terminal()) return;
+  request.learn_progress = [this](int runs, int budget) {
+    std::fprintf(stderr, "\rflextune: learn: %d oracle evaluations (budget %d)", runs, budget);
+    shown_ = true;
+  };
+}
+
+LearnProgressLine::~LearnProgressLine() {
+  request_.learn_progress = nullptr;
+  if (shown_) std::fprintf(stderr, "\n");
+}
+
 surrogate::Model load_model_file(const std::string& model_path) {
   if (!std::filesystem::exists(model_path)) {
     throw std::invalid_argument("model file " + model_path + " does not exist");

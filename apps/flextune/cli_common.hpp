@@ -96,6 +96,7 @@ std::vector<double> parse_number_list(const std::string& text, const std::string
 
 #include <flextune/surrogate/model.hpp>
 #include <flextune/tune/default_surrogate.hpp>
+#include <flextune/tune/tune.hpp>
 
 namespace flextune::cli {
 
@@ -134,5 +135,20 @@ void check_gain_cap(const std::string& option, const std::string& gain, double v
 
 /// True when stderr is a terminal (progress messages are shown only then).
 bool stderr_is_terminal();
+
+/// On a terminal, the learn strategy's oracle runs as a progress line on stderr
+/// (TuneRequest::learn_progress), ended (and the callback removed from the request) when
+/// this object goes out of scope.
+class LearnProgressLine {
+ public:
+  explicit LearnProgressLine(tune::TuneRequest& request);
+  ~LearnProgressLine();
+  LearnProgressLine(const LearnProgressLine&) = delete;
+  LearnProgressLine& operator=(const LearnProgressLine&) = delete;
+
+ private:
+  tune::TuneRequest& request_;
+  bool shown_ = false;
+};
 
 }  // namespace flextune::cli

@@ -104,8 +104,10 @@ int run_tune_study(const TuneStudyOptions& o) {
   const auto archive = open_archive(o.archive);  // the nominal tunings' oracle runs
   request.archive = archive.get();
   if (!study.uncertainty.empty()) return run_robust_study(o, study);
-  const tune::TuneSummary summary =
-      in_study_terms(o.study_path, [&] { return tune::tune(request); });
+  const tune::TuneSummary summary = in_study_terms(o.study_path, [&] {
+    const LearnProgressLine progress(request);
+    return tune::tune(request);
+  });
 
   if (o.json) {
     print_json(summary.to_json());

@@ -116,7 +116,10 @@ int run_tune(const TuneCliOptions& o) {
   }
   const auto archive = open_archive(o.archive);
   request.archive = archive.get();
-  const tune::TuneSummary r = tune::tune(request);
+  const tune::TuneSummary r = [&] {
+    const LearnProgressLine progress(request);
+    return tune::tune(request);
+  }();
 
   if (o.json) {
     nlohmann::json j = r.to_json();

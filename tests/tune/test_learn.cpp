@@ -282,8 +282,19 @@ void budget_and_seed() {
   const Bowl bowl(0.3, 2.0, false);
   const Counted a(bowl), b(bowl);
   (void)tune::learn_minimize(a, unit_box());
-  (void)tune::learn_minimize(b, unit_box());
+  // The progress callback (the command line's progress line) sees every run as it is
+  // made and leaves the path as it was.
+  tune::LearnOptions reporting = unit_box();
+  std::vector<std::pair<int, int>> reported;
+  reporting.progress = [&](int runs, int budget) { reported.emplace_back(runs, budget); };
+  const tune::LearnResult rb = tune::learn_minimize(b, reporting);
   CHECK(a.asked() == b.asked());
+  CHECK(!reported.empty() && reported.front().first == 3);  // the initial design
+  CHECK(!reported.empty() && reported.back().first == rb.best.evaluations);
+  for (std::size_t k = 0; k < reported.size(); ++k) {
+    CHECK(reported[k].second == reporting.budget);
+    if (k > 0) CHECK(reported[k].first == reported[k - 1].first + 1);  // batch 1
+  }
   // The initial design: data::unit_design's Latin hypercube for the seed, drawn by the
   // project's generator (its stream fixed by the standard, its conversions by design.cpp):
   // these values with every standard library, where <random>'s distributions are not.

@@ -139,6 +139,7 @@ class Loop {
     result.initial_points =
         std::min(o_.initial_points > 0 ? o_.initial_points : initial_design_size(n_), o_.budget);
     evaluate(latin_hypercube(result.initial_points));
+    report_progress();
     int without_progress = 0;
     bool improved_last = false;  // the last batch improved the best by the tolerance
     bool restored_last = false;  // the last iteration was a restoring step
@@ -234,7 +235,10 @@ class Loop {
         }
       }
       fill_with_liars(batch, q);
-      if (!batch.empty()) evaluate(batch);
+      if (!batch.empty()) {
+        evaluate(batch);
+        report_progress();
+      }
       update_radius();
       // The restoring steps' region says nothing of the accepted run's neighbourhood.
       if (!had_accepted && best_index() >= 0) radius_ = o_.initial_radius;
@@ -274,6 +278,10 @@ class Loop {
   };
 
   std::size_t spent() const { return runs_.size(); }
+
+  void report_progress() const {
+    if (o_.progress) o_.progress(static_cast<int>(spent()), o_.budget);
+  }
 
   // The trust region around run c, within the unit cube.
   void region(const Run& c, std::vector<double>& lo, std::vector<double>& hi) const {

@@ -69,6 +69,7 @@
 #include <flextune/tune/minimize.hpp>
 #include <flextune/tune/objective.hpp>
 
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -106,6 +107,9 @@ struct LearnOptions {
   double initial_radius = 0.25, min_radius = 1e-3;
   int patience = 5;  ///< trust-region steps in a row without improvement before stopping (≥ 1)
   unsigned long long seed = 1;
+  /// Called after each batch of oracle runs with the runs made so far and the budget (for
+  /// a progress line; the loop may stop before the budget). Does not change the path.
+  std::function<void(int runs, int budget)> progress;
   /// Throws std::invalid_argument naming the field, its value and the rule.
   void validate(std::size_t dimension) const;
 };

@@ -184,6 +184,7 @@ class Tuning {
     o.seed = request_.learn_seed;
     o.committee.seed = request_.learn_seed;
     o.model = request_.learn_model;
+    o.progress = request_.learn_progress;
     const LearnResult r = learn_minimize(*oracle_, o);
     const Termination t = r.stop == LearnStop::converged     ? Termination::converged
                           : r.stop == LearnStop::radius      ? Termination::x_tolerance

@@ -27,6 +27,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <functional>
 #include <limits>
 #include <optional>
 #include <string>
@@ -140,6 +141,9 @@ struct TuneRequest {
   unsigned long long learn_seed = 1;
   /// `learn`: the model fitted to the runs (LearnOptions::model; docs/tuning.md compares them).
   LearnModel learn_model = LearnModel::committee;
+  /// `learn`: called after each batch with the oracle runs so far and the budget
+  /// (LearnOptions::progress); the command line shows it on a terminal.
+  std::function<void(int runs, int budget)> learn_progress;
   /// surrogate-then-oracle: relative |J_oracle − J_surrogate| / J_oracle above which the
   /// network is not trusted and the oracle takes over.
   double disagreement_tolerance = 0.5;
