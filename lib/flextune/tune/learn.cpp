@@ -464,16 +464,11 @@ class Loop {
     // The global step explores: next to a run, refining is the trust region's work (the
     // committee's wiggles between close runs would otherwise draw steps of no value).
     if (a == Acquisition::improvement && near_a_run(s)) return 0;
-    return p * expected_improvement(models.f, s, best_f_for_ei_);
-  }
-
-  // The expected improvement of the model's quantity below `best` at s.
-  double expected_improvement(const Model& model, const double* s, double best) const {
-    const auto y = predict(model, s);
+    const auto y = predict(models.f, s);
     const double sd = std::max(y.std, kMinSpread);
-    const double gap = best - y.mean;
+    const double gap = best_f_for_ei_ - y.mean;
     const double z = gap / sd;
-    return gap * normal_cdf(z) + sd * normal_pdf(z);
+    return p * (gap * normal_cdf(z) + sd * normal_pdf(z));
   }
 
   // argmax of the acquisition over the unit cube: DIRECT-L, then BOBYQA from its best.
@@ -680,10 +675,8 @@ class Loop {
       lie.settled = models.f.fitted();
       if (lie.settled) {
         lie.f = predict(models.f, lie.s.data()).mean;
-        lie.violation = 0;
         for (std::size_t j = 0; j < m_; ++j) {
           lie.excess.push_back(predict(models.req[j], lie.s.data()).mean);
-          lie.violation += std::max(0.0, lie.excess.back());
         }
       }
       with_lies.push_back(lie);
