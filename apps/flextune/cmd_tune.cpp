@@ -96,16 +96,11 @@ int run_tune(const TuneCliOptions& o) {
   request.learn_seed = o.learn_seed;
   request.learn_model = tune::learn_model_from_name(o.learn_model);
   // Named as the user gave it (the request's own check names the field).
-  if (request.strategy == tune::Strategy::learn && o.oracle_budget == 1) {
-    throw std::invalid_argument(
-        "--oracle-budget 1: the learn strategy needs at least 2 runs (its initial design and "
-        "an infill point)");
-  }
-  if (request.strategy == tune::Strategy::learn && o.oracle_budget > tune::kMaxLearnBudget) {
-    throw std::invalid_argument("--oracle-budget " + std::to_string(o.oracle_budget) +
-                                ": the learn strategy runs at most " +
-                                std::to_string(tune::kMaxLearnBudget) + " (" +
-                                tune::kLearnBudgetReason + ")");
+  if (request.strategy == tune::Strategy::learn) {
+    if (const std::string problem = tune::learn_budget_problem(o.oracle_budget); !problem.empty()) {
+      throw std::invalid_argument("--oracle-budget " + std::to_string(o.oracle_budget) + ": " +
+                                  problem);
+    }
   }
   request.allow_model_mismatch = o.allow_model_mismatch;
   request.validate();  // before the (possibly long) model build

@@ -38,6 +38,17 @@ std::vector<std::string> strategy_names() {
   return util::names_of(kStrategies);
 }
 
+std::string learn_budget_problem(int budget) {
+  if (budget == 1) {
+    return "the learn strategy needs at least 2 runs (its initial design and an infill point)";
+  }
+  if (budget > kMaxLearnBudget) {
+    return "the learn strategy runs at most " + std::to_string(kMaxLearnBudget) +
+           " (it refits its models after every run; the oracle strategy takes larger budgets)";
+  }
+  return "";
+}
+
 bool uses_surrogate(Strategy strategy) {
   return strategy == Strategy::surrogate || strategy == Strategy::surrogate_then_oracle;
 }
@@ -196,16 +207,9 @@ void TuneRequest::validate() const {
     require_budget("learn_batch", learn_batch, 1, 64, "points run together per iteration");
     // Here, not only in LearnOptions: a study check (study --check) validates the request
     // and must refuse what tune would.
-    if (oracle_budget == 1) {
-      throw std::invalid_argument(
-          "oracle_budget = 1: the learn strategy needs at least 2 runs (its initial design "
-          "and an infill point)");
-    }
-    if (oracle_budget > kMaxLearnBudget) {
-      throw std::invalid_argument("oracle_budget = " + std::to_string(oracle_budget) +
-                                  ": the learn strategy runs at most " +
-                                  std::to_string(kMaxLearnBudget) + " (" + kLearnBudgetReason +
-                                  ")");
+    if (const std::string problem = learn_budget_problem(oracle_budget); !problem.empty()) {
+      throw std::invalid_argument("oracle_budget = " + std::to_string(oracle_budget) + ": " +
+                                  problem);
     }
   }
   if (optimizer && *optimizer == Optimizer::brent && gains.size() != 1) {

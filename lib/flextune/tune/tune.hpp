@@ -62,8 +62,10 @@ inline constexpr int kMaxOracleBudget = 1000;
 /// of its runs: 400 runs on one gain, no run meeting a requirement, took 93 s with the
 /// committee and 13 s with kriging on a 2-core machine (1000 runs: over 420 s and 189 s).
 inline constexpr int kMaxLearnBudget = 400;
-inline constexpr const char* kLearnBudgetReason =
-    "it refits its models after every run; the oracle strategy takes larger budgets";
+/// The learn strategy's rule on its oracle budget (0, automatic, passes): empty when
+/// `budget` is allowed, else why not. TuneRequest::validate and the command line name the
+/// field or option in front of it.
+std::string learn_budget_problem(int budget);
 inline constexpr int kMaxSurrogateBudget = 100000;
 inline constexpr long kMaxSweepEvaluations = 100000;
 
