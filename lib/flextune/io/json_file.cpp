@@ -2,6 +2,7 @@
 #include <flextune/io/json_file.hpp>
 
 #include <cmath>
+#include <limits>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -47,6 +48,24 @@ nlohmann::json read_json_file(const std::filesystem::path& path) {
 
 void write_json_file(const std::filesystem::path& path, const nlohmann::json& value) {
   write_file_atomically(path, value.dump(2) + "\n");
+}
+
+std::optional<std::int64_t> json_integer(const nlohmann::json& v) {
+  // nlohmann reads a non-negative integer as unsigned; one beyond int64 must not wrap.
+  if (v.is_number_unsigned()) {
+    const std::uint64_t u = v.get<std::uint64_t>();
+    if (u > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) return {};
+    return static_cast<std::int64_t>(u);
+  }
+  if (v.is_number_integer()) return v.get<std::int64_t>();
+  if (v.is_number_float()) {
+    // Within ±2^62: exactly representable bounds, and far beyond any key's range.
+    const double x = v.get<double>();
+    if (std::isfinite(x) && x == std::floor(x) && std::fabs(x) <= 0x1p62) {
+      return static_cast<std::int64_t>(x);
+    }
+  }
+  return {};
 }
 
 double require_number(const nlohmann::json& j, const std::string& key, const std::string& what) {

@@ -1,9 +1,9 @@
 #include <flextune/io/json_file.hpp>
 #include <flextune/io/plant_file.hpp>
 
-#include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
 namespace flextune::io {
@@ -39,22 +39,13 @@ void apply_plant_json(const nlohmann::json& j, const std::string& source,
       }
     }
     if (key == "N") {
-      // An integer beyond int's range would wrap into the valid range on conversion; an
-      // integral number written 3.0 or 3e0 is that integer, as in a study file.
-      const bool integral_float = value.is_number_float() && std::isfinite(value.get<double>()) &&
-                                  value.get<double>() == std::floor(value.get<double>());
-      const bool in_int_range =
-          integral_float
-              ? std::fabs(value.get<double>()) <= std::numeric_limits<int>::max()
-              : value.is_number_integer() &&
-                    (value.is_number_unsigned()
-                         ? value.get<std::uint64_t>() <= std::numeric_limits<int>::max()
-                         : value.get<std::int64_t>() >= std::numeric_limits<int>::min() &&
-                               value.get<std::int64_t>() <= std::numeric_limits<int>::max());
-      if (!in_int_range) {
+      // An integer beyond int's range would wrap into the valid range on conversion; 3.0
+      // or 3e0 is 3, as in a study file.
+      const std::optional<std::int64_t> n = json_integer(value);
+      if (!n || *n < std::numeric_limits<int>::min() || *n > std::numeric_limits<int>::max()) {
         throw std::invalid_argument(source + ": 'N' must be an integer, not " + value.dump());
       }
-      params.modes = integral_float ? static_cast<int>(value.get<double>()) : value.get<int>();
+      params.modes = static_cast<int>(*n);
       known = true;
     }
     if (!known) {

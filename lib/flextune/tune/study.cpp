@@ -77,28 +77,12 @@ class Reader {
 
   int integer(const nlohmann::json& v, const std::string& path, std::int64_t lo,
               std::int64_t hi) const {
-    // nlohmann reads a non-negative integer as unsigned; one beyond int64 must not wrap.
-    bool ok = false;
-    std::int64_t value = 0;
-    if (v.is_number_unsigned()) {
-      ok = v.get<std::uint64_t>() <= static_cast<std::uint64_t>(hi);
-      value = ok ? static_cast<std::int64_t>(v.get<std::uint64_t>()) : 0;
-      ok = ok && value >= lo;
-    } else if (v.is_number_integer()) {
-      value = v.get<std::int64_t>();
-      ok = value >= lo && value <= hi;
-    } else if (v.is_number_float()) {
-      // 1e3 or 1000.0, as JSON writers and hands produce them: an integer when it is one.
-      const double x = v.get<double>();
-      ok = std::isfinite(x) && x == std::floor(x) && x >= static_cast<double>(lo) &&
-           x <= static_cast<double>(hi);
-      value = ok ? static_cast<std::int64_t>(x) : 0;
-    }
-    if (!ok) {
+    const std::optional<std::int64_t> value = io::json_integer(v);
+    if (!value || *value < lo || *value > hi) {
       refuse(path + " must be an integer in " + std::to_string(lo) + ".." + std::to_string(hi) +
              ", not " + shown(v));
     }
-    return static_cast<int>(value);
+    return static_cast<int>(*value);
   }
 
   std::string text(const nlohmann::json& v, const std::string& path) const {
