@@ -5,6 +5,7 @@
 
 #include <flextune/archive/archive.hpp>
 #include <flextune/archive/report.hpp>
+#include <flextune/archive/run_result.hpp>
 #include <flextune/tune/archived_objective.hpp>
 
 #include <atomic>
@@ -115,6 +116,58 @@ void test_key_is_exact() {
   traj.options.sample_interval_s = 1e-3;
   CHECK(!traj.archivable());
   CHECK_THROWS(traj.bytes(), std::invalid_argument);
+}
+
+// Little-endian bytes as the archive's layout (docs/archive.md) writes them, by hand.
+std::string le_bytes(std::uint64_t v, int n) {
+  std::string s;
+  for (int i = 0; i < n; ++i) s.push_back(static_cast<char>(v >> (8 * i)));
+  return s;
+}
+std::string le_double(double v) {
+  std::uint64_t bits = 0;
+  std::memcpy(&bits, &v, sizeof bits);
+  return le_bytes(bits, 8);
+}
+
+// A settling bound is in the key only where it changes the run (the metrics observed),
+// appended last: a key without one is the bytes it was before bounds existed.
+void test_key_settling_bound() {
+  archive::RunKey metrics = key(2);
+  metrics.options.time_domain_metrics = true;
+  archive::RunKey bounded = metrics;
+  bounded.options.settling_bound_s = 2.5;
+  CHECK(bounded.bytes() == metrics.bytes() + le_double(2.5));
+  CHECK(archive::RunKey::from_bytes(bounded.bytes()).options.settling_bound_s == 2.5);
+  CHECK(std::isnan(archive::RunKey::from_bytes(metrics.bytes()).options.settling_bound_s));
+  archive::RunKey next = bounded;
+  next.options.settling_bound_s = next_up(2.5);
+  CHECK(next.bytes() != bounded.bytes());
+  // Without the metrics the bound measures nothing: the same run, the same key.
+  archive::RunKey plain = key(2), plain_bounded = key(2);
+  plain_bounded.options.settling_bound_s = 2.5;
+  CHECK(plain_bounded.bytes() == plain.bytes());
+}
+
+// A result as the first layout (RES1, before settling_bound_excess) wrote it reads back
+// with the excess NaN, everything else as written; the current layout keeps the excess.
+void test_result_layouts() {
+  std::string v1 = le_bytes(0x31534552, 4);  // "RES1"
+  v1 += le_bytes(1, 1) + le_bytes(1, 1);     // stable, settled
+  v1 += le_bytes(9, 4) + "completed";
+  v1 += le_double(10.0);  // t_end_s
+  for (int i = 0; i < 12; ++i) v1 += le_double(i == 0 ? 1.25e-5 : i == 5 ? 2.75 : 0.0);
+  v1 += le_bytes(1234, 8) + le_bytes(56, 8) + le_double(0.5);
+  const sim::SimulationResult r = archive::result_from_bytes(v1);
+  CHECK(r.stable && r.settled && r.reason == "completed" && r.t_end_s == 10.0);
+  CHECK(r.criteria.criterion == 1.25e-5 && r.criteria.settling_time_s == 2.75);
+  CHECK(r.rhs_evaluations == 1234 && r.steps == 56 && r.wall_time_s == 0.5);
+  CHECK(std::isnan(r.criteria.settling_bound_excess));
+  sim::SimulationResult with = r;
+  with.criteria.settling_bound_excess = -0.375;
+  CHECK(archive::result_from_bytes(archive::result_bytes(with)).criteria.settling_bound_excess ==
+        -0.375);
+  CHECK_THROWS(archive::result_from_bytes(v1 + "x"), std::runtime_error);
 }
 
 void test_lookup_and_partial_key() {
@@ -375,6 +428,8 @@ void test_archived_objective() {
 }  // namespace
 
 int main() {
+  test_key_settling_bound();
+  test_result_layouts();
   test_key_is_exact();
   test_lookup_and_partial_key();
   test_torn_tail_and_corrupt_record();

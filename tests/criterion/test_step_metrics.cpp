@@ -89,6 +89,39 @@ int main() {
     CHECK(inside.settling_time_s == 0.0);
     CHECK(inside.settled());
   }
+  // The settling-bound excess, by hand: θref = 2 (band 0.04), errors 1, 0.1, −0.05, 0.03,
+  // −0.01, 0 at t = 0..5: the largest |e| after T over the band, minus 1. The settling time
+  // is 2 (e = −0.05 is the last outside): the excess is ≤ 0 exactly from T = 2 on, and
+  // between samples it does not change with T (−1 after the last sample: none is after it).
+  // Tolerance: θ = 2 − e and back cost up to two ulps of 2, 2.2e-14 once over the band.
+  {
+    constexpr double kUlps = 2.5e-14;
+    const std::vector<double> error = {1, 0.1, -0.05, 0.03, -0.01, 0};
+    const auto excess_after = [&](double bound_s) {
+      StepMetricsAccumulator acc(2.0, 0.02, bound_s);
+      for (std::size_t i = 0; i < error.size(); ++i)
+        acc.add(static_cast<double>(i), 2.0 - error[i], 0);
+      return acc.finish();
+    };
+    CHECK(excess_after(2.0).settling_time_s == 2.0);
+    CHECK_NEAR(excess_after(0.0).settling_bound_excess, 0.1 / 0.04 - 1, 0, kUlps);
+    CHECK_NEAR(excess_after(1.0).settling_bound_excess, 0.05 / 0.04 - 1, 0, kUlps);
+    CHECK_NEAR(excess_after(1.5).settling_bound_excess, 0.05 / 0.04 - 1, 0, kUlps);
+    CHECK_NEAR(excess_after(2.0).settling_bound_excess, 0.03 / 0.04 - 1, 0, kUlps);
+    CHECK_NEAR(excess_after(3.0).settling_bound_excess, 0.01 / 0.04 - 1, 0, kUlps);
+    CHECK(excess_after(5.0).settling_bound_excess == -1.0);
+    CHECK(excess_after(9.0).settling_bound_excess == -1.0);
+    // Without a bound it is not measured.
+    CHECK(std::isnan(step_metrics(times(6), scaled(error, 1.0), error, 2.0).settling_bound_excess));
+    // A sample exactly on the band's edge is inside (the settling time's rule): excess 0.
+    StepMetricsAccumulator edge(1.0, 0.5, 0.0);
+    edge.add(0.0, 1.0, 0);
+    edge.add(1.0, 0.5, 0);
+    CHECK(edge.finish().settling_bound_excess == 0.0);
+    CHECK(edge.finish().settling_time_s == 0.0);
+  }
+  CHECK_THROWS_WITH(StepMetricsAccumulator(1.0, 0.02, -1.0), "settling_bound_s = -1");
+  CHECK_THROWS_WITH(StepMetricsAccumulator(1.0, 0.02, INFINITY), "settling_bound_s = inf");
   // A zero step has no band (2 % of 0); misuse is refused, naming what is wrong.
   CHECK_THROWS_WITH(step_metrics({0, 1}, {0, 0}, {0, 0}, 0.0), "theta_ref_rad = 0");
   CHECK_THROWS_WITH(step_metrics({0, 1}, {0, 0}, {0}, 1.0), "equally long");

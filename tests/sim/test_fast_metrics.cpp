@@ -55,17 +55,24 @@ sim::SimulationResult same_as_every_point(const plant::ArmModel& m, const contro
                   same(a.rise_time_s, b.rise_time_s) && same(a.peak_theta_rad, b.peak_theta_rad) &&
                   same(a.peak_abs_command_V, b.peak_abs_command_V) &&
                   same(a.peak_tip_deflection_m, b.peak_tip_deflection_m) &&
-                  same(a.final_error_rad, b.final_error_rad) && same(a.criterion, b.criterion);
+                  same(a.final_error_rad, b.final_error_rad) && same(a.criterion, b.criterion) &&
+                  same(a.settling_bound_excess, b.settling_bound_excess);
   CHECK(ok);
+  // With a bound: measured exactly when asked for, and ≤ 0 exactly when the settling time
+  // meets it (a bound before the last grid point).
+  CHECK(std::isnan(a.settling_bound_excess) == std::isnan(o.settling_bound_s));
+  if (logged.stable && o.settling_bound_s < logged.t_end_s) {
+    CHECK((a.settling_bound_excess <= 0) == (a.settling_time_s <= o.settling_bound_s));
+  }
   if (!ok) {
     std::fprintf(stderr,
                  "%s: logged / every point: stable %d/%d, settling %.17g/%.17g, overshoot "
                  "%.17g/%.17g, rise %.17g/%.17g, peak |u| %.17g/%.17g, peak |delta| "
-                 "%.17g/%.17g\n",
+                 "%.17g/%.17g, settling-bound excess %.17g/%.17g\n",
                  what.c_str(), logged.stable, all.stable, a.settling_time_s, b.settling_time_s,
                  a.overshoot_percent, b.overshoot_percent, a.rise_time_s, b.rise_time_s,
                  a.peak_abs_command_V, b.peak_abs_command_V, a.peak_tip_deflection_m,
-                 b.peak_tip_deflection_m);
+                 b.peak_tip_deflection_m, a.settling_bound_excess, b.settling_bound_excess);
   }
   return logged;
 }
@@ -138,6 +145,16 @@ void random_variants(unsigned seed, int count) {
     const double r = u(rng);
     o.t_final_s = r < 0.6 ? 10.0 : r < 0.8 ? 0.5 + 5 * u(rng) : 2.0005;
     if (u(rng) < 0.2) o.metrics_interval_s = 2.5e-3;
+    // A settling bound on most: anywhere in the run, on a grid time, or past its end.
+    const double b = u(rng);
+    if (b < 0.6) {
+      o.settling_bound_s = o.t_final_s * u(rng);
+    } else if (b < 0.75) {
+      o.settling_bound_s =
+          o.metrics_interval_s * std::floor(o.t_final_s / o.metrics_interval_s * u(rng));
+    } else if (b < 0.8) {
+      o.settling_bound_s = o.t_final_s * (1 + u(rng));
+    }
     const std::string what = "seed " + std::to_string(seed) + " variant " + std::to_string(i) +
                              " (N = " + std::to_string(modes) + ", theta_ref " +
                              std::to_string(sign * task.theta_ref_deg) + ", u_max " +
@@ -163,6 +180,19 @@ void special_runs() {
                 logged.rhs_evaluations, c.rhs_evaluations);
     CHECK(logged.steps == c.steps);
     CHECK(logged.rhs_evaluations <= c.rhs_evaluations + 16 * 30);
+    // A settling bound just before, at and after the settling time (a grid time), and
+    // before the rise: the few steps after the bound whose bounds could hold the largest
+    // |e| are recomputed (the same 15 steps, or a handful more).
+    const double ts = logged.criteria.settling_time_s;
+    for (double bound : {ts - 1e-3, ts, ts + 1e-3, 0.05}) {
+      sim::SimulationOptions o = metrics_only(24);
+      o.settling_bound_s = bound;
+      const sim::SimulationResult r =
+          same_as_every_point(m, law, o, "default, settling bound " + std::to_string(bound));
+      std::printf("default task, settling bound %.4f s: excess %.6g, %ld evaluations\n", bound,
+                  r.criteria.settling_bound_excess, r.rhs_evaluations);
+      CHECK(r.rhs_evaluations <= c.rhs_evaluations + 16 * 40);
+    }
   }
   // Saturated at the start (600·0.42 V ≫ 10 V) and through the regime boundaries; the
   // peak |u| is u_max from t = 0 on.

@@ -270,6 +270,55 @@ void restores_feasibility() {
   }
 }
 
+// J = 1 + |g − (0.9, 0.9)|² on two gains under a "settling time" that is a staircase of
+// x = (a + b − 1)/0.2, as the arm's settling time jumps by half a period when a peak crosses
+// the band's edge: 1 + 0.3·⌈x⌉ ≤ 1 exactly where x ≤ 0, the line a + b = 1 and below. The
+// oracle also reports x as its settling-bound excess (continuous, of the same sign), which
+// the loop models in place of the staircase. J* = 1.32 at (0.5, 0.5). Measured, seed 1:
+// with the excess, the committee 3.2e-4 above J* in 14 runs and kriging 1.7e-4 in 8; with
+// the staircase alone both stop 2.0 % above it (14 and 7 runs).
+class SettlingStaircase final : public tune::Objective {
+ public:
+  /// excess_sign: +1 the true excess, −1 one of the wrong sign (an oracle measuring it
+  /// for another bound), 0 none.
+  explicit SettlingStaircase(int excess_sign)
+      : Objective({"a", "b"}, {"settling_time_s"}), excess_sign_(excess_sign) {}
+  tune::Evaluation evaluate(const double* g) const override {
+    count();
+    tune::Evaluation e;
+    e.feasible = true;
+    e.objective = 1 + (g[0] - 0.9) * (g[0] - 0.9) + (g[1] - 0.9) * (g[1] - 0.9);
+    const double x = (g[0] + g[1] - 1) / 0.2;
+    e.requirement_values = {1 + 0.3 * std::ceil(x)};
+    if (excess_sign_ != 0) e.settling_bound_excess = excess_sign_ * x;
+    return e;
+  }
+
+ private:
+  int excess_sign_;
+};
+
+void models_the_continuous_settling_excess() {
+  tune::LearnOptions o;
+  o.lower = {0, 0};
+  o.upper = {1, 1};
+  o.budget = 60;
+  o.requirement_bounds = {1.0};
+  for (const tune::LearnModel model : {tune::LearnModel::committee, tune::LearnModel::kriging}) {
+    o.model = model;
+    const tune::LearnResult r = tune::learn_minimize(SettlingStaircase(+1), o);
+    std::printf("settling staircase, %s: %zu runs, J/J* - 1 = %.3g\n",
+                std::string(tune::learn_model_name(model)).c_str(), r.best_after.size(),
+                r.best.objective / 1.32 - 1);
+    CHECK(r.best.feasible);
+    CHECK(r.best.requirement_values[0] <= 1.0);
+    CHECK_NEAR(r.best.objective, 1.32, 1e-3, 0);
+    CHECK(r.best_after.size() <= (model == tune::LearnModel::kriging ? 10u : 16u));
+  }
+  CHECK_THROWS_WITH(tune::learn_minimize(SettlingStaircase(-1), o),
+                    "disagrees with the settling time");
+}
+
 void budget_and_seed() {
   const Bowl small(0.3, 2.0, false);
   tune::LearnOptions o = unit_box();
@@ -484,10 +533,21 @@ void kriging_meets_requirements_on_the_arm() {
                     {"peak_abs_command_V", 232.86114498986302}};
   r.strategy = tune::Strategy::learn;
   r.learn_model = tune::LearnModel::kriging;
+  // The settling requirement's bound reaches the oracle, which measures its continuous
+  // excess for the loop (without it: 22 runs here, 0.049 % above the reference).
+  CHECK(r.simulation_options().settling_bound_s == 2.6484206308503544);
   const tune::TuneSummary s = tune::tune(r);
+  std::printf(
+      "three gains, tune_requirements seed 9 problem 6: %ld oracle evaluations, %.3g %% "
+      "above the reference\n",
+      s.oracle_evaluations, 100 * (s.objective_oracle / 2.5031176655473603e-05 - 1));
   CHECK(s.feasible);
   CHECK(s.objective_oracle <= 1.01 * 2.5031176655473603e-05);
-  CHECK(s.oracle_evaluations <= 22 + 1);
+  CHECK(s.oracle_evaluations <= 19 + 1);
+  // A bound no run can meet (negative) has no excess to measure: the key stays without one.
+  tune::TuneRequest never = r;
+  never.requirements[0].upper_bound = -1;
+  CHECK(std::isnan(never.simulation_options().settling_bound_s));
 }
 
 // Resume: a loop cut short (here by its budget, as a kill would cut it: every run it made
@@ -541,6 +601,7 @@ int main() {
   meets_a_requirement();
   meets_a_grid_requirement();
   restores_feasibility();
+  models_the_continuous_settling_excess();
   budget_and_seed();
   batches();
   never_asks_twice();

@@ -3,7 +3,9 @@
 #include <flextune/util/number_text.hpp>
 #include <flextune/util/ode.hpp>
 
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 
 namespace flextune::archive {
@@ -21,9 +23,14 @@ static_assert(sizeof(sim::IntegratorSettings) == 64,
               "IntegratorSettings changed: update RunKey::bytes()");
 // SimulationOptions::wall_time_limit_s is not in the key: a run that completes is the same
 // run under any limit, and one the limit stopped is never archived (Archive::add_all).
-static_assert(sizeof(sim::SimulationOptions) == 192,
+static_assert(sizeof(sim::SimulationOptions) == 200,
               "SimulationOptions changed: update RunKey::bytes()");
 #endif
+
+// The settling bound as far as it determines the run: only with the metrics observed.
+double effective_settling_bound(const sim::SimulationOptions& o) {
+  return o.time_domain_metrics ? o.settling_bound_s : std::numeric_limits<double>::quiet_NaN();
+}
 
 // Leads every key, so that bytes of another kind (or a later layout) never decode as one.
 constexpr std::uint32_t kKeyMagic = 0x3159454B;  // "KEY1"
@@ -97,6 +104,9 @@ std::string RunKey::bytes() const {
   w.f64(o.integrator.relative_tolerance);
   w.f64(o.integrator.absolute_tolerance);
   w.i64(o.integrator.max_steps);
+  // Last and only where it changes the run's result: every key without one is the bytes it
+  // was before the bound existed, so older archives' records stay found.
+  if (const double bound = effective_settling_bound(o); !std::isnan(bound)) w.f64(bound);
   return std::move(w.bytes());
 }
 
@@ -137,6 +147,7 @@ RunKey RunKey::from_bytes(std::string_view bytes) {
   o.integrator.relative_tolerance = r.f64();
   o.integrator.absolute_tolerance = r.f64();
   o.integrator.max_steps = r.i64();
+  if (!r.at_end()) o.settling_bound_s = r.f64();
   if (!r.at_end()) throw std::runtime_error("run key: bytes after its last field");
   return k;
 }
@@ -168,6 +179,7 @@ std::vector<std::pair<std::string, std::string>> key_columns(const RunKey& k) {
       {"time_domain_metrics", o.time_domain_metrics ? "1" : "0"},
       {"metrics_interval_s", g17(o.metrics_interval_s)},
       {"settling_band_fraction", g17(o.settling_band_fraction)},
+      {"settling_bound_s", g17(effective_settling_bound(o))},
       {"initial_positions", joined_doubles(o.initial_positions)},
       {"initial_rates", joined_doubles(o.initial_rates)},
       {"integrator", ode::method_name(o.integrator.method)},

@@ -2,6 +2,7 @@
 #include <flextune/archive/run_result.hpp>
 
 #include <cstdio>
+#include <iterator>
 #include <stdexcept>
 
 namespace flextune::archive {
@@ -10,11 +11,14 @@ namespace {
 
 #if defined(__GLIBCXX__) && defined(__x86_64__)
 // A field added to Criteria must be archived too (a result read back must be the run's).
-static_assert(sizeof(sim::Criteria) == 12 * sizeof(double),
+static_assert(sizeof(sim::Criteria) == 13 * sizeof(double),
               "Criteria changed: update result_bytes()");
 #endif
 
-constexpr std::uint32_t kResultMagic = 0x31534552;  // "RES1"
+// RES2 added Criteria::settling_bound_excess (last of the criteria); a RES1 result, from a
+// run that had no settling bound to measure it for, reads back with it NaN, as it was.
+constexpr std::uint32_t kResultMagic = 0x32534552;    // "RES2"
+constexpr std::uint32_t kResultMagicV1 = 0x31534552;  // "RES1"
 
 // Criteria's fields in one order for the codec and the CSV.
 struct Field {
@@ -34,7 +38,9 @@ constexpr Field kCriteria[] = {
     {"peak_abs_command_V", &sim::Criteria::peak_abs_command_V},
     {"final_error_rad", &sim::Criteria::final_error_rad},
     {"peak_tip_deflection_m", &sim::Criteria::peak_tip_deflection_m},
+    {"settling_bound_excess", &sim::Criteria::settling_bound_excess},
 };
+constexpr std::size_t kCriteriaV1 = 12;  // RES1 had the first 12
 
 std::string g17(double v) {
   char buf[32];
@@ -60,13 +66,16 @@ std::string result_bytes(const sim::SimulationResult& r) {
 
 sim::SimulationResult result_from_bytes(std::string_view bytes) {
   ByteReader in(bytes);
-  if (in.u32() != kResultMagic) throw std::runtime_error("not a run result");
+  const std::uint32_t magic = in.u32();
+  if (magic != kResultMagic && magic != kResultMagicV1)
+    throw std::runtime_error("not a run result");
   sim::SimulationResult r;
   r.stable = in.u8() != 0;
   r.settled = in.u8() != 0;
   r.reason = in.text();
   r.t_end_s = in.f64();
-  for (const Field& f : kCriteria) r.criteria.*f.member = in.f64();
+  const std::size_t fields = magic == kResultMagic ? std::size(kCriteria) : kCriteriaV1;
+  for (std::size_t i = 0; i < fields; ++i) r.criteria.*kCriteria[i].member = in.f64();
   r.rhs_evaluations = static_cast<long>(in.i64());
   r.steps = static_cast<long>(in.i64());
   r.wall_time_s = in.f64();

@@ -9,8 +9,11 @@ namespace flextune::criterion {
 
 using util::number_text;
 
-StepMetricsAccumulator::StepMetricsAccumulator(double theta_ref_rad, double band_fraction)
-    : theta_ref_(theta_ref_rad), band_(band_fraction * std::fabs(theta_ref_rad)) {
+StepMetricsAccumulator::StepMetricsAccumulator(double theta_ref_rad, double band_fraction,
+                                               double settling_bound_s)
+    : theta_ref_(theta_ref_rad),
+      band_(band_fraction * std::fabs(theta_ref_rad)),
+      settling_bound_s_(settling_bound_s) {
   if (!std::isfinite(theta_ref_rad) || theta_ref_rad == 0) {
     throw std::invalid_argument("step metrics: theta_ref_rad = " + number_text(theta_ref_rad) +
                                 ": must be non-zero and finite (the settling band and the "
@@ -19,6 +22,11 @@ StepMetricsAccumulator::StepMetricsAccumulator(double theta_ref_rad, double band
   if (!(band_fraction > 0 && band_fraction < 1)) {
     throw std::invalid_argument("step metrics: band_fraction = " + number_text(band_fraction) +
                                 ": must be in (0, 1)");
+  }
+  if (!std::isnan(settling_bound_s) &&
+      !(std::isfinite(settling_bound_s) && settling_bound_s >= 0)) {
+    throw std::invalid_argument("step metrics: settling_bound_s = " +
+                                number_text(settling_bound_s) + ": must be finite and >= 0");
   }
 }
 
@@ -41,6 +49,9 @@ void StepMetricsAccumulator::add_sample(double t, double theta, double u) {
   if (std::fabs(error) > band_) {
     last_outside_k_ = count_;
     last_outside_t_ = t;
+  }
+  if (t > settling_bound_s_) {  // false for NaN: no bound
+    peak_band_ratio_after_bound_ = std::max(peak_band_ratio_after_bound_, std::fabs(error) / band_);
   }
   // x = θ/θref: the move's fraction, 1 at the target whatever the sign of θref.
   const double x = theta / theta_ref_;
@@ -73,6 +84,7 @@ StepMetrics StepMetricsAccumulator::finish() const {
   m.final_error_rad = std::fabs(last_error_);
   m.peak_tip_deflection_m = peak_abs_delta_;
   m.peak_theta_rad = peak_x_ * theta_ref_;
+  if (!std::isnan(settling_bound_s_)) m.settling_bound_excess = peak_band_ratio_after_bound_ - 1.0;
   return m;
 }
 

@@ -25,6 +25,14 @@ struct StepMetrics {
   /// max_k |δ(t_k)|; NaN when the deflection was not given.
   double peak_tip_deflection_m = std::numeric_limits<double>::quiet_NaN();
   double peak_theta_rad = 0;  ///< θ(t_k) furthest in the direction of the move
+  /// With a settling bound T: max over the samples at t_k > T of |θ(t_k) − θref| /
+  /// (band·|θref|), minus 1 (−1 when no sample is after T); NaN without a bound. It is ≤ 0
+  /// exactly when settling_time_s ≤ T, and unlike the settling time, which jumps by half a
+  /// period when a peak of the decaying oscillation crosses the band edge, it is continuous in
+  /// whatever shapes the response (a maximum of continuous functions over a fixed set of
+  /// samples): what a tuner can model and take steps on (docs/tuning.md, "The settling
+  /// requirement as a continuous excess").
+  double settling_bound_excess = std::numeric_limits<double>::quiet_NaN();
 
   bool settled() const { return std::isfinite(settling_time_s); }
 };
@@ -34,7 +42,11 @@ class StepMetricsAccumulator {
  public:
   /// Throws std::invalid_argument when θref is zero or not finite (the band and the
   /// overshoot are fractions of θref) or the band fraction is outside (0, 1).
-  explicit StepMetricsAccumulator(double theta_ref_rad, double band_fraction = 0.02);
+  /// settling_bound_s: the T of StepMetrics::settling_bound_excess (NaN: none; else finite
+  /// and ≥ 0, or std::invalid_argument).
+  explicit StepMetricsAccumulator(
+      double theta_ref_rad, double band_fraction = 0.02,
+      double settling_bound_s = std::numeric_limits<double>::quiet_NaN());
   /// One sample; t must increase strictly (throws std::invalid_argument otherwise).
   void add(double t_s, double theta_rad, double u_V, double delta_m);
   /// Same, without a tip deflection (peak_tip_deflection_m stays NaN).
@@ -45,7 +57,8 @@ class StepMetricsAccumulator {
 
  private:
   void add_sample(double t_s, double theta_rad, double u_V);
-  double theta_ref_, band_;
+  double theta_ref_, band_, settling_bound_s_;
+  double peak_band_ratio_after_bound_ = 0;  ///< max |e|/band over the samples after the bound
   long count_ = 0;
   long last_outside_k_ = -1;
   double last_outside_t_ = 0;

@@ -25,6 +25,8 @@ class LoggedGrid {
 
   std::size_t size() const { return steps_.size(); }
   const fast::StepBounds& bounds(std::size_t i) const { return steps_[i].bounds; }
+  /// No point of step i is reported later than this.
+  double latest_time(std::size_t i) const { return limit(i); }
 
   /// The grid indices of step i's points, first(i)..last(i) (none: last < first).
   long first(std::size_t i) const {
@@ -251,7 +253,29 @@ criterion::StepMetrics grid_metrics(
     // Point 0 outside or none: 0 either way (the accumulator's last_outside_t_ = 0).
   }
 
+  // The settling-bound excess: the largest |e|/band over the points after the bound, from
+  // the steps that end after it, the highest bound first, until no step left can exceed it.
+  double peak_ratio = 0;
+  const double bound_s = grid.settling_bound_s;
+  if (!std::isnan(bound_s)) {
+    std::vector<std::pair<double, std::size_t>> after;  // (bound on |e|/band, step)
+    for (std::size_t i = g.size(); i-- > 0 && g.latest_time(i) > bound_s;) {
+      if (g.empty(i)) continue;
+      const fast::StepBounds& b = g.bounds(i);
+      after.emplace_back(
+          std::max(std::fabs(ref - b.theta_lo_rad), std::fabs(ref - b.theta_hi_rad)) / band, i);
+    }
+    std::sort(after.begin(), after.end(), [](const auto& a, const auto& b) { return a > b; });
+    for (const auto& [ratio_bound, i] : after) {
+      if (!(ratio_bound > peak_ratio)) break;
+      for (const Point& p : g.points(i)) {
+        if (p.t_s > bound_s) peak_ratio = std::max(peak_ratio, std::fabs(ref - p.theta_rad) / band);
+      }
+    }
+  }
+
   criterion::StepMetrics m;
+  if (!std::isnan(bound_s)) m.settling_bound_excess = peak_ratio - 1.0;
   m.overshoot_percent = std::max(0.0, 100.0 * (peak_x - 1.0));
   m.settling_time_s = settling;
   m.rise_time_s =

@@ -14,7 +14,9 @@
 //  - the rise: the first step, forward, whose bound reaches 10 % (90 %) of θref, and the
 //    sample before its first one at that level;
 //  - the settling time (the last grid point outside the band): backwards from the end,
-//    past the steps whose bounds stay inside the band.
+//    past the steps whose bounds stay inside the band;
+//  - the settling-bound excess (the largest |e| after the bound): branch and bound over
+//    the steps that end after the bound, as for the peaks.
 // A step is recomputed (16 evaluations) only when its grid points are needed; a grid point
 // at a step's end is that step's end state, as in the run. Now 1.15× the criterion-only
 // run at N = 2 (docs/performance.md, "Metrics"). The end-value bounds are margins, not
@@ -29,6 +31,7 @@
 #include <flextune/sim/fast_oracle.hpp>
 
 #include <functional>
+#include <limits>
 #include <vector>
 
 namespace flextune::sim::detail {
@@ -38,6 +41,7 @@ struct GridSpec {
   double band_fraction = 0.02;  ///< of |θref|
   double interval_s = 1e-3;     ///< dt
   double t_final_s = 10;
+  double settling_bound_s = std::numeric_limits<double>::quiet_NaN();  ///< NaN: none
 };
 
 /// What a grid point contributes: θ, the command after saturation, δ.

@@ -108,6 +108,9 @@ void SimulationOptions::validate(const plant::ArmModel& model) const {
           sample_interval_s, "finite and >= 0");
   require(settling_band_fraction > 0 && settling_band_fraction < 1, "settling_band_fraction",
           settling_band_fraction, "in (0, 1)");
+  require(
+      std::isnan(settling_bound_s) || (std::isfinite(settling_bound_s) && settling_bound_s >= 0),
+      "settling_bound_s", settling_bound_s, "finite and >= 0 (NaN: none)");
   require(integrator.relative_tolerance > 0 && integrator.relative_tolerance < 1,
           "relative_tolerance", integrator.relative_tolerance, "in (0, 1)");
   require(integrator.absolute_tolerance > 0, "absolute_tolerance", integrator.absolute_tolerance,
@@ -133,7 +136,8 @@ class Observer {
            const SimulationOptions& options, SimulationResult& result)
       : model_(model), dynamics_(dynamics), options_(options), result_(result) {
     if (options.time_domain_metrics) {
-      metrics_.emplace(options.theta_ref_rad, options.settling_band_fraction);
+      metrics_.emplace(options.theta_ref_rad, options.settling_band_fraction,
+                       options.settling_bound_s);
     }
   }
 
@@ -175,6 +179,7 @@ class Observer {
     c.peak_abs_command_V = m.peak_abs_command_V;
     c.final_error_rad = m.final_error_rad;
     c.peak_tip_deflection_m = m.peak_tip_deflection_m;
+    c.settling_bound_excess = m.settling_bound_excess;
   }
 
  private:
@@ -410,7 +415,7 @@ SimulationResult simulate(const plant::ArmModel& model, const control::ControlLa
       observation.logged_steps = [&](const std::vector<fast::LoggedStep>& steps,
                                      const fast::StepStates& states) {
         const detail::GridSpec grid{options.theta_ref_rad, options.settling_band_fraction,
-                                    options.metrics_interval_s, t_final};
+                                    options.metrics_interval_s, t_final, options.settling_bound_s};
         observer.set_logged(detail::grid_metrics(
             grid, y0.data(), steps, states,
             [&](double t_s, const double* y) { return observer.sample(t_s, y); }));

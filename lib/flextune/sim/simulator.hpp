@@ -68,6 +68,10 @@ struct SimulationOptions {
   double metrics_interval_s = 1e-3;  ///< §9's grid; also the shortest horizon accepted
   /// Settling band, as a fraction of |θref|.
   double settling_band_fraction = 0.02;
+  /// A settling-time bound (s) a requirement sets: with time_domain_metrics the run also
+  /// reports Criteria::settling_bound_excess for it. NaN (the default): none; else finite
+  /// and ≥ 0. Part of the archive key (the excess depends on it).
+  double settling_bound_s = std::numeric_limits<double>::quiet_NaN();
   /// Initial generalised coordinates and rates (empty: all zero, the step task).
   std::vector<double> initial_positions;
   std::vector<double> initial_rates;
@@ -111,6 +115,11 @@ struct Criteria {
   /// |e(t_end)|, from the final state: set with or without time_domain_metrics.
   double final_error_rad = std::numeric_limits<double>::quiet_NaN();
   double peak_tip_deflection_m = std::numeric_limits<double>::quiet_NaN();
+  /// With SimulationOptions::settling_bound_s T: max over the grid points after T of
+  /// |θ − θref|/(band·|θref|), minus 1 — ≤ 0 exactly when the settling time is ≤ T, and
+  /// continuous in the gains where the settling time jumps (criterion::StepMetrics). NaN
+  /// without a bound or the metrics.
+  double settling_bound_excess = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct SimulationResult {

@@ -132,6 +132,11 @@ class Loop {
         coordinates_(o.lower, o.upper, o.log_offset),
         radius_(o.initial_radius) {
     models_.req.resize(m_);
+    for (std::size_t j = 0; j < m_; ++j) {
+      if (objective.requirement_names()[j] == sim::metric_name(sim::Metric::settling_time_s)) {
+        settling_requirement_ = static_cast<int>(j);
+      }
+    }
   }
 
   LearnResult run() {
@@ -326,8 +331,7 @@ class Loop {
         r.f = std::log(std::max(r.e.objective, kSmallestObjective));
         r.violation = 0;
         for (std::size_t j = 0; j < m_; ++j) {
-          r.excess.push_back(
-              requirement_excess(r.e.requirement_values[j], o_.requirement_bounds[j]));
+          r.excess.push_back(excess_of(r.e, j));
           r.violation += std::max(0.0, r.excess.back());
         }
         r.accepted = r.violation == 0;
@@ -336,6 +340,25 @@ class Loop {
       best_after_.push_back(
           best_index() < 0 ? kInf : runs_[static_cast<std::size_t>(best_index())].e.objective);
     }
+  }
+
+  // Requirement j's excess, ≤ 0 where it holds: the relative excess (v − b)/|b|, but for
+  // the settling time the oracle's settling-bound excess when it has one (the same sign,
+  // and continuous where the settling time jumps by half a period: docs/tuning.md, "The
+  // settling requirement as a continuous excess"), capped as requirement_excess() caps.
+  double excess_of(const Evaluation& e, std::size_t j) const {
+    const double relative = requirement_excess(e.requirement_values[j], o_.requirement_bounds[j]);
+    if (static_cast<int>(j) != settling_requirement_ || std::isnan(e.settling_bound_excess)) {
+      return relative;
+    }
+    if ((relative > 0) != (e.settling_bound_excess > 0)) {
+      throw std::logic_error(
+          "the settling-bound excess " + util::number_text(e.settling_bound_excess) +
+          " disagrees with the settling time " + util::number_text(e.requirement_values[j]) +
+          " against the bound " + util::number_text(o_.requirement_bounds[j]) +
+          " (the oracle measured it for another bound)");
+    }
+    return std::min(e.settling_bound_excess, kMaxRequirementExcess);
   }
 
   // What a trust-region step is judged by: log J plus the penalty on the violation (log J
@@ -712,6 +735,7 @@ class Loop {
   const Objective& objective_;
   const LearnOptions& o_;
   std::size_t n_, m_;
+  int settling_requirement_ = -1;  ///< the settling_time_s requirement's index, or −1
   SearchCoordinates coordinates_;
   double radius_;
   std::vector<Run> runs_;

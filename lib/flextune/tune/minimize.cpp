@@ -145,9 +145,6 @@ void MinimizeOptions::validate(std::size_t dimension) const {
 namespace {
 
 constexpr double kInfeasibleMargin = 5.0;
-/// One requirement's relative violation counts at most this much (an infinite settling
-/// time must not make the penalty infinite: DIRECT needs finite values).
-constexpr double kMaxViolationTerm = 10.0;
 /// COBYLA and ISRES see each constraint tightened by this relative margin: they converge
 /// onto the constraint from either side, and a point a rounding error beyond a bound is
 /// not accepted; aiming 0.1 % inside keeps their last iterates acceptable.
@@ -597,7 +594,7 @@ double requirement_excess(double value, double bound) {
   const double scale = bound != 0 ? std::fabs(bound) : 1.0;
   const double r = (value - bound) / scale;
   if (std::isnan(r)) return 1.0;
-  return std::min(r, kMaxViolationTerm);
+  return std::min(r, kMaxRequirementExcess);
 }
 
 SearchCoordinates::SearchCoordinates(std::vector<double> lower, std::vector<double> upper,

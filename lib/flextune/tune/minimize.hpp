@@ -107,8 +107,12 @@ double requirement_violation(const std::vector<double>& values, const std::vecto
 /// objective among accepted ones, the smaller violation among the rest.
 bool better_result(const MinimizeResult& a, const MinimizeResult& b);
 
+/// One requirement's excess counts at most this much (an infinite settling time must not
+/// make the penalty infinite: DIRECT needs finite values).
+constexpr double kMaxRequirementExcess = 10.0;
 /// requirement_violation()'s term for one requirement: the relative excess
-/// (v − b)/|b| (|b| → 1 for b = 0; ≤ 0 when it holds), capped at 10, 1 for a NaN value.
+/// (v − b)/|b| (|b| → 1 for b = 0; ≤ 0 when it holds), capped at kMaxRequirementExcess, 1
+/// for a NaN value.
 double requirement_excess(double value, double bound);
 
 /// The unit cube the searches work in: s_i ∈ [0, 1] maps onto [lower_i, upper_i] linearly,

@@ -162,6 +162,7 @@ Evaluation OracleObjective::evaluation_of(const sim::SimulationResult& r) const 
   }
   e.feasible = r.settled;
   e.unsettled = r.stable && !r.settled;
+  e.settling_bound_excess = r.criteria.settling_bound_excess;
   if (r.stable) {
     e.objective = 0;
     for (const auto& t : objective_)

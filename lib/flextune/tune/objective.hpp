@@ -12,6 +12,7 @@
 #include <flextune/util/units.hpp>
 
 #include <atomic>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,11 @@ struct Evaluation {
   std::string reason;  ///< why infeasible
   /// The oracle: infeasible only because the stable run did not settle.
   bool unsettled = false;
+  /// The oracle with a settling-time requirement (SimulationOptions::settling_bound_s): the
+  /// run's sim::Criteria::settling_bound_excess, ≤ 0 exactly when the settling time meets
+  /// the bound and continuous where the settling time jumps; NaN otherwise (a user's
+  /// objective, the surrogate). The learn strategy models it in place of the settling time.
+  double settling_bound_excess = std::numeric_limits<double>::quiet_NaN();
   bool stable() const { return feasible || unsettled; }
 };
 

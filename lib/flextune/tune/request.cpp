@@ -285,6 +285,14 @@ sim::SimulationOptions TuneRequest::simulation_options() const {
   so.theta_ref_rad = task.theta_ref_rad;
   so.t_final_s = t_final_s;
   so.max_abs_command_V = u_max_V;
+  // A settling-time requirement's bound, for the continuous excess the learn strategy
+  // models (Criteria::settling_bound_excess; observed only when the metrics are). A negative
+  // bound, which no run meets, has no excess to measure.
+  for (const auto& r : requirements) {
+    if (r.metric == sim::metric_name(sim::Metric::settling_time_s) && r.upper_bound >= 0) {
+      so.settling_bound_s = r.upper_bound;
+    }
+  }
   return so;
 }
 
