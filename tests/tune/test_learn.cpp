@@ -275,7 +275,7 @@ void restores_feasibility() {
 // the band's edge: 1 + 0.3·⌈x⌉ ≤ 1 exactly where x ≤ 0, the line a + b = 1 and below. The
 // oracle also reports x as its settling-bound excess (continuous, of the same sign), which
 // the loop models in place of the staircase. J* = 1.32 at (0.5, 0.5). Measured, seed 1:
-// with the excess, the committee 3.2e-4 above J* in 14 runs and kriging 1.7e-4 in 8; with
+// with the excess, the committee 3.2e-4 above J* in 14 runs and kriging 4.1e-4 in 8; with
 // the staircase alone both stop 2.0 % above it (14 and 7 runs).
 class SettlingStaircase final : public tune::Objective {
  public:
@@ -550,6 +550,32 @@ void kriging_meets_requirements_on_the_arm() {
   CHECK(std::isnan(never.simulation_options().settling_bound_s));
 }
 
+// tune_requirements seed 9 problem 7 (ITAE under a settling bound at 1.03 s, the command
+// bound active; its reference from 5 189 runs): kriging's steps aimed 1e-3 of the band
+// inside the settling bound landed beyond it, and the region shrank to its minimum 17.4 %
+// above J* after 32 runs; aimed 3e-3 inside (kKrigingSettlingMargin), 0.125 % in 33.
+void kriging_settling_margin_on_the_arm() {
+  tune::TuneRequest r;
+  r.task.theta_ref_rad = 0.17421811833527118;
+  r.task.payload_mass_kg = 0.33945804506361216;
+  r.gains = {"kp", "kd", "kvc"};
+  r.lower = {300, 100, 0};
+  r.upper = {800, 400, 1e6};
+  r.objective = {{sim::Metric::itae_error, 1.0}};
+  r.requirements = {{"settling_time_s", 1.0265379811039639},
+                    {"overshoot_percent", 4.2037379505899395},
+                    {"peak_abs_command_V", 129.90332524150796}};
+  r.strategy = tune::Strategy::learn;
+  r.learn_model = tune::LearnModel::kriging;
+  const tune::TuneSummary s = tune::tune(r);
+  std::printf("three gains, tune_requirements seed 9 problem 7: %ld oracle evaluations, %.3g %% "
+              "above the reference\n",
+              s.oracle_evaluations, 100 * (s.objective_oracle / 0.02292812562998805 - 1));
+  CHECK(s.feasible);
+  CHECK(s.objective_oracle <= 1.01 * 0.02292812562998805);
+  CHECK(s.oracle_evaluations <= 33 + 1);
+}
+
 // Resume: a loop cut short (here by its budget, as a kill would cut it: every run it made
 // is in the archive) and then run whole repeats none of those runs, and answers exactly as
 // a whole run without an archive. The loop's path depends only on the runs' results and
@@ -608,6 +634,7 @@ int main() {
   tunes_the_arm();
   kriging_learns();
   kriging_meets_requirements_on_the_arm();
+  kriging_settling_margin_on_the_arm();
   resumes_from_the_archive();
   return flextune_test::report();
 }

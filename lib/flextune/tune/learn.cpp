@@ -51,6 +51,16 @@ constexpr double kViolationPenalty = 3.0;
 /// J* (tune_requirements seed 9, kriging). Chosen on seed 13's problems (0 / 1e-3 / 3e-3 /
 /// 1e-2: kriging 11 / 11 / 10 / 9 of 12 within 1 %; the committee 6 / 8 of 12 for 0 / 1e-3).
 constexpr double kRequirementMargin = 1e-3;
+/// The same with kriging for the settling requirement when the oracle reports its
+/// continuous excess (in the band's units: 3e-3 aims the largest error after the bound
+/// 0.3 % inside the band): a step aimed 1e-3 inside landed beyond it often enough to shrink
+/// the region at a kink of the excess short of J*. Chosen on tune_requirements seeds 9, 13,
+/// 17, 21 and 23 (60 problems): 1e-3 / 3e-3 / 1e-2: 50 / 54 / 51 within 1 % of J*, 5 / 2 /
+/// 5 infeasible, 38.8 / 37.1 / 38.7 runs mean (2e-2, 3e-2, 0.1 on seeds 9, 13, 17: 28, 30,
+/// 26 of 36 within 1 %, against 34 for 3e-3). The committee keeps kRequirementMargin: with
+/// 3e-3 on seeds 9, 13, 17 it had 22 of 36 within 1 %, 2 infeasible, 46.9 runs, against 23,
+/// 0, 44.4 (docs/tuning.md).
+constexpr double kKrigingSettlingMargin = 3e-3;
 /// Kriging's continuation after a gaining trust-region step, on a problem without
 /// requirements, only when the step promises this fraction of the tolerance. On the arm's
 /// one gain the continuations promised 1e-8 to 1e-4 and 99 of 101 gained less than the
@@ -346,7 +356,7 @@ class Loop {
   // the settling time the oracle's settling-bound excess when it has one (the same sign,
   // and continuous where the settling time jumps by half a period: docs/tuning.md, "The
   // settling requirement as a continuous excess"), capped as requirement_excess() caps.
-  double excess_of(const Evaluation& e, std::size_t j) const {
+  double excess_of(const Evaluation& e, std::size_t j) {
     const double relative = requirement_excess(e.requirement_values[j], o_.requirement_bounds[j]);
     if (static_cast<int>(j) != settling_requirement_ || std::isnan(e.settling_bound_excess)) {
       return relative;
@@ -358,6 +368,7 @@ class Loop {
           " against the bound " + util::number_text(o_.requirement_bounds[j]) +
           " (the oracle measured it for another bound)");
     }
+    settling_excess_in_use_ = true;
     return std::min(e.settling_bound_excess, kMaxRequirementExcess);
   }
 
@@ -654,13 +665,21 @@ class Loop {
     return p;
   }
 
+  // How far inside requirement j's bound a trust-region step aims.
+  double margin(std::size_t j) const {
+    return o_.model == LearnModel::kriging && static_cast<int>(j) == settling_requirement_ &&
+                   settling_excess_in_use_
+               ? kKrigingSettlingMargin
+               : kRequirementMargin;
+  }
+
   double corrected_merit(const double* s, double shift, const std::vector<double>& shifts) const {
     double v = predict(models_.f, s).mean + shift;
     // A point the settling committee puts beyond the cliff is no step.
     if (models_.settling.fitted() && predict(models_.settling, s).mean < 0) return kInf;
     for (std::size_t j = 0; j < m_; ++j) {
       v += kViolationPenalty *
-           std::max(0.0, predict(models_.req[j], s).mean + shifts[j] + kRequirementMargin);
+           std::max(0.0, predict(models_.req[j], s).mean + shifts[j] + margin(j));
     }
     return v;
   }
@@ -735,7 +754,8 @@ class Loop {
   const Objective& objective_;
   const LearnOptions& o_;
   std::size_t n_, m_;
-  int settling_requirement_ = -1;  ///< the settling_time_s requirement's index, or −1
+  int settling_requirement_ = -1;        ///< the settling_time_s requirement's index, or −1
+  bool settling_excess_in_use_ = false;  ///< the oracle reports the settling-bound excess
   SearchCoordinates coordinates_;
   double radius_;
   std::vector<Run> runs_;
