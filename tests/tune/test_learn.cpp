@@ -568,9 +568,10 @@ void kriging_settling_margin_on_the_arm() {
   r.strategy = tune::Strategy::learn;
   r.learn_model = tune::LearnModel::kriging;
   const tune::TuneSummary s = tune::tune(r);
-  std::printf("three gains, tune_requirements seed 9 problem 7: %ld oracle evaluations, %.3g %% "
-              "above the reference\n",
-              s.oracle_evaluations, 100 * (s.objective_oracle / 0.02292812562998805 - 1));
+  std::printf(
+      "three gains, tune_requirements seed 9 problem 7: %ld oracle evaluations, %.3g %% "
+      "above the reference\n",
+      s.oracle_evaluations, 100 * (s.objective_oracle / 0.02292812562998805 - 1));
   CHECK(s.feasible);
   CHECK(s.objective_oracle <= 1.01 * 0.02292812562998805);
   CHECK(s.oracle_evaluations <= 33 + 1);
