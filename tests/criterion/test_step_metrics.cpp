@@ -92,7 +92,8 @@ int main() {
   // The settling-bound excess, by hand: θref = 2 (band 0.04), errors 1, 0.1, −0.05, 0.03,
   // −0.01, 0 at t = 0..5: the largest |e| after T over the band, minus 1. The settling time
   // is 2 (e = −0.05 is the last outside): the excess is ≤ 0 exactly from T = 2 on, and
-  // between samples it does not change with T (−1 after the last sample: none is after it).
+  // between samples it does not change with T (−1 after the last sample: only the last
+  // sample, e = 0, counts).
   // Tolerance: θ = 2 − e and back cost up to two ulps of 2, 2.2e-14 once over the band.
   {
     constexpr double kUlps = 2.5e-14;
@@ -111,6 +112,12 @@ int main() {
     CHECK_NEAR(excess_after(3.0).settling_bound_excess, 0.01 / 0.04 - 1, 0, kUlps);
     CHECK(excess_after(5.0).settling_bound_excess == -1.0);
     CHECK(excess_after(9.0).settling_bound_excess == -1.0);
+    // Not settled (the last sample, e = −0.05, outside): the last sample counts also for a
+    // bound past it, so the excess is > 0 as Ts = +∞ > T.
+    StepMetricsAccumulator unsettled(2.0, 0.02, 9.0);
+    for (std::size_t i = 0; i < 3; ++i) unsettled.add(static_cast<double>(i), 2.0 - error[i], 0);
+    CHECK(std::isinf(unsettled.finish().settling_time_s));
+    CHECK_NEAR(unsettled.finish().settling_bound_excess, 0.05 / 0.04 - 1, 0, kUlps);
     // Without a bound it is not measured.
     CHECK(std::isnan(step_metrics(times(6), scaled(error, 1.0), error, 2.0).settling_bound_excess));
     // A sample exactly on the band's edge is inside (the settling time's rule): excess 0.

@@ -59,9 +59,9 @@ sim::SimulationResult same_as_every_point(const plant::ArmModel& m, const contro
                   same(a.settling_bound_excess, b.settling_bound_excess);
   CHECK(ok);
   // With a bound: measured exactly when asked for, and ≤ 0 exactly when the settling time
-  // meets it (a bound before the last grid point).
+  // meets it (also for a bound past the last grid point).
   CHECK(std::isnan(a.settling_bound_excess) == std::isnan(o.settling_bound_s));
-  if (logged.stable && o.settling_bound_s < logged.t_end_s) {
+  if (logged.stable && !std::isnan(o.settling_bound_s)) {
     CHECK((a.settling_bound_excess <= 0) == (a.settling_time_s <= o.settling_bound_s));
   }
   if (!ok) {

@@ -548,6 +548,9 @@ void kriging_meets_requirements_on_the_arm() {
   tune::TuneRequest never = r;
   never.requirements[0].upper_bound = -1;
   CHECK(std::isnan(never.simulation_options().settling_bound_s));
+  // −0 and 0 are one bound, one archive key.
+  never.requirements[0].upper_bound = -0.0;
+  CHECK(!std::signbit(never.simulation_options().settling_bound_s));
 }
 
 // tune_requirements seed 9 problem 7 (ITAE under a settling bound at 1.03 s, the command

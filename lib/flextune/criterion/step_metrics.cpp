@@ -84,7 +84,12 @@ StepMetrics StepMetricsAccumulator::finish() const {
   m.final_error_rad = std::fabs(last_error_);
   m.peak_tip_deflection_m = peak_abs_delta_;
   m.peak_theta_rad = peak_x_ * theta_ref_;
-  if (!std::isnan(settling_bound_s_)) m.settling_bound_excess = peak_band_ratio_after_bound_ - 1.0;
+  // The last sample counts whatever the bound: a bound at or past it then still reads a
+  // response that has not settled as outside (Ts = +inf > T), and one that has as inside.
+  if (!std::isnan(settling_bound_s_)) {
+    m.settling_bound_excess =
+        std::max(peak_band_ratio_after_bound_, std::fabs(last_error_) / band_) - 1.0;
+  }
   return m;
 }
 

@@ -275,7 +275,10 @@ criterion::StepMetrics grid_metrics(
   }
 
   criterion::StepMetrics m;
-  if (!std::isnan(bound_s)) m.settling_bound_excess = peak_ratio - 1.0;
+  // The last point counts whatever the bound (as in the accumulator).
+  if (!std::isnan(bound_s)) {
+    m.settling_bound_excess = std::max(peak_ratio, std::fabs(ref - p_last.theta_rad) / band) - 1.0;
+  }
   m.overshoot_percent = std::max(0.0, 100.0 * (peak_x - 1.0));
   m.settling_time_s = settling;
   m.rise_time_s =

@@ -290,7 +290,7 @@ sim::SimulationOptions TuneRequest::simulation_options() const {
   // bound, which no run meets, has no excess to measure.
   for (const auto& r : requirements) {
     if (r.metric == sim::metric_name(sim::Metric::settling_time_s) && r.upper_bound >= 0) {
-      so.settling_bound_s = r.upper_bound;
+      so.settling_bound_s = r.upper_bound + 0.0;  // −0 is 0: one archive key for both
     }
   }
   return so;
