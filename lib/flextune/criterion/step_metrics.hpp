@@ -28,11 +28,11 @@ struct StepMetrics {
   /// With a settling bound T: max over the samples at t_k > T and the last sample of
   /// |θ(t_k) − θref| / (band·|θref|), minus 1; NaN without a bound. It is ≤ 0 exactly when
   /// settling_time_s ≤ T (for every T: the last sample makes a response that has not
-  /// settled read outside, also when T is past it), and unlike the settling time, which jumps by
-  /// half a period when a peak of the decaying oscillation crosses the band edge, it is continuous
-  /// in whatever shapes the response (a maximum of continuous functions over a fixed set of
-  /// samples): what a tuner can model and take steps on (docs/tuning.md, "The settling
-  /// requirement as a continuous excess").
+  /// settled read outside, also when T is past it), and unlike the settling time, which
+  /// jumps by half a period when a peak of the decaying oscillation crosses the band edge,
+  /// it is continuous in whatever shapes the response (a maximum of continuous functions
+  /// over a fixed set of samples): what a tuner can model and take steps on
+  /// (docs/tuning.md, "The settling requirement as a continuous excess").
   double settling_bound_excess = std::numeric_limits<double>::quiet_NaN();
 
   bool settled() const { return std::isfinite(settling_time_s); }

@@ -117,9 +117,8 @@ struct Criteria {
   double peak_tip_deflection_m = std::numeric_limits<double>::quiet_NaN();
   /// With SimulationOptions::settling_bound_s T: max over the grid points after T and the
   /// last one of |θ − θref|/(band·|θref|), minus 1 — ≤ 0 exactly when the settling time is
-  /// ≤ T, and
-  /// continuous in the gains where the settling time jumps (criterion::StepMetrics). NaN
-  /// without a bound or the metrics.
+  /// ≤ T, and continuous in the gains where the settling time jumps (criterion::StepMetrics).
+  /// NaN without a bound or the metrics.
   double settling_bound_excess = std::numeric_limits<double>::quiet_NaN();
 };
 
