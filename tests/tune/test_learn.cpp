@@ -515,24 +515,37 @@ void kriging_learns() {
                     "unknown learn model 'gp' (expected committee, kriging)");
 }
 
+// A problem of benchmarks/tune_requirements.cpp: Kp ∈ [300, 800], Kd ∈ [100, 400], Kvc ∈
+// [0, 1e6] tuned with learn and kriging under settling, overshoot and peak-command bounds.
+tune::TuneRequest requirements_problem(double theta_ref_rad, double payload_kg,
+                                       sim::Metric objective, double settling_s,
+                                       double overshoot_percent, double peak_command_V) {
+  tune::TuneRequest r;
+  r.task.theta_ref_rad = theta_ref_rad;
+  r.task.payload_mass_kg = payload_kg;
+  r.gains = {"kp", "kd", "kvc"};
+  r.lower = {300, 100, 0};
+  r.upper = {800, 400, 1e6};
+  r.objective = {{objective, 1.0}};
+  r.requirements = {{"settling_time_s", settling_s},
+                    {"overshoot_percent", overshoot_percent},
+                    {"peak_abs_command_V", peak_command_V}};
+  r.strategy = tune::Strategy::learn;
+  r.learn_model = tune::LearnModel::kriging;
+  return r;
+}
+
 // Kriging on three gains under requirements, the arm's problem on which a trust-region step
 // that promised less than nothing (its centre inside the 1e-3 aim of a bound) but followed
 // a gaining step found the optimum (tune_requirements seed 9, problem 6): J within 1 % of
 // the reference J* = 2.5031e-5, the better of penalised DIRECT-L and ISRES with 5 319
 // oracle runs, polished by COBYLA under the constraints (gains 300, 187.9, 436 890).
-// Measured: 22 runs, J 0.049 % above J*; without that step 15 runs, 8.9 % above.
+// Measured: 19 runs, J 0.027 % above J* (before the settling excess, 22 runs and 0.049 %;
+// without that step 15 runs, 8.9 % above).
 void kriging_meets_requirements_on_the_arm() {
-  tune::TuneRequest r;
-  r.task.theta_ref_rad = 0.3999183525839424;
-  r.task.payload_mass_kg = 0.32958668578599276;
-  r.gains = {"kp", "kd", "kvc"};
-  r.lower = {300, 100, 0};
-  r.upper = {800, 400, 1e6};
-  r.requirements = {{"settling_time_s", 2.6484206308503544},
-                    {"overshoot_percent", 3.7704604071753574},
-                    {"peak_abs_command_V", 232.86114498986302}};
-  r.strategy = tune::Strategy::learn;
-  r.learn_model = tune::LearnModel::kriging;
+  const tune::TuneRequest r =
+      requirements_problem(0.3999183525839424, 0.32958668578599276, sim::Metric::criterion,
+                           2.6484206308503544, 3.7704604071753574, 232.86114498986302);
   // The settling requirement's bound reaches the oracle, which measures its continuous
   // excess for the loop (without it: 22 runs here, 0.049 % above the reference).
   CHECK(r.simulation_options().settling_bound_s == 2.6484206308503544);
@@ -558,18 +571,9 @@ void kriging_meets_requirements_on_the_arm() {
 // inside the settling bound landed beyond it, and the region shrank to its minimum 17.4 %
 // above J* after 32 runs; aimed 3e-3 inside (kKrigingSettlingMargin), 0.125 % in 33.
 void kriging_settling_margin_on_the_arm() {
-  tune::TuneRequest r;
-  r.task.theta_ref_rad = 0.17421811833527118;
-  r.task.payload_mass_kg = 0.33945804506361216;
-  r.gains = {"kp", "kd", "kvc"};
-  r.lower = {300, 100, 0};
-  r.upper = {800, 400, 1e6};
-  r.objective = {{sim::Metric::itae_error, 1.0}};
-  r.requirements = {{"settling_time_s", 1.0265379811039639},
-                    {"overshoot_percent", 4.2037379505899395},
-                    {"peak_abs_command_V", 129.90332524150796}};
-  r.strategy = tune::Strategy::learn;
-  r.learn_model = tune::LearnModel::kriging;
+  const tune::TuneRequest r =
+      requirements_problem(0.17421811833527118, 0.33945804506361216, sim::Metric::itae_error,
+                           1.0265379811039639, 4.2037379505899395, 129.90332524150796);
   const tune::TuneSummary s = tune::tune(r);
   std::printf(
       "three gains, tune_requirements seed 9 problem 7: %ld oracle evaluations, %.3g %% "
