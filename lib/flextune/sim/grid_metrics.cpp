@@ -165,21 +165,22 @@ criterion::StepMetrics grid_metrics(
     return std::max(b.theta_lo_rad / ref, b.theta_hi_rad / ref);
   };
   // The step of the highest bound first (its points usually raise the peak above most
-  // other steps' bounds), then the others whose bound exceeds the peak, highest first.
+  // other steps' bounds), then the others whose bound exceeds the peak, highest first;
+  // `bound` of a step index, `take` fed each point of the steps evaluated (it raises peak).
   std::vector<double> bound_of(g.size());
   std::vector<std::pair<double, std::size_t>> heap;
-  auto branch_and_bound = [&](auto&& bound, const double& peak) {
+  auto branch_and_bound = [&](auto&& bound, const double& peak, auto&& take) {
     std::size_t top = g.size();
     double top_bound = peak;
     for (std::size_t i = 0; i < g.size(); ++i) {
-      const double b = bound_of[i] = bound(g.bounds(i));
+      const double b = bound_of[i] = bound(i);
       if (b > top_bound) {
         top_bound = b;
         top = i;
       }
     }
     if (top == g.size()) return;
-    for (const Point& p : g.points(top)) absorb(p);
+    for (const Point& p : g.points(top)) take(p);
     heap.clear();
     for (std::size_t i = 0; i < g.size(); ++i) {
       if (bound_of[i] > peak && i != top) heap.emplace_back(bound_of[i], i);
@@ -189,12 +190,12 @@ criterion::StepMetrics grid_metrics(
       const std::size_t i = heap.front().second;
       std::pop_heap(heap.begin(), heap.end());
       heap.pop_back();
-      for (const Point& p : g.points(i)) absorb(p);
+      for (const Point& p : g.points(i)) take(p);
     }
   };
-  branch_and_bound(x_high, peak_x);
-  branch_and_bound([](const fast::StepBounds& b) { return b.abs_u_hi_V; }, peak_u);
-  branch_and_bound([](const fast::StepBounds& b) { return b.abs_delta_hi_m; }, peak_delta);
+  branch_and_bound([&](std::size_t i) { return x_high(g.bounds(i)); }, peak_x, absorb);
+  branch_and_bound([&](std::size_t i) { return g.bounds(i).abs_u_hi_V; }, peak_u, absorb);
+  branch_and_bound([&](std::size_t i) { return g.bounds(i).abs_delta_hi_m; }, peak_delta, absorb);
 
   // Rise: the first point at `level` or above and the one before it, interpolated as the
   // accumulator does; NaN if never.
@@ -253,31 +254,24 @@ criterion::StepMetrics grid_metrics(
     // Point 0 outside or none: 0 either way (the accumulator's last_outside_t_ = 0).
   }
 
-  // The settling-bound excess: the largest |e|/band over the points after the bound, from
-  // the steps that end after it, the highest bound first, until no step left can exceed it.
-  double peak_ratio = 0;
-  const double bound_s = grid.settling_bound_s;
-  if (!std::isnan(bound_s)) {
-    std::vector<std::pair<double, std::size_t>> after;  // (bound on |e|/band, step)
-    for (std::size_t i = g.size(); i-- > 0 && g.latest_time(i) > bound_s;) {
-      if (g.empty(i)) continue;
-      const fast::StepBounds& b = g.bounds(i);
-      after.emplace_back(
-          std::max(std::fabs(ref - b.theta_lo_rad), std::fabs(ref - b.theta_hi_rad)) / band, i);
-    }
-    std::sort(after.begin(), after.end(), [](const auto& a, const auto& b) { return a > b; });
-    for (const auto& [ratio_bound, i] : after) {
-      if (!(ratio_bound > peak_ratio)) break;
-      for (const Point& p : g.points(i)) {
-        if (p.t_s > bound_s) peak_ratio = std::max(peak_ratio, std::fabs(ref - p.theta_rad) / band);
-      }
-    }
-  }
-
+  // The settling-bound excess: the largest |e|/band over the points after the bound and the
+  // last point (which counts whatever the bound, as in the accumulator), by the same branch
+  // and bound over the steps that end after the bound.
   criterion::StepMetrics m;
-  // The last point counts whatever the bound (as in the accumulator).
-  if (!std::isnan(bound_s)) {
-    m.settling_bound_excess = std::max(peak_ratio, std::fabs(ref - p_last.theta_rad) / band) - 1.0;
+  if (const double bound_s = grid.settling_bound_s; !std::isnan(bound_s)) {
+    const auto ratio = [&](double theta_rad) { return std::fabs(ref - theta_rad) / band; };
+    double peak_ratio = ratio(p_last.theta_rad);
+    branch_and_bound(
+        [&](std::size_t i) {
+          const fast::StepBounds& b = g.bounds(i);
+          return g.latest_time(i) > bound_s ? std::max(ratio(b.theta_lo_rad), ratio(b.theta_hi_rad))
+                                            : -std::numeric_limits<double>::infinity();
+        },
+        peak_ratio,
+        [&](const Point& p) {
+          if (p.t_s > bound_s) peak_ratio = std::max(peak_ratio, ratio(p.theta_rad));
+        });
+    m.settling_bound_excess = peak_ratio - 1.0;
   }
   m.overshoot_percent = std::max(0.0, 100.0 * (peak_x - 1.0));
   m.settling_time_s = settling;
