@@ -273,8 +273,9 @@ void restores_feasibility() {
 // J = 1 + |g − (0.9, 0.9)|² on two gains under a "settling time" that is a staircase of
 // x = (a + b − 1)/0.2, as the arm's settling time jumps by half a period when a peak crosses
 // the band's edge: 1 + 0.3·⌈x⌉ ≤ 1 exactly where x ≤ 0, the line a + b = 1 and below. The
-// oracle also reports x as its settling-bound excess (continuous, of the same sign), which
-// the loop models in place of the staircase. J* = 1.32 at (0.5, 0.5). Measured, seed 1:
+// objective also reports x as the requirement's own excess (continuous, of the same sign),
+// as the oracle reports its settling-bound excess, and the loop models it in place of the
+// staircase. J* = 1.32 at (0.5, 0.5). Measured, seed 1:
 // with the excess, the committee 3.2e-4 above J* in 14 runs and kriging 4.1e-4 in 8; with
 // the staircase alone both stop 2.0 % above it (14 and 7 runs).
 class SettlingStaircase final : public tune::Objective {
@@ -290,7 +291,7 @@ class SettlingStaircase final : public tune::Objective {
     e.objective = 1 + (g[0] - 0.9) * (g[0] - 0.9) + (g[1] - 0.9) * (g[1] - 0.9);
     const double x = (g[0] + g[1] - 1) / 0.2;
     e.requirement_values = {1 + 0.3 * std::ceil(x)};
-    if (excess_sign_ != 0) e.settling_bound_excess = excess_sign_ * x;
+    if (excess_sign_ != 0) e.requirement_excess = {excess_sign_ * x};
     return e;
   }
 
@@ -316,7 +317,7 @@ void models_the_continuous_settling_excess() {
     CHECK(r.best_after.size() <= (model == tune::LearnModel::kriging ? 10u : 16u));
   }
   CHECK_THROWS_WITH(tune::learn_minimize(SettlingStaircase(-1), o),
-                    "disagrees with the settling time");
+                    "requirement settling_time_s: the objective's own excess");
 }
 
 void budget_and_seed() {
@@ -569,7 +570,7 @@ void kriging_meets_requirements_on_the_arm() {
 // tune_requirements seed 9 problem 7 (ITAE under a settling bound at 1.03 s, the command
 // bound active; its reference from 5 189 runs): kriging's steps aimed 1e-3 of the band
 // inside the settling bound landed beyond it, and the region shrank to its minimum 17.4 %
-// above J* after 32 runs; aimed 3e-3 inside (kKrigingSettlingMargin), 0.125 % in 33.
+// above J* after 32 runs; aimed 3e-3 inside (kKrigingOwnExcessMargin), 0.125 % in 33.
 void kriging_settling_margin_on_the_arm() {
   const tune::TuneRequest r =
       requirements_problem(0.17421811833527118, 0.33945804506361216, sim::Metric::itae_error,

@@ -221,6 +221,24 @@ int main() {
     // DESIGN §4: at Kvc 8e5 the joint overshoots to about 24.7° (≈ 3 %).
     CHECK(e.requirement_values[0] > 2.0 && e.requirement_values[0] < 4.0);
     CHECK_NEAR(e.objective, 7.23167e-4, 1e-5, 0);
+    CHECK(e.requirement_excess.empty());  // no settling bound given: no excess of its own
+
+    // Given a settling bound, the oracle reports the settling requirement's own excess (the
+    // run's settling-bound excess) at that requirement's place, NaN at the others'.
+    sim::SimulationOptions bounded;
+    bounded.settling_bound_s = 1.5;
+    const tune::OracleObjective settling(
+        plant::ArmParams{}, task, {"kvc"}, "mpid", bounded, {{sim::Metric::criterion, 1.0}},
+        {sim::Metric::overshoot_percent, sim::Metric::settling_time_s});
+    const tune::Evaluation b = settling.evaluate(&kvc);
+    so.settling_bound_s = 1.5;
+    const auto bounded_run =
+        sim::simulate(plant::build_arm(arm), control::MpidLaw({600, 400, kvc}), so);
+    CHECK(b.requirement_excess.size() == 2);
+    CHECK(std::isnan(b.requirement_excess[0]));
+    CHECK(b.requirement_excess[1] == bounded_run.criteria.settling_bound_excess);
+    CHECK(b.requirement_values[1] == bounded_run.criteria.settling_time_s);
+    CHECK((b.requirement_excess[1] > 0) == (b.requirement_values[1] > 1.5));
   }
   // The built-in three-gain problem on the oracle: settle within 2.5 s, overshoot ≤ 2 %,
   // |u| ≤ 250 V, minimum vibration. Every requirement holds on the oracle at the answer.

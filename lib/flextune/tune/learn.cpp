@@ -51,16 +51,16 @@ constexpr double kViolationPenalty = 3.0;
 /// J* (tune_requirements seed 9, kriging). Chosen on seed 13's problems (0 / 1e-3 / 3e-3 /
 /// 1e-2: kriging 11 / 11 / 10 / 9 of 12 within 1 %; the committee 6 / 8 of 12 for 0 / 1e-3).
 constexpr double kRequirementMargin = 1e-3;
-/// The same with kriging for the settling requirement when the oracle reports its
-/// continuous excess (in the band's units: 3e-3 aims the largest error after the bound
-/// 0.3 % inside the band): a step aimed 1e-3 inside landed beyond it often enough to shrink
-/// the region at a kink of the excess short of J*. Chosen on tune_requirements seeds 9, 13,
-/// 17, 21 and 23 (60 problems): 1e-3 / 3e-3 / 1e-2: 50 / 54 / 51 within 1 % of J*, 5 / 2 /
-/// 5 infeasible, 38.8 / 37.1 / 38.7 runs mean (2e-2, 3e-2, 0.1 on seeds 9, 13, 17: 28, 30,
-/// 26 of 36 within 1 %, against 34 for 3e-3). The committee keeps kRequirementMargin: with
-/// 3e-3 on seeds 9, 13, 17 it had 22 of 36 within 1 %, 2 infeasible, 46.9 runs, against 23,
-/// 0, 44.4 (docs/tuning.md).
-constexpr double kKrigingSettlingMargin = 3e-3;
+/// The same with kriging for a requirement whose excess the objective measures itself: the
+/// oracle's settling requirement, with its continuous excess (in the band's units: 3e-3 aims the
+/// largest error after the bound 0.3 % inside the band): a step aimed 1e-3 inside landed beyond it
+/// often enough to shrink the region at a kink of the excess short of J*. Chosen on
+/// tune_requirements seeds 9, 13, 17, 21 and 23 (60 problems): 1e-3 / 3e-3 / 1e-2: 50 / 54 / 51
+/// within 1 % of J*, 5 / 2 / 5 infeasible, 38.8 / 37.1 / 38.7 runs mean (2e-2, 3e-2, 0.1 on seeds
+/// 9, 13, 17: 28, 30, 26 of 36 within 1 %, against 34 for 3e-3). The committee keeps
+/// kRequirementMargin: with 3e-3 on seeds 9, 13, 17 it had 22 of 36 within 1 %, 2 infeasible, 46.9
+/// runs, against 23, 0, 44.4 (docs/tuning.md).
+constexpr double kKrigingOwnExcessMargin = 3e-3;
 /// Kriging's continuation after a gaining trust-region step, on a problem without
 /// requirements, only when the step promises this fraction of the tolerance. On the arm's
 /// one gain the continuations promised 1e-8 to 1e-4 and 99 of 101 gained less than the
@@ -142,11 +142,6 @@ class Loop {
         coordinates_(o.lower, o.upper, o.log_offset),
         radius_(o.initial_radius) {
     models_.req.resize(m_);
-    for (std::size_t j = 0; j < m_; ++j) {
-      if (objective.requirement_names()[j] == sim::metric_name(sim::Metric::settling_time_s)) {
-        settling_requirement_ = static_cast<int>(j);
-      }
-    }
   }
 
   LearnResult run() {
@@ -352,24 +347,24 @@ class Loop {
     }
   }
 
-  // Requirement j's excess, ≤ 0 where it holds: the relative excess (v − b)/|b|, but for
-  // the settling time the oracle's settling-bound excess when it has one (the same sign,
-  // and continuous where the settling time jumps by half a period: docs/tuning.md, "The
-  // settling requirement as a continuous excess"), capped as requirement_excess() caps.
+  // Requirement j's excess, ≤ 0 where it holds: the objective's own where it has one (the
+  // oracle's settling-bound excess: docs/tuning.md, "The settling requirement as a
+  // continuous excess"), else the relative excess (v − b)/|b|; capped as
+  // requirement_excess() caps. minimize()'s methods read the relative excess alone: the
+  // own excess measured no better there (docs/tuning.md).
   double excess_of(const Evaluation& e, std::size_t j) {
     const double relative = requirement_excess(e.requirement_values[j], o_.requirement_bounds[j]);
-    if (static_cast<int>(j) != settling_requirement_ || std::isnan(e.settling_bound_excess)) {
-      return relative;
-    }
-    if ((relative > 0) != (e.settling_bound_excess > 0)) {
+    if (j >= e.requirement_excess.size() || std::isnan(e.requirement_excess[j])) return relative;
+    const double own = e.requirement_excess[j];
+    if ((relative > 0) != (own > 0)) {
       throw std::logic_error(
-          "the settling-bound excess " + util::number_text(e.settling_bound_excess) +
-          " disagrees with the settling time " + util::number_text(e.requirement_values[j]) +
-          " against the bound " + util::number_text(o_.requirement_bounds[j]) +
-          " (the oracle measured it for another bound)");
+          "requirement " + objective_.requirement_names()[j] + ": the objective's own excess " +
+          util::number_text(own) + " disagrees with its value " +
+          util::number_text(e.requirement_values[j]) + " against the bound " +
+          util::number_text(o_.requirement_bounds[j]) + " (measured for another bound)");
     }
-    settling_excess_in_use_ = true;
-    return std::min(e.settling_bound_excess, kMaxRequirementExcess);
+    own_excess_[j] = true;
+    return std::min(own, kMaxRequirementExcess);
   }
 
   // What a trust-region step is judged by: log J plus the penalty on the violation (log J
@@ -667,10 +662,8 @@ class Loop {
 
   // How far inside requirement j's bound a trust-region step aims.
   double margin(std::size_t j) const {
-    return o_.model == LearnModel::kriging && static_cast<int>(j) == settling_requirement_ &&
-                   settling_excess_in_use_
-               ? kKrigingSettlingMargin
-               : kRequirementMargin;
+    return o_.model == LearnModel::kriging && own_excess_[j] ? kKrigingOwnExcessMargin
+                                                             : kRequirementMargin;
   }
 
   double corrected_merit(const double* s, double shift, const std::vector<double>& shifts) const {
@@ -754,8 +747,7 @@ class Loop {
   const Objective& objective_;
   const LearnOptions& o_;
   std::size_t n_, m_;
-  int settling_requirement_ = -1;        ///< the settling_time_s requirement's index, or −1
-  bool settling_excess_in_use_ = false;  ///< the oracle reports the settling-bound excess
+  std::vector<bool> own_excess_ = std::vector<bool>(m_, false);  ///< objective supplies excess j
   SearchCoordinates coordinates_;
   double radius_;
   std::vector<Run> runs_;

@@ -6,7 +6,8 @@
 //      several by maximin), drawn from `seed` by its portable generator: the same points
 //      with every standard library (<random>'s distributions are not specified bit for bit).
 //   2. Anchored committees (surrogate/anchored_committee.hpp) fitted on the runs so far:
-//      f = log J and each requirement's relative excess (≤ 0 holds) on the settled runs;
+//      f = log J and each requirement's excess (≤ 0 holds) on the settled runs: the
+//      objective's own (Evaluation::requirement_excess) where it has one, else relative;
 //      once a run has not settled, one more on the label +1 settled / −1 not, whose mean
 //      crosses 0 at the stability cliff. (Measured against entering an unsettled run as
 //      "f at least the worst settled f", as the global surrogate's training does: the same

@@ -162,7 +162,6 @@ Evaluation OracleObjective::evaluation_of(const sim::SimulationResult& r) const 
   }
   e.feasible = r.settled;
   e.unsettled = r.stable && !r.settled;
-  e.settling_bound_excess = r.criteria.settling_bound_excess;
   if (r.stable) {
     e.objective = 0;
     for (const auto& t : objective_)
@@ -178,6 +177,17 @@ Evaluation OracleObjective::evaluation_of(const sim::SimulationResult& r) const 
   e.requirement_values.reserve(requirement_metrics_.size());
   for (sim::Metric m : requirement_metrics_) {
     e.requirement_values.push_back(sim::metric_value(r.criteria, m));
+  }
+  // The settling requirement's continuous excess, when the run measured it (it did for the
+  // bound in options_.settling_bound_s, which TuneRequest sets from that requirement).
+  if (!std::isnan(r.criteria.settling_bound_excess)) {
+    e.requirement_excess.assign(requirement_metrics_.size(),
+                                std::numeric_limits<double>::quiet_NaN());
+    for (std::size_t j = 0; j < requirement_metrics_.size(); ++j) {
+      if (requirement_metrics_[j] == sim::Metric::settling_time_s) {
+        e.requirement_excess[j] = r.criteria.settling_bound_excess;
+      }
+    }
   }
   return e;
 }

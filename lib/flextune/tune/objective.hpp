@@ -42,11 +42,16 @@ struct Evaluation {
   std::string reason;  ///< why infeasible
   /// The oracle: infeasible only because the stable run did not settle.
   bool unsettled = false;
-  /// The oracle with a settling-time requirement (SimulationOptions::settling_bound_s): the
-  /// run's sim::Criteria::settling_bound_excess, ≤ 0 exactly when the settling time meets
-  /// the bound and continuous where the settling time jumps; NaN otherwise (a user's
-  /// objective, the surrogate). The learn strategy models it in place of the settling time.
-  double settling_bound_excess = std::numeric_limits<double>::quiet_NaN();
+  /// Per requirement (requirement_names() order), or empty: the objective's own measure of
+  /// how far the run is from meeting the bound it was made for, ≤ 0 exactly when the value
+  /// meets that bound and continuous where the value jumps; NaN where it has none. The learn
+  /// strategy models it in place of the relative excess (v − b)/|b| and still accepts by the
+  /// values (minimize()'s methods read the relative excess: the own one measured no better
+  /// there, docs/tuning.md). The oracle supplies it for a settling-time
+  /// requirement whose bound it was given (SimulationOptions::settling_bound_s):
+  /// sim::Criteria::settling_bound_excess, continuous where the settling time jumps by half a
+  /// period.
+  std::vector<double> requirement_excess{};
   bool stable() const { return feasible || unsettled; }
 };
 
