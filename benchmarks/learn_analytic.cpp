@@ -3,7 +3,7 @@
 // over seeds, to compare with the kriging-EGO figures quoted there (21–25 on Branin,
 // 131–170 on Hartmann-6).
 //   ./build/benchmarks/learn_analytic [--seeds 30] [--first-seed 1] [--function branin|hartmann6]
-//       [--budget 0] [--batch 1] [--model committee|kriging|hybrid] [--nugget 1e-8]
+//       [--budget 0] [--batch 1] [--model committee|kriging] [--nugget 1e-8]
 //       [--tolerance 1e-3]
 // Branin on [−5, 10] × [0, 15], f* = 0.397887; Hartmann-6 on [0, 1]⁶, f* = −3.32237
 // (Dixon & Szegő 1978; the constants as in Jones, Schonlau & Welch 1998). The loop

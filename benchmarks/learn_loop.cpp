@@ -3,7 +3,7 @@
 //   ./build/benchmarks/learn_loop [--tasks 24] [--seed 11] [--batch 1] [--members 8]
 //       [--hidden 8] [--anchor 1e-3] [--tolerance 1e-3] [--initial 0] [--cold]
 //       [--budget 30] [--threads 0] [--references FILE] [--verbose] [--compare]
-//       [--model committee|kriging|hybrid]
+//       [--model committee|kriging]
 // Tasks (θref, Mt, Kp, Kd) are drawn as benchmarks/tune_regret draws them; the reference is
 // tests/dense_optimum.hpp's (a 201-point sweep refined by golden section: ~230 runs).
 // Reported per task: the regret C/C* − 1 at the loop's answer, the runs it spent before it
@@ -259,8 +259,7 @@ int main(int argc, char** argv) {
   if (learn.model == tune::LearnModel::kriging) {
     std::snprintf(model_text, sizeof model_text, "kriging, nugget %g", learn.kriging.nugget);
   } else {
-    std::snprintf(model_text, sizeof model_text, "%scommittee %d x %d, anchor %g",
-                  learn.model == tune::LearnModel::hybrid ? "hybrid: " : "",
+    std::snprintf(model_text, sizeof model_text, "committee %d x %d, anchor %g",
                   learn.committee.members, learn.committee.hidden[0],
                   learn.committee.anchor_weight);
   }

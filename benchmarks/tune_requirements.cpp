@@ -3,7 +3,7 @@
 //   ./build/benchmarks/tune_requirements [--problems 12] [--seed 7] [--reference-runs 2000]
 //       [--oracle-budgets 30,60,120,240] [--no-surrogate] [--threads 2]
 //       [--problems-file F] [--penalty 10] [--corrections 8] [--refine-budget 24]
-//       [--only K] [--verbose] [--learn] [--learn-model committee|kriging|hybrid]
+//       [--only K] [--verbose] [--learn] [--learn-model committee|kriging]
 // --learn adds the learn strategy (its automatic budget: 40 runs per gain), and for it the
 // runs until its best accepted run was first within 1 % of J*;
 // --oracle-budgets none skips the oracle strategy; --only K runs the strategies on problem K

@@ -203,9 +203,8 @@ void add_tune_command(CLI::App& app) {
           ->capture_default_str();
   CLI::Option* learn_model =
       cmd->add_option("--learn-model", o->learn_model,
-                      "the learn strategy's model of the runs: committee (anchored networks), "
-                      "kriging (a Gaussian process) or hybrid (the committee's steps, a Gaussian "
-                      "process's stop test); docs/tuning.md compares them")
+                      "the learn strategy's model of the runs: committee (anchored networks) or "
+                      "kriging (a Gaussian process); docs/tuning.md compares them")
           ->check(CLI::IsMember(tune::learn_model_names()))
           ->capture_default_str();
   cmd->add_option("--plot", o->plot_path,

@@ -459,43 +459,12 @@ void tunes_the_arm() {
   CHECK(k.objective_oracle <= 1.01 * c_star);
   CHECK(k.to_json()["learn"]["model"] == "kriging");
   CHECK(k.learn->stop == tune::LearnStop::converged);
-  // The hybrid (measured: 12 runs, `converged`, 0.022 % above C*; the committee 12 runs,
-  // `trust-region-minimum`, 0.020 %; kriging 10, `converged`, 0.008 %).
-  tune::TuneRequest with_hybrid = r;
-  with_hybrid.learn_model = tune::LearnModel::hybrid;
-  const tune::TuneSummary h = tune::tune(with_hybrid);
-  CHECK(h.feasible);
-  CHECK(h.learn->stop == tune::LearnStop::converged);
-  CHECK(h.objective_oracle <= 1.01 * c_star);
-  CHECK(h.to_json()["learn"]["model"] == "hybrid");
   tune::TuneRequest bad = r;
   bad.optimizer = tune::Optimizer::bobyqa;
   CHECK_THROWS_WITH(tune::tune(bad), "the learn strategy chooses its points itself");
   bad = r;
   bad.learn_batch = 65;
   CHECK_THROWS_WITH(tune::tune(bad), "learn_batch = 65");
-}
-
-// The hybrid (LearnModel::hybrid) steps as the committee does and stops when its kriging of
-// log J expects no improvement in the trust region, where the committee stops only once its
-// members agree there (else it runs the point where they disagree most). On five bowls
-// (minimum at c = 0.1 … 0.9, all runs settled) both end within 1e-3 of J = 1; measured: the
-// committee 5, 6, 6, 6, 6 runs, the hybrid 5, 5, 5, 5, 6 (29 against 26; kriging 25).
-void hybrid_stops_on_kriging() {
-  long committee_runs = 0, hybrid_runs = 0;
-  for (const double c : {0.1, 0.3, 0.5, 0.7, 0.9}) {
-    for (const tune::LearnModel m : {tune::LearnModel::committee, tune::LearnModel::hybrid}) {
-      tune::LearnOptions o = unit_box();
-      o.model = m;
-      const tune::LearnResult r = tune::learn_minimize(Bowl(c, 2.0, false), o);
-      CHECK(r.best.feasible);
-      CHECK(r.best.objective <= 1.001);
-      CHECK(r.stop == tune::LearnStop::converged);
-      (m == tune::LearnModel::hybrid ? hybrid_runs : committee_runs) += r.best.evaluations;
-    }
-  }
-  CHECK(hybrid_runs < committee_runs);
-  CHECK(tune::learn_model_from_name("hybrid") == tune::LearnModel::hybrid);
 }
 
 // Kriging as the loop's model (LearnOptions::model): the interior minimum, the cliff and
@@ -544,7 +513,7 @@ void kriging_learns() {
   CHECK_THROWS_WITH(tune::learn_minimize(Bowl(0.3, 2.0, false), bad), "kriging nugget = 2");
   CHECK(tune::learn_model_from_name("kriging") == tune::LearnModel::kriging);
   CHECK_THROWS_WITH(tune::learn_model_from_name("gp"),
-                    "unknown learn model 'gp' (expected committee, kriging, hybrid)");
+                    "unknown learn model 'gp' (expected committee, kriging)");
 }
 
 // A problem of benchmarks/tune_requirements.cpp: Kp ∈ [300, 800], Kd ∈ [100, 400], Kvc ∈
@@ -673,7 +642,6 @@ int main() {
   never_asks_twice();
   tunes_the_arm();
   kriging_learns();
-  hybrid_stops_on_kriging();
   kriging_meets_requirements_on_the_arm();
   kriging_settling_margin_on_the_arm();
   resumes_from_the_archive();

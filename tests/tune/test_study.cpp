@@ -393,12 +393,10 @@ void test_refusals() {
   CHECK_REFUSED(R"({"strategy": "oracle", "learn_model": "kriging"})",
                 "learn_model applies to strategy learn");
   CHECK_REFUSED(R"({"strategy": "learn", "learn_model": "gp"})",
-                "learn_model: unknown learn model 'gp' (expected committee, kriging, hybrid)");
+                "learn_model: unknown learn model 'gp' (expected committee, kriging)");
   CHECK_REFUSED(R"({"strategy": "learn", "learn_model": 1})", "learn_model must be a string");
   CHECK(parse(R"({"strategy": "learn", "learn_model": "kriging"})").request.learn_model ==
         tune::LearnModel::kriging);
-  CHECK(parse(R"({"strategy": "learn", "learn_model": "hybrid"})").request.learn_model ==
-        tune::LearnModel::hybrid);
   CHECK(parse(R"({"strategy": "learn"})").request.learn_model == tune::LearnModel::committee);
   CHECK_REFUSED(R"({"strategy": "gradient"})",
                 "strategy 'gradient' is not one of surrogate, surrogate-then-oracle, oracle, "

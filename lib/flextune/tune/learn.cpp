@@ -29,7 +29,6 @@ constexpr util::Named<LearnStop> kStops[] = {
 constexpr util::Named<LearnModel> kModels[] = {
     {LearnModel::committee, "committee", "an anchored committee of small networks"},
     {LearnModel::kriging, "kriging", "ordinary kriging (a Gaussian process, Matern 5/2)"},
-    {LearnModel::hybrid, "hybrid", "the committee, with kriging of log J for the stop test"},
 };
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -89,10 +88,9 @@ class Model {
   struct Prediction {
     double mean = 0, std = 0;
   };
-  /// kriging: LearnModel::kriging's model whatever o.model says (the hybrid's stop test).
   void fit(const Eigen::MatrixXd& X, const Eigen::VectorXd& y, const LearnOptions& o,
-           unsigned long long seed, bool kriging = false) {
-    if (o.model == LearnModel::kriging || kriging) {
+           unsigned long long seed) {
+    if (o.model == LearnModel::kriging) {
       kriging_.fit(X, y, o.kriging, o.warm_start);
       return;
     }
@@ -120,7 +118,6 @@ class Model {
 // Everything the loop learns from the runs, fitted together (and refitted with the liars).
 struct Models {
   Model f;                 ///< log J on the settled runs
-  Model f_kriging;         ///< LearnModel::hybrid: kriging of log J beside the committee
   std::vector<Model> req;  ///< each requirement's relative excess on the settled runs
   Model settling;          ///< +1 settled, −1 not (once a run has not settled)
 };
@@ -212,13 +209,9 @@ class Loop {
             // if its members agree across the whole region, else the point where they
             // disagree most is run (a probe, which teaches them most about the region);
             // kriging, whose error is honest next to runs too, if its expected improvement
-            // anywhere in the region is below the tolerance, else that point is run. The
-            // hybrid asks its kriging of log J, as kriging does, and steps as the committee.
+            // anywhere in the region is below the tolerance, else that point is run.
             const bool kriging = o_.model == LearnModel::kriging;
-            const Probe probe = kriging ? best_local_improvement()
-                                : o_.model == LearnModel::hybrid
-                                    ? best_local_improvement(Acquisition::local_improvement_kriging)
-                                    : widest_spread();
+            const Probe probe = kriging ? best_local_improvement() : widest_spread();
             const bool believed = probe.spread < o_.improvement_tolerance || known(probe.s);
             if (believed && kriging && improved_last && !known(step.s) &&
                 (m_ > 0 || step.predicted >= kContinuationFraction * o_.improvement_tolerance)) {
@@ -283,8 +276,7 @@ class Loop {
  private:
   /// improvement: EI away from the runs (the global step); local_improvement: EI anywhere
   /// (kriging's probe in the trust region); feasibility: the probability alone.
-  /// local_improvement_kriging: local_improvement on the hybrid's kriging of log J.
-  enum class Acquisition { improvement, local_improvement, feasibility, local_improvement_kriging };
+  enum class Acquisition { improvement, local_improvement, feasibility };
 
   struct Step {
     std::vector<double> s;
@@ -456,7 +448,6 @@ class Loop {
     for (std::size_t k = 0; k < settled.size(); ++k)
       y(static_cast<Eigen::Index>(k)) = runs[settled[k]].f;
     models.f.fit(Xs, y, o_, o_.committee.seed);
-    if (o_.model == LearnModel::hybrid) models.f_kriging.fit(Xs, y, o_, 0, true);
     for (std::size_t j = 0; j < m_; ++j) {
       Eigen::VectorXd g(static_cast<Eigen::Index>(settled.size()));
       for (std::size_t k = 0; k < settled.size(); ++k)
@@ -502,8 +493,7 @@ class Loop {
     // The global step explores: next to a run, refining is the trust region's work (the
     // committee's wiggles between close runs would otherwise draw steps of no value).
     if (a == Acquisition::improvement && near_a_run(s)) return 0;
-    const auto y =
-        predict(a == Acquisition::local_improvement_kriging ? models.f_kriging : models.f, s);
+    const auto y = predict(models.f, s);
     const double sd = std::max(y.std, kMinSpread);
     const double gap = best_f_for_ei_ - y.mean;
     const double z = gap / sd;
@@ -643,15 +633,13 @@ class Loop {
   };
   // Kriging's probe: the point of largest expected improvement in the trust region, next to
   // runs too (its standard error vanishes at a run, so EI there is honest).
-  // The hybrid's: the same on its kriging of log J (the requirements' committees for the
-  // probability that the point meets them).
-  Probe best_local_improvement(Acquisition a = Acquisition::local_improvement) {
+  Probe best_local_improvement() {
     const Run& c = runs_[static_cast<std::size_t>(best_index())];
     std::vector<double> lo, hi;
     region(c, lo, hi);
     Probe p;
-    p.s = maximise(models_, a, lo, hi);
-    p.spread = acquisition(models_, p.s.data(), a);
+    p.s = maximise(models_, Acquisition::local_improvement, lo, hi);
+    p.spread = acquisition(models_, p.s.data(), Acquisition::local_improvement);
     return p;
   }
 

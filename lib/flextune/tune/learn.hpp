@@ -17,9 +17,7 @@
 //      (surrogate/kriging.hpp): its standard error, zero at a run, is the uncertainty; its
 //      probe in the trust region is the point of largest expected improvement there, and a
 //      step that gained is followed by another (without requirements, only one that promises
-//      0.2 of the tolerance; docs/tuning.md, "Kriging as the loop's model"). Or, with
-//      LearnModel::hybrid, the committees for every step and, beside them, kriging of f for
-//      the stop test and the probe alone (kriging's, in place of the members' spread).
+//      0.2 of the tolerance; docs/tuning.md, "Kriging as the loop's model").
 //   3. Infill: the point of largest expected improvement of f over the best accepted run,
 //      times the probability that the run settles and every requirement holds
 //      (Schonlau's constrained EI; the global step keeps 0.02 of the cube from every run),
@@ -42,9 +40,7 @@
 // f by the tolerance: the largest expected improvement and the trust-region step's
 // predicted decrease both below it, and the members' spread below it everywhere in the
 // trust region (else the point of widest spread is run: a probe; without it the loop
-// stopped 1.3 % short of optima the committee had extrapolated past; the hybrid: when its
-// kriging expects no improvement by the tolerance anywhere in the region, else that point
-// is run), when
+// stopped 1.3 % short of optima the committee had extrapolated past), when
 // the trust region falls below `min_radius`, after `patience` trust-region steps in a row
 // that did not improve the best by the tolerance (Dakota's soft convergence; a global step
 // that finds nothing better still teaches the committee about a region, so it does not
@@ -85,11 +81,8 @@ namespace flextune::tune {
 enum class LearnModel {
   committee,  ///< anchored committee of small networks (surrogate/anchored_committee.hpp)
   kriging,    ///< ordinary kriging, Matérn 5/2 (surrogate/kriging.hpp)
-  /// The committee for every step, and beside it kriging of log J for the stop test and the
-  /// trust region's probe (docs/tuning.md, "The hybrid: the committee's steps, kriging's stop").
-  hybrid,
 };
-/// "committee", "kriging", "hybrid".
+/// "committee", "kriging".
 std::string_view learn_model_name(LearnModel model);
 /// Every model's name, in the enum's order.
 std::vector<std::string> learn_model_names();

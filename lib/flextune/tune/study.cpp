@@ -587,9 +587,8 @@ oracle_budget  simulator runs of the oracle strategy and of the fallback to it, 
                gain without requirements (learn: 30), else 40 per tuned gain).
 learn_batch    learn: points per iteration, run together, 1..64 (default 1).
 learn_seed     learn: seed of the initial design and the committee (default 1).
-learn_model    learn: "committee" (anchored networks, default), "kriging" (a
-               Gaussian process) or "hybrid" (the committee's steps, a Gaussian
-               process's stop test), the model fitted to the runs.
+learn_model    learn: "committee" (anchored networks, default) or "kriging" (a
+               Gaussian process), the model fitted to the runs.
 refine_budget  simulator runs refining the network's proposal (surrogate-then-oracle),
                1..1000 (default automatic: 6 for one gain without requirements, else 24).
 surrogate_budget  network evaluations of the global search (surrogate strategies),
