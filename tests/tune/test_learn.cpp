@@ -320,6 +320,50 @@ void models_the_continuous_settling_excess() {
                     "requirement settling_time_s: the objective's own excess");
 }
 
+// J = 2·max(0, g − 0.5): zero on [0, 0.5], under g ≤ `bound`. An accepted run with J = 0 ends
+// the loop (LearnStop::zero_objective): nothing can do better. Measured without that stop:
+// the committee spent 21 runs and kriging its 30 after J = 0 at the second run.
+class ZeroBelowHalf final : public tune::Objective {
+ public:
+  explicit ZeroBelowHalf(double bound) : Objective({"g"}, {"g"}), bound_(bound) {}
+  tune::Evaluation evaluate(const double* g) const override {
+    count();
+    tune::Evaluation e;
+    e.feasible = true;
+    e.objective = 2 * std::max(0.0, g[0] - 0.5);
+    e.requirement_values = {g[0]};
+    return e;
+  }
+  double bound() const { return bound_; }
+
+ private:
+  double bound_;
+};
+
+void stops_at_a_zero_objective() {
+  for (const tune::LearnModel model : {tune::LearnModel::committee, tune::LearnModel::kriging}) {
+    for (const double bound : {1.0, 0.05}) {
+      const ZeroBelowHalf zero(bound);
+      tune::LearnOptions o = unit_box();
+      o.model = model;
+      o.requirement_bounds = {bound};
+      const tune::LearnResult r = tune::learn_minimize(zero, o);
+      CHECK(r.stop == tune::LearnStop::zero_objective);
+      CHECK(r.best.feasible && r.best.objective == 0 && r.best.x[0] <= std::min(bound, 0.5));
+      // It stops at the first iteration after the first accepted zero (or after the initial
+      // design, when that holds one).
+      std::size_t first_zero = 0;
+      while (first_zero < r.best_after.size() && r.best_after[first_zero] != 0) ++first_zero;
+      CHECK(r.best_after.size() ==
+            std::max(first_zero + 1, static_cast<std::size_t>(tune::initial_design_size(1))));
+      std::printf("zero objective, %s, bound %g: %zu runs, the first zero at run %zu\n",
+                  std::string(tune::learn_model_name(model)).c_str(), bound, r.best_after.size(),
+                  first_zero + 1);
+    }
+  }
+  CHECK(tune::learn_stop_name(tune::LearnStop::zero_objective) == "zero-objective");
+}
+
 void budget_and_seed() {
   const Bowl small(0.3, 2.0, false);
   tune::LearnOptions o = unit_box();
@@ -637,6 +681,7 @@ int main() {
   meets_a_grid_requirement();
   restores_feasibility();
   models_the_continuous_settling_excess();
+  stops_at_a_zero_objective();
   budget_and_seed();
   batches();
   never_asks_twice();

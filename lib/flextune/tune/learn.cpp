@@ -24,6 +24,8 @@ constexpr util::Named<LearnStop> kStops[] = {
     {LearnStop::no_progress, "no-progress",
      "several trust-region steps in a row did not improve the objective by the tolerance"},
     {LearnStop::budget, "budget", "the oracle budget was spent"},
+    {LearnStop::zero_objective, "zero-objective",
+     "a run met every requirement with J = 0, which no run can improve"},
 };
 
 constexpr util::Named<LearnModel> kModels[] = {
@@ -154,6 +156,13 @@ class Loop {
     bool improved_last = false;  // the last batch improved the best by the tolerance
     bool restored_last = false;  // the last iteration was a restoring step
     while (true) {
+      // J = 0 is the least any run can reach (measured before this stop: with J = 0 from the
+      // second run on, the committee spent 21 runs and kriging its budget of 30).
+      if (best_index() >= 0 &&
+          runs_[static_cast<std::size_t>(best_index())].e.objective <= kSmallestObjective) {
+        result.stop = LearnStop::zero_objective;
+        break;
+      }
       if (spent() >= static_cast<std::size_t>(o_.budget)) {
         result.stop = LearnStop::budget;
         break;

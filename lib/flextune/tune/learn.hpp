@@ -124,8 +124,11 @@ enum class LearnStop {
   radius,       ///< the trust region fell below min_radius
   no_progress,  ///< `patience` trust-region steps in a row without improvement
   budget,       ///< every oracle run of the budget spent
+  /// An accepted run has J = 0 (at most 1e-300, where the loop's log J is capped): the
+  /// objective is never negative (a negative J is not a settled run), so no run can do better.
+  zero_objective,
 };
-/// "converged", "trust-region-minimum", "no-progress", "budget".
+/// "converged", "trust-region-minimum", "no-progress", "budget", "zero-objective".
 std::string_view learn_stop_name(LearnStop stop);
 /// A sentence for reports.
 std::string_view learn_stop_description(LearnStop stop);
