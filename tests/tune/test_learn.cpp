@@ -325,7 +325,7 @@ void models_the_continuous_settling_excess() {
 // the committee spent 21 runs and kriging its 30 after J = 0 at the second run.
 class ZeroBelowHalf final : public tune::Objective {
  public:
-  explicit ZeroBelowHalf(double bound) : Objective({"g"}, {"g"}), bound_(bound) {}
+  explicit ZeroBelowHalf(double bound) : Objective({"kvc"}, {"g"}), bound_(bound) {}
   tune::Evaluation evaluate(const double* g) const override {
     count();
     tune::Evaluation e;
@@ -362,6 +362,82 @@ void stops_at_a_zero_objective() {
     }
   }
   CHECK(tune::learn_stop_name(tune::LearnStop::zero_objective) == "zero-objective");
+  // Through tune(): the stage's termination is the loop's convergence, not the budget.
+  const ZeroBelowHalf zero(1.0);
+  tune::TuneRequest r;
+  r.custom_oracle = &zero;
+  r.gains = {"kvc"};
+  r.lower = {0};
+  r.upper = {1};
+  r.strategy = tune::Strategy::learn;
+  const tune::TuneSummary s = tune::tune(r);
+  CHECK(s.feasible && s.objective_oracle == 0);
+  CHECK(s.learn->stop == tune::LearnStop::zero_objective);
+  CHECK(s.stages.size() == 1 && s.stages[0].termination == tune::Termination::converged);
+  CHECK(s.to_json()["learn"]["stop"] == "zero-objective");
+  CHECK(s.to_json()["termination"] == "converged");
+}
+
+// J = 1 + (a − 0.9)² + (b − 0.9)² under two requirements: "stairs" = 1 + 0.3·⌈(a − 0.5)/0.2⌉
+// ≤ 1 (a ≤ 0.5), with its own excess (a − 0.5)/0.2, and "b" = b ≤ 0.7, without one. `own`
+// selects what the objective reports as its own excesses: "right" as above; "short" one
+// entry for the two; "minus-inf" −∞ wherever the stairs hold.
+class TwoRequirements final : public tune::Objective {
+ public:
+  explicit TwoRequirements(std::string own)
+      : Objective({"kp", "kd"}, {"stairs", "b"}), own_(std::move(own)) {}
+  tune::Evaluation evaluate(const double* g) const override {
+    count();
+    tune::Evaluation e;
+    e.feasible = true;
+    e.objective = 1 + (g[0] - 0.9) * (g[0] - 0.9) + (g[1] - 0.9) * (g[1] - 0.9);
+    const double x = (g[0] - 0.5) / 0.2;
+    e.requirement_values = {1 + 0.3 * std::ceil(x), g[1]};
+    const double none = std::numeric_limits<double>::quiet_NaN();
+    if (own_ == "right") e.requirement_excess = {x, none};
+    if (own_ == "short") e.requirement_excess = {x};
+    if (own_ == "minus-inf") e.requirement_excess = {x <= 0 ? -INFINITY : x, none};
+    return e;
+  }
+
+ private:
+  std::string own_;
+};
+
+// An objective's own excess goes with its requirement: through tune(), a custom objective's
+// requirements bounded in another order or in part (each own excess follows its name), one
+// of −∞ (clamped, so that kriging can fit it), and a count that is neither one per
+// requirement nor none (refused).
+void own_excess_follows_its_requirement() {
+  const TwoRequirements right("right");
+  tune::TuneRequest r;
+  r.custom_oracle = &right;
+  r.gains = {"kp", "kd"};  // a and b (tune() knows the arm's gain names only)
+  r.lower = {0, 0};
+  r.upper = {1, 1};
+  r.strategy = tune::Strategy::learn;
+  r.learn_model = tune::LearnModel::kriging;
+  r.oracle_budget = 60;
+  // Reversed: J* = 1.2 at (0.5, 0.7). In part (the stairs alone): J* = 1.16 at (0.5, 0.9).
+  for (const auto& [requirements, j_star] :
+       {std::pair{std::vector<tune::Requirement>{{"b", 0.7}, {"stairs", 1.0}}, 1.2},
+        std::pair{std::vector<tune::Requirement>{{"stairs", 1.0}}, 1.16}}) {
+    r.requirements = requirements;
+    const tune::TuneSummary s = tune::tune(r);
+    CHECK(s.feasible);
+    CHECK_NEAR(s.objective_oracle, j_star, 1e-3, 0);
+  }
+  tune::LearnOptions o;
+  o.lower = {0, 0};
+  o.upper = {1, 1};
+  o.budget = 60;
+  o.requirement_bounds = {1.0, 0.7};
+  o.model = tune::LearnModel::kriging;
+  const tune::LearnResult minus_inf = tune::learn_minimize(TwoRequirements("minus-inf"), o);
+  CHECK(minus_inf.best.feasible);
+  CHECK_NEAR(minus_inf.best.objective, 1.2, 1e-2, 0);
+  CHECK_THROWS_WITH(tune::learn_minimize(TwoRequirements("short"), o),
+                    "the objective returned 1 own requirement excesses for 2 requirements");
 }
 
 void budget_and_seed() {
@@ -682,6 +758,7 @@ int main() {
   restores_feasibility();
   models_the_continuous_settling_excess();
   stops_at_a_zero_objective();
+  own_excess_follows_its_requirement();
   budget_and_seed();
   batches();
   never_asks_twice();

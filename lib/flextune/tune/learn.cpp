@@ -342,6 +342,12 @@ class Loop {
                                  std::to_string(r.e.requirement_values.size()) +
                                  " requirement values for " + std::to_string(m_) + " bounds");
         }
+        if (!r.e.requirement_excess.empty() && r.e.requirement_excess.size() != m_) {
+          throw std::logic_error("the objective returned " +
+                                 std::to_string(r.e.requirement_excess.size()) +
+                                 " own requirement excesses for " + std::to_string(m_) +
+                                 " requirements (one each, or none)");
+        }
         r.f = std::log(std::max(r.e.objective, kSmallestObjective));
         r.violation = 0;
         for (std::size_t j = 0; j < m_; ++j) {
@@ -358,22 +364,26 @@ class Loop {
 
   // Requirement j's excess, ≤ 0 where it holds: the objective's own where it has one (the
   // oracle's settling-bound excess: docs/tuning.md, "The settling requirement as a
-  // continuous excess"), else the relative excess (v − b)/|b|; capped as
-  // requirement_excess() caps. minimize()'s methods read the relative excess alone: the
-  // own excess measured no better there (docs/tuning.md).
+  // continuous excess"), else the relative excess (v − b)/|b|; within ±kMaxRequirementExcess
+  // (above as requirement_excess() caps; below so that a value of −∞ is still a number the
+  // models can fit: a requirement held by ten times its bound is held). minimize()'s methods
+  // read the relative excess alone: the own excess measured no better there (docs/tuning.md).
   double excess_of(const Evaluation& e, std::size_t j) {
-    const double relative = requirement_excess(e.requirement_values[j], o_.requirement_bounds[j]);
+    const double relative =
+        std::max(requirement_excess(e.requirement_values[j], o_.requirement_bounds[j]),
+                 -kMaxRequirementExcess);
     if (j >= e.requirement_excess.size() || std::isnan(e.requirement_excess[j])) return relative;
     const double own = e.requirement_excess[j];
     if ((relative > 0) != (own > 0)) {
-      throw std::logic_error(
-          "requirement " + objective_.requirement_names()[j] + ": the objective's own excess " +
-          util::number_text(own) + " disagrees with its value " +
-          util::number_text(e.requirement_values[j]) + " against the bound " +
-          util::number_text(o_.requirement_bounds[j]) + " (measured for another bound)");
+      throw std::logic_error("requirement " + objective_.requirement_names()[j] +
+                             ": the objective's own excess " + util::number_text(own) +
+                             " disagrees with its value " +
+                             util::number_text(e.requirement_values[j]) + " against the bound " +
+                             util::number_text(o_.requirement_bounds[j]) +
+                             " (an excess of the wrong sign, or measured for another bound)");
     }
     own_excess_[j] = true;
-    return std::min(own, kMaxRequirementExcess);
+    return std::clamp(own, -kMaxRequirementExcess, kMaxRequirementExcess);
   }
 
   // What a trust-region step is judged by: log J plus the penalty on the violation (log J

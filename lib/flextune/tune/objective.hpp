@@ -31,7 +31,9 @@ double get_gain(const control::Gains& gains, const std::string& name);
 
 /// One evaluation of an objective at some gains.
 struct Evaluation {
-  double objective = 0;  ///< J (by default the criterion C); +∞ when the run diverged
+  /// J (by default the criterion C); +∞ when the run diverged. J ≥ 0: every strategy takes
+  /// a negative or non-finite J for a failed point (the searches work on log J).
+  double objective = 0;
   /// The objective's requirement metrics, in requirement_names() order (the oracle's
   /// values, or the surrogate's predictions); NaN where the run did not reach them.
   std::vector<double> requirement_values;

@@ -26,6 +26,22 @@ double first_kvc(const std::vector<std::string>& names, const std::vector<double
   return fixed.kvc_V_s_per_m2;
 }
 
+// The learn loop's stop as the stages report it (a switch: a new stop must be mapped).
+Termination termination_of(LearnStop stop) {
+  switch (stop) {
+    case LearnStop::converged:
+    case LearnStop::zero_objective:  // nothing can improve J = 0: the loop's own convergence
+      return Termination::converged;
+    case LearnStop::radius:
+      return Termination::x_tolerance;
+    case LearnStop::no_progress:
+      return Termination::f_tolerance;
+    case LearnStop::budget:
+      return Termination::budget;
+  }
+  throw std::logic_error("an unknown learn stop");
+}
+
 // A custom objective seen through the request's requirements: its requirement values
 // picked by name, in request order (it may compute more metrics than are bounded).
 class RequirementView final : public Objective {
@@ -50,6 +66,12 @@ class RequirementView final : public Objective {
     std::vector<double> picked;
     for (std::size_t k : pick_) picked.push_back(e.requirement_values[k]);
     e.requirement_values = std::move(picked);
+    // Its own excesses too, by the same names (the learn loop checks their count).
+    if (e.requirement_excess.size() == inner_.requirement_names().size()) {
+      std::vector<double> excess;
+      for (std::size_t k : pick_) excess.push_back(e.requirement_excess[k]);
+      e.requirement_excess = std::move(excess);
+    }
     return e;
   }
 
@@ -186,10 +208,7 @@ class Tuning {
     o.model = request_.learn_model;
     o.progress = request_.learn_progress;
     const LearnResult r = learn_minimize(*oracle_, o);
-    const Termination t = r.stop == LearnStop::converged     ? Termination::converged
-                          : r.stop == LearnStop::radius      ? Termination::x_tolerance
-                          : r.stop == LearnStop::no_progress ? Termination::f_tolerance
-                                                             : Termination::budget;
+    const Termination t = termination_of(r.stop);
     summary_.stages.push_back(
         {Stage::learning_loop, Evaluator::oracle, Optimizer::direct_l, r.best.evaluations, t});
     LearnReport report;
