@@ -438,6 +438,10 @@ void own_excess_follows_its_requirement() {
   CHECK_NEAR(minus_inf.best.objective, 1.2, 1e-2, 0);
   CHECK_THROWS_WITH(tune::learn_minimize(TwoRequirements("short"), o),
                     "the objective returned 1 own requirement excesses for 2 requirements");
+  const TwoRequirements short_excess("short");
+  r.custom_oracle = &short_excess;
+  CHECK_THROWS_WITH(tune::tune(r),
+                    "the custom objective returned 1 own requirement excesses for its 2 names");
 }
 
 void budget_and_seed() {

@@ -156,8 +156,8 @@ class Loop {
     bool improved_last = false;  // the last batch improved the best by the tolerance
     bool restored_last = false;  // the last iteration was a restoring step
     while (true) {
-      // J = 0 is the least any run can reach (measured before this stop: with J = 0 from the
-      // second run on, the committee spent 21 runs and kriging its budget of 30).
+      // J = 0 is the least any run can reach (measured without this check: with J = 0 from
+      // the second run on, the committee spent 21 runs and kriging its budget of 30).
       if (best_index() >= 0 &&
           runs_[static_cast<std::size_t>(best_index())].e.objective <= kSmallestObjective) {
         result.stop = LearnStop::zero_objective;

@@ -66,8 +66,14 @@ class RequirementView final : public Objective {
     std::vector<double> picked;
     for (std::size_t k : pick_) picked.push_back(e.requirement_values[k]);
     e.requirement_values = std::move(picked);
-    // Its own excesses too, by the same names (the learn loop checks their count).
-    if (e.requirement_excess.size() == inner_.requirement_names().size()) {
+    // Its own excesses too, by the same names.
+    if (!e.requirement_excess.empty()) {
+      if (e.requirement_excess.size() != inner_.requirement_names().size()) {
+        throw std::logic_error(
+            "the custom objective returned " + std::to_string(e.requirement_excess.size()) +
+            " own requirement excesses for its " +
+            std::to_string(inner_.requirement_names().size()) + " names (one each, or none)");
+      }
       std::vector<double> excess;
       for (std::size_t k : pick_) excess.push_back(e.requirement_excess[k]);
       e.requirement_excess = std::move(excess);
