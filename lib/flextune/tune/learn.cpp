@@ -158,8 +158,7 @@ class Loop {
     while (true) {
       // J = 0 is the least any run can reach (measured without this check: with J = 0 from
       // the second run on, the committee spent 21 runs and kriging its budget of 30).
-      if (best_index() >= 0 &&
-          runs_[static_cast<std::size_t>(best_index())].e.objective <= kSmallestObjective) {
+      if (best_f() <= std::log(kSmallestObjective)) {  // f = log max(J, kSmallestObjective)
         result.stop = LearnStop::zero_objective;
         break;
       }

@@ -57,31 +57,29 @@ class RequirementView final : public Objective {
   Evaluation evaluate(const double* gains) const override {
     count();
     Evaluation e = inner_.evaluate(gains);
-    if (e.requirement_values.size() != inner_.requirement_names().size()) {
-      throw std::logic_error("the custom objective returned " +
-                             std::to_string(e.requirement_values.size()) +
-                             " requirement values for its " +
-                             std::to_string(inner_.requirement_names().size()) + " names");
-    }
-    std::vector<double> picked;
-    for (std::size_t k : pick_) picked.push_back(e.requirement_values[k]);
-    e.requirement_values = std::move(picked);
+    e.requirement_values = picked(e.requirement_values, "requirement values", "");
     // Its own excesses too, by the same names.
     if (!e.requirement_excess.empty()) {
-      if (e.requirement_excess.size() != inner_.requirement_names().size()) {
-        throw std::logic_error(
-            "the custom objective returned " + std::to_string(e.requirement_excess.size()) +
-            " own requirement excesses for its " +
-            std::to_string(inner_.requirement_names().size()) + " names (one each, or none)");
-      }
-      std::vector<double> excess;
-      for (std::size_t k : pick_) excess.push_back(e.requirement_excess[k]);
-      e.requirement_excess = std::move(excess);
+      e.requirement_excess =
+          picked(e.requirement_excess, "own requirement excesses", " (one each, or none)");
     }
     return e;
   }
 
  private:
+  // One entry per inner name in, the request's requirements' entries out.
+  std::vector<double> picked(const std::vector<double>& all, const std::string& what,
+                             const std::string& rule) const {
+    if (all.size() != inner_.requirement_names().size()) {
+      throw std::logic_error("the custom objective returned " + std::to_string(all.size()) + " " +
+                             what + " for its " +
+                             std::to_string(inner_.requirement_names().size()) + " names" + rule);
+    }
+    std::vector<double> out;
+    for (std::size_t k : pick_) out.push_back(all[k]);
+    return out;
+  }
+
   const Objective& inner_;
   std::vector<std::size_t> pick_;
 };
