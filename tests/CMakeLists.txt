@@ -2,19 +2,43 @@
 # without it, the commands would share one archive in the cache folder, and a test's
 # figures (oracle runs, archive hits) would depend on which tests ran before it. A test
 # of the archive names its own file with --archive, which the variable does not override.
-# The variable is appended at the end of each test folder's processing (deferred), so
-# that a test's own ENVIRONMENT, set after it was added, does not drop it.
-function(flextune_archive_off_in_this_folder)
+#
+# Sanitizers slow the code 4-5 times (study_example_saturated: 23 s in Release, 106 s
+# under ASan/UBSan alone on the 2-core VM, over 250 s beside other tests in CI), so a
+# sanitizer build stretches every test's timeout by FLEXTUNE_TEST_TIMEOUT_SCALE, and the
+# test scripts' inner timeouts with it (timeout_scale.cmake reads the factor from the
+# environment): the timeouts are there to catch hangs, not slowness.
+#
+# Both are applied at the end of each test folder's processing (deferred), so that a
+# test's own ENVIRONMENT and TIMEOUT, set after it was added, are seen and kept.
+if(FLEXTUNE_SANITIZE)
+  set(default_timeout_scale 4)
+else()
+  set(default_timeout_scale 1)
+endif()
+set(FLEXTUNE_TEST_TIMEOUT_SCALE ${default_timeout_scale} CACHE STRING
+  "factor on every test's timeout (default 4 with FLEXTUNE_SANITIZE, else 1)")
+if(NOT FLEXTUNE_TEST_TIMEOUT_SCALE MATCHES "^[1-9][0-9]*$")
+  message(FATAL_ERROR "FLEXTUNE_TEST_TIMEOUT_SCALE=${FLEXTUNE_TEST_TIMEOUT_SCALE}: "
+    "a positive whole number is required")
+endif()
+function(flextune_finish_test_folder)
   get_property(tests DIRECTORY PROPERTY TESTS)
   foreach(t IN LISTS tests)
-    set_property(TEST ${t} APPEND PROPERTY ENVIRONMENT "FLEXTUNE_ARCHIVE=off")
+    set_property(TEST ${t} APPEND PROPERTY ENVIRONMENT "FLEXTUNE_ARCHIVE=off"
+      "FLEXTUNE_TEST_TIMEOUT_SCALE=${FLEXTUNE_TEST_TIMEOUT_SCALE}")
+    get_property(timeout_s TEST ${t} PROPERTY TIMEOUT)
+    if(timeout_s)
+      math(EXPR timeout_s "${timeout_s} * ${FLEXTUNE_TEST_TIMEOUT_SCALE}")
+      set_property(TEST ${t} PROPERTY TIMEOUT ${timeout_s})
+    endif()
   endforeach()
 endfunction()
-macro(flextune_schedule_archive_off)
-  get_property(scheduled DIRECTORY PROPERTY flextune_archive_off_scheduled)
+macro(flextune_schedule_folder_finish)
+  get_property(scheduled DIRECTORY PROPERTY flextune_test_folder_finish_scheduled)
   if(NOT scheduled)
-    set_property(DIRECTORY PROPERTY flextune_archive_off_scheduled TRUE)
-    cmake_language(DEFER CALL flextune_archive_off_in_this_folder)
+    set_property(DIRECTORY PROPERTY flextune_test_folder_finish_scheduled TRUE)
+    cmake_language(DEFER CALL flextune_finish_test_folder)
   endif()
 endmacro()
 
@@ -28,7 +52,7 @@ function(flextune_add_test name label)
   target_link_libraries(${name} PRIVATE flextune::flextune)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES LABELS ${label} TIMEOUT 300)
-  flextune_schedule_archive_off()
+  flextune_schedule_folder_finish()
 endfunction()
 
 # flextune_add_cli_test(<name> <label> <regex> <args>...): runs the CLI; passes when
@@ -38,7 +62,7 @@ function(flextune_add_cli_test name label regex)
   add_test(NAME ${name} COMMAND ${FLEXTUNE_CLI} ${ARGN})
   set_tests_properties(${name} PROPERTIES LABELS ${label} TIMEOUT 300
     PASS_REGULAR_EXPRESSION "${regex}")
-  flextune_schedule_archive_off()
+  flextune_schedule_folder_finish()
 endfunction()
 # Same, and additionally requires a non-zero exit (ctest cannot combine WILL_FAIL with a
 # regex, so a small wrapper checks both).
@@ -50,7 +74,7 @@ function(flextune_add_cli_failure_test_code name label code regex)
             -DEXIT_CODE=${code} -DWORKDIR=${CMAKE_CURRENT_BINARY_DIR}
             -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
   set_tests_properties(${name} PROPERTIES LABELS ${label} TIMEOUT 120)
-  flextune_schedule_archive_off()
+  flextune_schedule_folder_finish()
 endfunction()
 # Bad input: exit code 2.
 function(flextune_add_cli_failure_test name label regex)
@@ -91,3 +115,4 @@ foreach(dir IN LISTS test_dirs)
     add_subdirectory(${dir})
   endif()
 endforeach()
+

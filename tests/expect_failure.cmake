@@ -3,9 +3,11 @@
 # written) AND its stderr/stdout match ${REGEX}. Used for bad-input tests, where the
 # failure, its code and the message are all the contract.
 string(REPLACE "|" ";" arg_list "${ARGS}")
+include(${CMAKE_CURRENT_LIST_DIR}/timeout_scale.cmake)
+flextune_scaled_timeout(timeout_s 100)
 execute_process(COMMAND ${CLI} ${arg_list}
   WORKING_DIRECTORY ${WORKDIR}
-  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 100)
+  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT ${timeout_s})
 message("exit: ${rc}\nstdout: ${out}\nstderr: ${err}")
 if(rc EQUAL 0)
   message(FATAL_ERROR "expected a non-zero exit")

@@ -1,11 +1,13 @@
 # The steps the CMake -P test scripts share (tests/scale_out, tests/archive):
 # run() a command, failing the test on a non-zero exit (its stdout kept in last_out), in
-# WORKDIR when the script has one, with a timeout of STEP_TIMEOUT_S (default 120 s);
+# WORKDIR when the script has one, with a timeout of STEP_TIMEOUT_S (default 120 s, times the test-time scale);
 # same() two files of WORKDIR byte for byte; json_field() one field of a JSON text;
 # expect_equal() two values.
 if(NOT DEFINED STEP_TIMEOUT_S)
   set(STEP_TIMEOUT_S 120)
 endif()
+include(${CMAKE_CURRENT_LIST_DIR}/timeout_scale.cmake)
+flextune_scaled_timeout(STEP_TIMEOUT_S ${STEP_TIMEOUT_S})
 
 function(run)
   set(where)

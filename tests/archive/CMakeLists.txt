@@ -21,7 +21,7 @@ function(flextune_add_archive_script name script)
             -DKILLER=$<TARGET_FILE:kill_when_archived> -DCLI=${FLEXTUNE_CLI} -DWORK=${work}
             ${ARGN} -P ${CMAKE_CURRENT_SOURCE_DIR}/${script})
   set_tests_properties(${name} PROPERTIES LABELS "integration;archive" TIMEOUT 300)
-  flextune_schedule_archive_off()
+  flextune_schedule_folder_finish()
 endfunction()
 flextune_add_archive_script(archive_round_trip archive_round_trip.cmake)
 flextune_add_archive_script(archive_concurrent archive_concurrent.cmake)

@@ -9,7 +9,7 @@ set(a ${WORK}/concurrent.ftarc)
 file(REMOVE ${a})
 run(${TOOL} write ${a} 1 0)  # created first, so that neither writer creates it
 execute_process(COMMAND ${TOOL} write ${a} 1500 1 COMMAND ${TOOL} write ${a} 1500 2
-  RESULTS_VARIABLE codes TIMEOUT 240)
+  RESULTS_VARIABLE codes TIMEOUT ${STEP_TIMEOUT_S})
 expect_equal("the writers' exit codes" "${codes}" "0;0")
 run(${TOOL} check ${a} 1500 1)
 run(${TOOL} check ${a} 1500 2)

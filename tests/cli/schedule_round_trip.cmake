@@ -10,9 +10,12 @@ set(file "${WORKDIR}/schedule_round_trip.json")
 set(csv "${WORKDIR}/schedule_round_trip.csv")
 file(REMOVE "${file}" "${csv}")
 
+include(${CMAKE_CURRENT_LIST_DIR}/../timeout_scale.cmake)
+flextune_scaled_timeout(timeout_s 200)
+
 function(run expected_code)
   execute_process(COMMAND ${CLI} schedule ${ARGN} WORKING_DIRECTORY ${WORKDIR}
-    RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 200)
+    RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT ${timeout_s})
   message("schedule ${ARGN}\n  exit ${rc}\n  stdout: ${out}  stderr: ${err}")
   if(NOT rc EQUAL expected_code)
     message(FATAL_ERROR "expected exit code ${expected_code}, got ${rc}")

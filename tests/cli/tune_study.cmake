@@ -44,9 +44,11 @@ endif()
 set(copy "${WORKDIR}/${NAME}.json")
 file(WRITE "${copy}" "${study}\n")
 string(REPLACE "|" ";" arg_list "${ARGS}")
+include(${CMAKE_CURRENT_LIST_DIR}/../timeout_scale.cmake)
+flextune_scaled_timeout(timeout_s 250)
 execute_process(COMMAND ${CLI} tune --study "${copy}" ${arg_list}
   WORKING_DIRECTORY ${WORKDIR}
-  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 250)
+  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT ${timeout_s})
 message("study: ${study}\nexit: ${rc}\nstdout: ${out}\nstderr: ${err}")
 if(NOT rc EQUAL EXIT_CODE)
   message(FATAL_ERROR "expected exit code ${EXIT_CODE}, got ${rc}")

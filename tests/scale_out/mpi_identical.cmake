@@ -11,6 +11,7 @@ set(mpirun ${CMAKE_COMMAND} -E env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_RO
     ${MPIEXEC} --oversubscribe -np 3)
 
 include(${CMAKE_CURRENT_LIST_DIR}/../script_steps.cmake)
+flextune_scaled_timeout(refusal_timeout_s 60)
 
 run(${CLI} dataset ${args} --threads 1 --out threaded.csv)
 run(${mpirun} ${CLI} dataset ${args} --out mpi.csv --json)
@@ -39,7 +40,7 @@ endforeach()
 # A bad option under mpirun: refused once, by rank 0, with the documented exit code.
 execute_process(COMMAND ${mpirun} ${CLI} dataset ${args} --shard 5/4 --out never.csv
   WORKING_DIRECTORY ${WORKDIR} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err
-  TIMEOUT 60)
+  TIMEOUT ${refusal_timeout_s})
 message("bad option under mpirun: exit ${rc}\n${out}${err}")
 if(NOT rc EQUAL 2 OR NOT err MATCHES "--shard: shard 5/4: the part must be between 1 and 4")
   message(FATAL_ERROR "a bad option under mpirun: expected exit code 2 and the message")
@@ -83,7 +84,7 @@ foreach(other "dataset;${args};--law;pd;--out;mpmd.csv" "sweep")
   execute_process(COMMAND ${mpmd} -np 1 ${CLI} dataset ${args} --out mpmd.csv
                           : -np 2 ${CLI} ${other}
     WORKING_DIRECTORY ${WORKDIR} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err
-    TIMEOUT 60)
+    TIMEOUT ${refusal_timeout_s})
   message("MPMD launch with '${other}': exit ${rc}\n${err}")
   if(NOT rc EQUAL 2 OR NOT err MATCHES
      "every rank runs rank 0.s flextune and command line; ranks 1, 2 run another command line")

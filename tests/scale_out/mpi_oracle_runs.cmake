@@ -13,6 +13,7 @@ set(mpirun ${CMAKE_COMMAND} -E env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_RO
     ${MPIEXEC} --oversubscribe -np 3)
 
 include(${CMAKE_CURRENT_LIST_DIR}/../script_steps.cmake)
+flextune_scaled_timeout(refusal_timeout_s 60)
 
 # What may differ between two runs of one command: how long it took, on how many threads,
 # and where the runs went.
@@ -101,7 +102,7 @@ expect_equal("schedule CSV" "${mpi_rows}" "${threaded_rows}")
 
 # A command that does not farm its runs: refused once, by rank 0, exit code 2.
 execute_process(COMMAND ${mpirun} ${CLI} simulate --json WORKING_DIRECTORY ${WORKDIR}
-  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 60)
+  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT ${refusal_timeout_s})
 message("simulate under mpirun: exit ${rc}\n${out}${err}")
 if(NOT rc EQUAL 2 OR NOT err MATCHES "only 'dataset', 'sweep', 'tune' and 'schedule' run")
   message(FATAL_ERROR "simulate under mpirun: expected exit code 2 and the refusal")
