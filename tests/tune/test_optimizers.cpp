@@ -2,6 +2,7 @@
 // find the global minimum, the local ones from a good start; an objective that is
 // unstable everywhere gives "no stable gain", not a number; bad options throw.
 #include <flextune/tune/minimize.hpp>
+#include <flextune/tune/tune.hpp>
 
 #include "check.hpp"
 
@@ -44,7 +45,63 @@ class AlwaysUnstable final : public Objective {
   }
 };
 
+// J = 2·max(0, 0.7 − k) on [0, 1] under the requirement "k" ≤ 0.8: zero and accepted on
+// [0.7, 0.8], zero but violating above 0.8. Remembers the call that first met an accepted zero.
+class ZeroAboveSeven final : public Objective {
+ public:
+  ZeroAboveSeven() : Objective({"kvc"}, {"k"}) {}
+  Evaluation evaluate(const double* g) const override {
+    count();
+    Evaluation e{2 * std::max(0.0, 0.7 - g[0]), {g[0]}, true, ""};
+    if (first_accepted_zero_ == 0 && e.objective == 0 && g[0] <= 0.8) {
+      first_accepted_zero_ = evaluations();
+    }
+    return e;
+  }
+  long first_accepted_zero() const { return first_accepted_zero_; }
+
+ private:
+  mutable long first_accepted_zero_ = 0;
+};
+
+// An accepted J = 0 ends every NLopt method and Brent's at that run, as converged, and a zero
+// that breaks the requirement does not (before: DIRECT-L, CRS2, MLSL and ISRES spent their
+// budget of 200; BOBYQA, COBYLA and Brent ran on to 20, 11 and 17 calls). Through tune(), the
+// oracle strategy skips its polish.
+void stops_at_an_accepted_zero() {
+  for (const char* name : {"direct-l", "crs2", "mlsl", "isres", "bobyqa", "cobyla", "brent"}) {
+    const ZeroAboveSeven zero;
+    MinimizeOptions o;
+    o.optimizer = flextune::tune::parse_optimizer(name);
+    o.lower = {0};
+    o.upper = {1};
+    o.requirement_bounds = {0.8};
+    o.max_evaluations = 200;
+    const MinimizeResult r = minimize(zero, o);
+    std::printf("%-8s J = 0 first at call %ld of %ld, %s\n", name, zero.first_accepted_zero(),
+                r.evaluations,
+                std::string(flextune::tune::termination_name(r.termination)).c_str());
+    CHECK(zero.first_accepted_zero() > 0);
+    CHECK(r.evaluations == zero.first_accepted_zero());
+    CHECK(r.termination == Termination::converged);
+    CHECK(r.feasible && r.objective == 0 && r.x[0] >= 0.7 && r.x[0] <= 0.8);
+  }
+  const ZeroAboveSeven zero;
+  TuneRequest t;
+  t.custom_oracle = &zero;
+  t.gains = {"kvc"};
+  t.lower = {0};
+  t.upper = {1};
+  t.requirements = {{"k", 0.8}};
+  t.strategy = Strategy::oracle;
+  const TuneSummary s = tune(t);
+  CHECK(s.feasible && s.objective_oracle == 0);
+  CHECK(s.stages.size() == 1 && s.stages[0].termination == Termination::converged);
+  CHECK(s.oracle_evaluations == zero.first_accepted_zero());
+}
+
 int main() {
+  stops_at_an_accepted_zero();
   const MultiModal objective;
   for (const char* name : {"direct-l", "crs2", "mlsl", "grid"}) {
     MinimizeOptions o;

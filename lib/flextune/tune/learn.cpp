@@ -42,8 +42,6 @@ constexpr double kMinSpread = 1e-9;
 constexpr double kSamePoint = 1e-9;
 /// The global step keeps this far (max-norm, unit cube) from every run.
 constexpr double kExplorationGap = 0.02;
-/// J = 0 is as good as it gets; its log is capped (as minimize() does).
-constexpr double kSmallestObjective = 1e-300;
 /// The penalty per unit of predicted relative violation in the trust-region step (the
 /// exact penalty of minimize(), MinimizeOptions::violation_penalty).
 constexpr double kViolationPenalty = 3.0;

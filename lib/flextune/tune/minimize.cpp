@@ -149,8 +149,6 @@ constexpr double kInfeasibleMargin = 5.0;
 /// onto the constraint from either side, and a point a rounding error beyond a bound is
 /// not accepted; aiming 0.1 % inside keeps their last iterates acceptable.
 constexpr double kConstraintMargin = 1e-3;
-/// J = 0 (a zero overshoot objective, say) is as good as it gets; its log is capped.
-constexpr double kSmallestObjective = 1e-300;
 
 // Works in s ∈ [0, 1]ⁿ (each gain scaled by its range, or its log coordinate by that
 // coordinate's range), on f = log J with the penalties.
@@ -169,6 +167,9 @@ class Search {
   std::vector<double> to_gains(const double* s) const { return coordinates_.to_gains(s); }
 
   std::size_t requirement_count() const { return options_.requirement_bounds.size(); }
+
+  /// An accepted run has J = 0 (kSmallestObjective): no point can do better.
+  bool reached_zero() const { return !best_.empty() && best_objective_ <= kSmallestObjective; }
 
   /// Requirement j's relative excess (≤ 0 holds), capped; NaN counts as violated.
   double relative_excess(std::size_t j, double value) const {
@@ -360,6 +361,11 @@ nlopt::algorithm algorithm_of(Optimizer o) {
 // The budget is enforced here too: NLopt's DIRECT checks maxeval only after a division's
 // points, so with a budget of 1 it ran 2 oracle runs (tune --oracle-budget 1 reported 2).
 // A call past the budget stops the search before it evaluates, as the budget's end.
+//
+// An accepted run with J = 0 stops it too, as converged: nothing can improve on it, and
+// NLopt's stopval would not serve: it compares the value NLopt sees, which for COBYLA and
+// ISRES is log J of a point that may break a requirement (before this stop DIRECT-L, CRS2,
+// MLSL and ISRES spent their whole budget after a zero: test_optimizers).
 struct NloptContext {
   Search* search;
   bool constrained;
@@ -367,14 +373,22 @@ struct NloptContext {
   int budget = 0;
   int evaluations = 0;
   bool budget_spent = false;
+  bool zero_reached = false;
 
   double objective(const double* s, double* grad) {
+    // (CRS2 fills its population without looking at the stop flag: it calls again.)
+    if (zero_reached) throw nlopt::forced_stop();
     if (evaluations >= budget) {
       budget_spent = true;
       throw nlopt::forced_stop();
     }
     ++evaluations;
-    return search->f(s, grad, !constrained);
+    const double value = search->f(s, grad, !constrained);
+    if (search->reached_zero()) {
+      zero_reached = true;
+      throw nlopt::forced_stop();
+    }
+    return value;
   }
 
   template <class F>
@@ -451,6 +465,7 @@ MinimizeResult run_nlopt(Search& search, bool use_gradient) {
   }
   if (context.failure) std::rethrow_exception(context.failure);
   if (context.budget_spent) r = nlopt::MAXEVAL_REACHED;
+  if (context.zero_reached) r = nlopt::STOPVAL_REACHED;
   return search.result(termination_of(r));
 }
 
@@ -530,6 +545,7 @@ MinimizeResult run_brent(Search& search) {
   double d = 0, e = 0;
   int used = 1;
   while (used < budget) {
+    if (search.reached_zero()) return search.result(Termination::converged);
     const double m = 0.5 * (a + b);
     const double t1 = tol, t2 = 2 * t1;  // tol: a fraction of the range, as s is
     if (std::fabs(x - m) <= t2 - 0.5 * (b - a)) return search.result(Termination::x_tolerance);
@@ -568,7 +584,7 @@ MinimizeResult run_brent(Search& search) {
       }
     }
   }
-  return search.result(Termination::budget);
+  return search.result(search.reached_zero() ? Termination::converged : Termination::budget);
 }
 
 }  // namespace

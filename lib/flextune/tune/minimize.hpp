@@ -41,7 +41,9 @@ bool optimizer_takes_constraints(Optimizer optimizer);
 /// Why a search stopped: one closed list for every method (NLopt's results, Ceres'
 /// termination types, the grid, and tune()'s corrected-surrogate steps).
 enum class Termination {
-  converged,         ///< the method's own convergence test (NLopt success; Ceres' tolerances)
+  /// the method's own convergence test (NLopt success; Ceres' tolerances), or an accepted
+  /// J = 0 (kSmallestObjective), which no point improves
+  converged,
   x_tolerance,       ///< a step changed every gain by less than x_tolerance
   f_tolerance,       ///< the objective changed by less than the method's tolerance
   budget,            ///< max_evaluations (or Ceres' iteration limit) spent

@@ -57,6 +57,11 @@ struct Evaluation {
   bool stable() const { return feasible || unsettled; }
 };
 
+/// J at or below this is zero to every strategy (their log J is capped here): an accepted
+/// run there cannot be improved, so the searches stop at it (minimize()'s NLopt methods and
+/// Brent's, the learn loop; a grid completes its sweep).
+inline constexpr double kSmallestObjective = 1e-300;
+
 /// What tune() minimises: J(gains), and the metrics that requirements bound. A user's own
 /// objective derives from this and runs through every oracle strategy (and the surrogate
 /// ones with a model trained for it), the same verification and the same report.

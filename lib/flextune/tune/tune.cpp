@@ -190,6 +190,7 @@ class Tuning {
     o.max_evaluations = budgets_.oracle_budget - polish;
     MinimizeResult global = run_stage(Stage::search, Evaluator::oracle, o);
     if (polish == 0 || global.x.empty() || !std::isfinite(global.violation)) return global;
+    if (global.feasible && global.objective <= kSmallestObjective) return global;  // J = 0
     MinimizeOptions p = base_;
     p.optimizer = local_method_;
     p.max_evaluations = polish;
