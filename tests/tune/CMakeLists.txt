@@ -1,6 +1,7 @@
 flextune_add_test(test_optimizers unit test_optimizers.cpp)
 flextune_add_test(test_requirements unit test_requirements.cpp)
 flextune_add_test(test_custom_surrogate unit test_custom_surrogate.cpp)
+flextune_add_test(test_custom_contract unit test_custom_contract.cpp)
 # The study file: keys to request fields, defaults, and every refusal with its message.
 flextune_add_test(test_study unit test_study.cpp)
 set_property(TEST test_study APPEND PROPERTY LABELS study)

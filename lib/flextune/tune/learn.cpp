@@ -328,6 +328,10 @@ class Loop {
     std::vector<std::vector<double>> gains;
     for (const auto& s : batch) gains.push_back(coordinates_.to_gains(s.data()));
     const std::vector<Evaluation> got = objective_.evaluate_all(gains);
+    if (got.size() != batch.size()) {
+      throw std::logic_error("the objective's evaluate_all returned " + std::to_string(got.size()) +
+                             " evaluations for " + std::to_string(batch.size()) + " points");
+    }
     for (std::size_t k = 0; k < batch.size(); ++k) {
       Run r;
       r.s = batch[k];
@@ -395,6 +399,22 @@ class Loop {
     for (std::size_t k = 0; k < runs_.size(); ++k) {
       if (runs_[k].settled && runs_[k].violation < least) {
         least = runs_[k].violation;
+        pick = static_cast<int>(k);
+      }
+    }
+    return pick;
+  }
+
+  // Of the runs that did not settle: a stable one before one that diverged (a design shown
+  // as unstable tells the user that nothing in the bounds is stable), then the smallest J.
+  int best_unsettled_index() const {
+    int pick = -1;
+    const auto rank = [](const Evaluation& e) {
+      const double j = std::isnan(e.objective) ? kInf : e.objective;
+      return std::make_pair(e.stable() ? 0 : 1, j);
+    };
+    for (std::size_t k = 0; k < runs_.size(); ++k) {
+      if (pick < 0 || rank(runs_[k].e) < rank(runs_[static_cast<std::size_t>(pick)].e)) {
         pick = static_cast<int>(k);
       }
     }
@@ -732,14 +752,21 @@ class Loop {
       }
       with_lies.push_back(lie);
       fit(models, with_lies);
-      const std::vector<double> s = !models.f.fitted() ? farthest_point(with_lies)
-                                    : best_index() < 0 ? maximise(models, Acquisition::feasibility)
-                                                       : maximise(models, Acquisition::improvement);
       // Not a run, nor a point of the batch (two maximisers a rounding error apart are one).
-      bool repeated = known(s);
-      for (const auto& b : batch) repeated = repeated || same_point(b, s);
-      if (repeated) break;
-      batch.push_back(s);
+      const auto repeated = [&](const std::vector<double>& s) {
+        bool r = known(s);
+        for (const auto& b : batch) r = r || same_point(b, s);
+        return r;
+      };
+      std::vector<double> s = !models.f.fitted() ? farthest_point(with_lies)
+                              : best_index() < 0 ? maximise(models, Acquisition::feasibility)
+                                                 : maximise(models, Acquisition::improvement);
+      // The feasibility maximiser at a point already chosen: the largest hole instead, as
+      // the loop's own feasibility step does (without it, a batch of q ran one point per
+      // iteration until a run was accepted: the same runs as q = 1 in 2-3 times the time).
+      if (best_index() < 0 && models.f.fitted() && repeated(s)) s = farthest_point(with_lies);
+      if (repeated(s)) break;
+      batch.push_back(std::move(s));
     }
   }
 
@@ -747,9 +774,11 @@ class Loop {
     MinimizeResult r;
     r.evaluations = static_cast<long>(runs_.size());
     r.termination = Termination::converged;
-    // The best accepted run, else the least-violating settled one, else the first.
+    // The best accepted run, else the least-violating settled one, else the best unsettled
+    // one (TuneSummary::feasible's promise).
     int pick = best_index();
     if (pick < 0) pick = least_violating_index();
+    if (pick < 0) pick = best_unsettled_index();
     if (pick < 0 && runs_.empty()) return r;
     const Run& b = runs_[static_cast<std::size_t>(std::max(pick, 0))];
     r.x = coordinates_.to_gains(b.s.data());

@@ -145,6 +145,7 @@ void MinimizeOptions::validate(std::size_t dimension) const {
 namespace {
 
 constexpr double kInfeasibleMargin = 5.0;
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
 /// COBYLA and ISRES see each constraint tightened by this relative margin: they converge
 /// onto the constraint from either side, and a point a rounding error beyond a bound is
 /// not accepted; aiming 0.1 % inside keeps their last iterates acceptable.
@@ -223,9 +224,14 @@ class Search {
     } else {
       const double base = std::isfinite(worst_feasible_) ? worst_feasible_ : 0.0;
       value = (finite ? std::max(log_j, base) : base) + kInfeasibleMargin;
-      if (fallback_.empty()) {
+      // The answer when nothing settles: a stable run before one that diverged (the first
+      // run, shown unstable, told the user nothing in the bounds was stable), then smaller J.
+      const std::pair<int, double> rank{e.stable() ? 0 : 1,
+                                        std::isnan(e.objective) ? kInfinity : e.objective};
+      if (fallback_.empty() || rank < fallback_rank_) {
         fallback_ = g;
         fallback_values_ = e.requirement_values;
+        fallback_rank_ = rank;
       }
     }
     if (grad != nullptr) {
@@ -295,6 +301,7 @@ class Search {
   double least_violating_objective_ = std::numeric_limits<double>::infinity();
   std::vector<double> least_violating_, least_violating_values_;
   std::vector<double> fallback_, fallback_values_;
+  std::pair<int, double> fallback_rank_{1, kInfinity};
   std::vector<double> last_s_, last_excess_;
 };
 

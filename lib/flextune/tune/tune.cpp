@@ -7,6 +7,7 @@
 #include <flextune/util/number_text.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -43,7 +44,9 @@ Termination termination_of(LearnStop stop) {
 }
 
 // A custom objective seen through the request's requirements: its requirement values
-// picked by name, in request order (it may compute more metrics than are bounded).
+// picked by name, in request order (it may compute more metrics than are bounded). Its
+// batches go to its own evaluate_all (a user's parallel oracle), and it counts the runs
+// that broke the contract J >= 0 (failed points to every strategy) for the report.
 class RequirementView final : public Objective {
  public:
   RequirementView(const Objective& inner, const std::vector<std::string>& requirements)
@@ -56,7 +59,28 @@ class RequirementView final : public Objective {
   }
   Evaluation evaluate(const double* gains) const override {
     count();
-    Evaluation e = inner_.evaluate(gains);
+    return viewed(inner_.evaluate(gains));
+  }
+  std::vector<Evaluation> evaluate_all(
+      const std::vector<std::vector<double>>& points) const override {
+    std::vector<Evaluation> all = inner_.evaluate_all(points);
+    if (all.size() != points.size()) {
+      throw std::logic_error("the custom objective's evaluate_all returned " +
+                             std::to_string(all.size()) + " evaluations for " +
+                             std::to_string(points.size()) + " points");
+    }
+    for (Evaluation& e : all) {
+      count();
+      e = viewed(std::move(e));
+    }
+    return all;
+  }
+  /// Runs that returned a negative J.
+  long negative_objectives() const { return negative_.load(); }
+
+ private:
+  Evaluation viewed(Evaluation e) const {
+    if (e.objective < 0) ++negative_;
     e.requirement_values = picked(e.requirement_values, "requirement values", "");
     // Its own excesses too, by the same names.
     if (!e.requirement_excess.empty()) {
@@ -66,7 +90,6 @@ class RequirementView final : public Objective {
     return e;
   }
 
- private:
   // One entry per inner name in, the request's requirements' entries out.
   std::vector<double> picked(const std::vector<double>& all, const std::string& what,
                              const std::string& rule) const {
@@ -82,6 +105,7 @@ class RequirementView final : public Objective {
 
   const Objective& inner_;
   std::vector<std::size_t> pick_;
+  mutable std::atomic<long> negative_{0};
 };
 
 // One tune() call: the objectives it owns, the search options all stages share, and the
@@ -334,9 +358,17 @@ class Tuning {
       if (!c.holds) violated.push_back(c.metric);
       s.requirements.push_back(c);
     }
-    s.feasible = s.settled && violated.empty() && std::isfinite(s.objective_oracle);
-    if (s.settled && !std::isfinite(s.objective_oracle)) {
-      s.notes.push_back("the objective is not finite at the answer: not a feasible design");
+    // J >= 0 is the objective's contract (Evaluation::objective): a negative J is no answer.
+    const bool valid_objective = std::isfinite(s.objective_oracle) && s.objective_oracle >= 0;
+    s.feasible = s.settled && violated.empty() && valid_objective;
+    if (s.settled && !valid_objective) {
+      s.notes.push_back("the objective at the answer is " + util::number_text(s.objective_oracle) +
+                        ", not a finite J >= 0: not a feasible design");
+    }
+    if (custom_ && custom_->negative_objectives() > 0) {
+      s.notes.push_back(std::to_string(custom_->negative_objectives()) +
+                        " runs of the custom objective returned a negative J, taken as failed "
+                        "points (J must be >= 0)");
     }
     if (!s.settled) {
       s.notes.push_back("no settled gain found in bounds");
