@@ -333,6 +333,37 @@ void test_clear_and_refusals() {
   CHECK_THROWS_WITH(archive::Archive(at(p, 1000)), "max_bytes = 1000");
 }
 
+// An archive reached through a symbolic link: one lock file for both names (before, the
+// link's "<link>.lock": two writers, one through each name, did not exclude each other),
+// and a clear through the link empties the archive, keeping the link a link.
+void test_lock_through_a_link() {
+  const fs::path p = fresh("linked");
+  const fs::path link = fs::temp_directory_path() /
+                        ("flextune_test_archive_link_" + std::to_string(::getpid()) + ".ftarc");
+  fs::remove(link);
+  fs::remove(link.string() + ".lock");
+  {
+    archive::Archive a(at(p));
+    a.add(key(1), result(1));
+  }
+  fs::create_symlink(p, link);
+  CHECK(archive::lock_path(link) == archive::lock_path(p));
+  {
+    archive::Archive a(at(link));
+    a.add(key(2), result(2));
+  }
+  CHECK(!fs::exists(link.string() + ".lock"));
+  CHECK(archive::Archive(at(p)).size() == 2);
+  {
+    archive::Archive a(at(link));
+    a.clear();
+  }
+  CHECK(fs::is_symlink(link));
+  CHECK(archive::Archive(at(p)).size() == 0);
+  fs::remove(link);
+  remove_archive(p);
+}
+
 // Threads sharing one archive (as a schedule's points do): every add kept, every find
 // of a key added before answered. Whatever the interleaving, the verdict is the same.
 void test_threads() {
@@ -437,6 +468,7 @@ int main() {
   test_cap_drops_the_oldest();
   test_clear_and_refusals();
   test_threads();
+  test_lock_through_a_link();
   test_choose_path();
   test_archived_objective();
   return flextune_test::report();

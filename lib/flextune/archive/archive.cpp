@@ -150,7 +150,13 @@ bool same_inode(int fd, const std::filesystem::path& path) {
 }  // namespace
 
 std::filesystem::path lock_path(const std::filesystem::path& p) {
-  return p.string() + ".lock";
+  // The archive's own name, not a link's: two runs that reach one archive through a link
+  // and through its name took "<link>.lock" and "<name>.lock", and did not exclude each
+  // other (hostile review). weakly_canonical resolves the links of the part that exists.
+  std::error_code error;
+  std::filesystem::path target = std::filesystem::weakly_canonical(p, error);
+  if (error) target = p;
+  return target.string() + ".lock";
 }
 
 // The writers' lock: flock(2) on "<archive>.lock", a file that is created once and stays.

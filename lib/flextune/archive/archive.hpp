@@ -65,8 +65,9 @@ struct ArchiveOptions {
 /// ./.flextune-cache: the folder the default surrogate's cache uses.
 std::filesystem::path default_archive_path();
 
-/// The lock file beside an archive ("<path>.lock"), which every writer locks: replacing it
-/// (an output written over it) would let two writers lock different files.
+/// The lock file beside an archive ("<path>.lock", with every symbolic link in the path
+/// resolved), which every writer locks: replacing it (an output written over it) would let
+/// two writers lock different files, and so would naming it after a link to the archive.
 std::filesystem::path lock_path(const std::filesystem::path& archive_path);
 
 /// Which archive a command uses: none with `disabled` (--no-archive); else `option`
