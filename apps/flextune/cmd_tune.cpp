@@ -246,6 +246,11 @@ void add_tune_command(CLI::App& app) {
       throw std::invalid_argument("--model: the " + o->strategy +
                                   " strategy uses the simulator only, no model");
     }
+    if (o->allow_model_mismatch &&
+        (o->strategy == "oracle" || o->strategy == "sweep" || o->strategy == "learn")) {
+      throw std::invalid_argument("--allow-model-mismatch: the " + o->strategy +
+                                  " strategy uses the simulator only, no model");
+    }
     // An option without effect in the chosen mode is refused, not ignored.
     if (o->strategy == "sweep" && optimizer->count() > 0) {
       throw std::invalid_argument("--optimizer " + o->optimizer +

@@ -390,8 +390,10 @@ void test_threads() {
 }
 
 void test_choose_path() {
-  ::setenv("FLEXTUNE_ARCHIVE", "off", 1);
-  CHECK(!archive::choose_archive_path(std::nullopt, false));
+  for (const char* off : {"off", "OFF", " Off "}) {
+    ::setenv("FLEXTUNE_ARCHIVE", off, 1);
+    CHECK(!archive::choose_archive_path(std::nullopt, false));
+  }
   CHECK(archive::choose_archive_path(fs::path("x.ftarc"), false) == fs::path("x.ftarc"));
   ::setenv("FLEXTUNE_ARCHIVE", "/tmp/y.ftarc", 1);
   CHECK(archive::choose_archive_path(std::nullopt, false) == fs::path("/tmp/y.ftarc"));

@@ -87,6 +87,10 @@ flextune_add_cli_failure_test(ti_points_without_grid unit
 flextune_add_cli_failure_test(ti_model_with_oracle unit
   "--model: the oracle strategy uses the simulator only"
   tune --strategy oracle --model ${sdata}/model.json)
+# (Before: accepted and ignored by the oracle, sweep and learn strategies.)
+flextune_add_cli_failure_test(ti_mismatch_flag_with_learn unit
+  "--allow-model-mismatch: the learn strategy uses the simulator only, no model"
+  tune --strategy learn --allow-model-mismatch)
 # --optimizer grid honours --points in a surrogate strategy (it used the surrogate budget, 200).
 flextune_add_cli_test(ti_grid_honours_points integration
   "\"evaluations\":5,\"evaluator\":\"surrogate\",\"optimizer\":\"grid\",\"stage\":\"search\",\"termination\":\"grid-complete\""

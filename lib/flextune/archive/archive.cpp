@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
@@ -218,7 +219,14 @@ std::optional<std::filesystem::path> choose_archive_path(
   if (disabled) return std::nullopt;
   if (option) return option;
   if (const char* env = std::getenv("FLEXTUNE_ARCHIVE"); env != nullptr && *env != '\0') {
-    if (std::string_view(env) == "off") return std::nullopt;
+    // "off" in any case, spaces around it allowed: FLEXTUNE_ARCHIVE=OFF made an archive
+    // named OFF in the working folder.
+    std::string word(env);
+    word.erase(0, word.find_first_not_of(" \t"));
+    word.erase(word.find_last_not_of(" \t") + 1);
+    std::transform(word.begin(), word.end(), word.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (word == "off") return std::nullopt;
     return std::filesystem::path(env);
   }
   return default_archive_path();
