@@ -88,7 +88,7 @@ struct MinimizeOptions {
 
 struct MinimizeResult {
   /// The best accepted point; if none was accepted, the least-violating feasible point
-  /// (and failing that, the first point or the box centre).
+  /// (and failing that, the stable run of least J, else the first run, else the box centre).
   std::vector<double> x;
   double objective = 0;                    ///< J there (+∞ if not feasible)
   std::vector<double> requirement_values;  ///< there (empty if none evaluated)

@@ -280,7 +280,9 @@ struct TuneSummary {
   Strategy strategy = Strategy::surrogate_then_oracle;
   /// The searches that ran, in order. oracle_evaluations is the sum over the oracle
   /// stages plus the single runs outside them: surrogate-then-oracle's check of the
-  /// proposal, the `surrogate` strategy's verification, and the metrics run.
+  /// proposal, the `surrogate` strategy's verification, the metrics run, and, when no run
+  /// settled, the run at the design shown that tells stable from unstable (the same point
+  /// as a search's run: an archive hit with an archive, a second simulation without).
   std::vector<StageReport> stages;
   Termination termination = Termination::failure;  ///< the last stage's
   Fallback fallback = Fallback::none;
