@@ -1,6 +1,7 @@
 #include "cli_archive.hpp"
 
 #include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 
 namespace flextune::cli {
@@ -31,15 +32,21 @@ void report_archive_damage(const archive::Archive& a) {
   }
 }
 
+std::string archive_source(const std::string& option_path) {
+  if (!option_path.empty()) return "--archive";
+  const char* env = std::getenv("FLEXTUNE_ARCHIVE");
+  return env != nullptr && *env != '\0' ? "FLEXTUNE_ARCHIVE" : "the default archive";
+}
+
 io::PathOption archive_input(const ArchiveCliOptions& o) {
   const auto path = archive::choose_archive_path(
       o.path.empty() ? std::nullopt : std::optional<std::filesystem::path>(o.path), o.disabled);
-  return {"--archive", path ? *path : std::filesystem::path()};
+  return {archive_source(o.path), path ? *path : std::filesystem::path()};
 }
 
 io::PathOption archive_lock_input(const ArchiveCliOptions& o) {
   const io::PathOption archive = archive_input(o);
-  return {"--archive's lock file",
+  return {archive.option + "'s lock file",
           archive.path.empty() ? std::filesystem::path() : archive::lock_path(archive.path)};
 }
 
@@ -53,9 +60,9 @@ std::unique_ptr<archive::Archive> open_archive(const ArchiveCliOptions& o) {
   try {
     a = std::make_unique<archive::Archive>(options);
   } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument("--archive: " + std::string(e.what()));
+    throw std::invalid_argument(archive_source(o.path) + ": " + e.what());
   } catch (const std::exception& e) {
-    throw std::runtime_error("--archive: " + std::string(e.what()));
+    throw std::runtime_error(archive_source(o.path) + ": " + e.what());
   }
   report_archive_damage(*a);
   return a;

@@ -30,6 +30,10 @@ io::PathOption archive_input(const ArchiveCliOptions& options);
 /// Its lock file ("<archive>.lock"), an input too: no output may replace it.
 io::PathOption archive_lock_input(const ArchiveCliOptions& options);
 
+/// Where the archive's path came from, for messages: "--archive" when given, else
+/// "FLEXTUNE_ARCHIVE" when that is set, else "the default archive".
+std::string archive_source(const std::string& option_path);
+
 /// stderr notes of what the archive skipped: corrupt records, a torn tail.
 void report_archive_damage(const archive::Archive& archive);
 

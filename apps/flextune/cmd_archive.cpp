@@ -33,16 +33,18 @@ std::filesystem::path archive_path(const ArchiveCommandOptions& o) {
   return *p;
 }
 
-std::unique_ptr<archive::Archive> open(const std::filesystem::path& path, bool read_only) {
+// `source`: archive_source(), to name where the path came from.
+std::unique_ptr<archive::Archive> open(const std::filesystem::path& path, bool read_only,
+                                       const std::string& source) {
   archive::ArchiveOptions options;
   options.path = path;
   options.read_only = read_only;
   try {
     return std::make_unique<archive::Archive>(options);
   } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument("--archive: " + std::string(e.what()));
+    throw std::invalid_argument(source + ": " + e.what());
   } catch (const std::exception& e) {
-    throw std::runtime_error("--archive: " + std::string(e.what()));
+    throw std::runtime_error(source + ": " + e.what());
   }
 }
 
@@ -58,8 +60,9 @@ void run_archive(const ArchiveCommandOptions& o) {
     throw std::invalid_argument("--json applies to 'archive list' only");
   }
   const std::filesystem::path path = archive_path(o);
+  const std::string source = archive_source(o.path);
   if (o.action == "list") {
-    const auto a = open(path, true);
+    const auto a = open(path, true, source);
     report_archive_damage(*a);
     const archive::ArchiveSummary s = archive::summarize(*a);
     if (o.json) {
@@ -73,12 +76,12 @@ void run_archive(const ArchiveCommandOptions& o) {
     if (o.out.empty()) throw std::invalid_argument("archive export: --out file.csv is required");
     // The archive is the input: never written over by its own export, nor its lock file
     // (replaced, it would let two writers lock different files).
-    io::check_outputs({{"--out", o.out}},
-                      {{"--archive", path.string()},
-                       {"--archive's lock file", archive::lock_path(path).string()}});
-    const auto a = open(path, true);
+    io::check_outputs(
+        {{"--out", o.out}},
+        {{source, path.string()}, {source + "'s lock file", archive::lock_path(path).string()}});
+    const auto a = open(path, true, source);
     if (!a->exists()) {
-      throw std::invalid_argument("--archive: no archive at " + path.string() +
+      throw std::invalid_argument(source + ": no archive at " + path.string() +
                                   " (nothing to export)");
     }
     report_archive_damage(*a);
@@ -92,7 +95,7 @@ void run_archive(const ArchiveCommandOptions& o) {
     std::printf("archive %s: nothing to clear (no such file)\n", path.c_str());
     return;
   }
-  const auto a = open(path, false);  // refuses a file that is not an archive: left alone
+  const auto a = open(path, false, source);  // refuses a file that is not an archive: left alone
   const long n = a->size();
   a->clear();
   std::printf("cleared %s: %ld records removed\n", path.c_str(), n);

@@ -50,9 +50,15 @@ flextune_add_cli_failure_test(archive_both_options unit "--archive excludes --no
 flextune_add_cli_test(archive_list_missing unit
   "archive: .*nothing_here.ftarc \\(no such file yet\\)\nrecords: 0"
   archive list --archive ${work}/nothing_here.ftarc)
+# A path from FLEXTUNE_ARCHIVE is named as that, not as an --archive the user never gave
+# (ENVIRONMENT_MODIFICATION comes after the suite's FLEXTUNE_ARCHIVE=off).
+flextune_add_cli_failure_test(archive_env_not_an_archive unit
+  "error: FLEXTUNE_ARCHIVE: .*not_an_archive.json is not a flextune archive" archive list)
+set_tests_properties(archive_env_not_an_archive PROPERTIES
+  ENVIRONMENT_MODIFICATION "FLEXTUNE_ARCHIVE=set:${data}/not_an_archive.json")
 foreach(t archive_unknown_action archive_export_needs_out archive_out_not_export
     archive_export_missing archive_not_an_archive archive_tune_not_an_archive
-    archive_both_options archive_list_missing)
+    archive_both_options archive_list_missing archive_env_not_an_archive)
   set_property(TEST ${t} APPEND PROPERTY LABELS archive)
 endforeach()
 # A folder is not an archive (bad input, 2); an archive in a folder that does not exist

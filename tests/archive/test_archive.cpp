@@ -323,6 +323,10 @@ void test_clear_and_refusals() {
   CHECK_THROWS_WITH(archive::Archive(at(p)), "is not a flextune archive");
   CHECK(read_all(p) == "{\"not\": \"an archive\"}\n");
   CHECK(!fs::exists(p.string() + ".lock"));  // nothing written beside it either
+  // The magic alone, its header cut: damaged, not "does not start with" what it starts with.
+  write_all(p, "FTARCHV1");
+  CHECK_THROWS_WITH(archive::Archive(at(p)), "a damaged flextune archive (its ");
+  CHECK(read_all(p) == "FTARCHV1");
   fs::remove(p);
   // Read-only on a missing file: empty, and nothing created.
   archive::ArchiveOptions ro = at(p);

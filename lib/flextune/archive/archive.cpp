@@ -292,11 +292,19 @@ void Archive::open_file() {
     throw std::invalid_argument(p + " is not a flextune archive (not a regular file)");
   }
   const std::string head = read_range(fd, 0, kHeaderBytes, p);
-  if (head.size() < kHeaderBytes || std::memcmp(head.data(), kFileMagic, sizeof kFileMagic) != 0) {
+  if (head.size() < sizeof kFileMagic ||
+      std::memcmp(head.data(), kFileMagic, sizeof kFileMagic) != 0) {
     ::close(fd);
     throw std::invalid_argument(p +
                                 " is not a flextune archive (it does not start with 'FTARCHV1'); "
                                 "left as it is: give --archive another path");
+  }
+  if (head.size() < kHeaderBytes) {
+    ::close(fd);
+    throw std::invalid_argument(p + ": a damaged flextune archive (its " +
+                                std::to_string(kHeaderBytes) + "-byte header is cut at " +
+                                std::to_string(head.size()) +
+                                " bytes); left as it is: give --archive another path");
   }
   if (const std::uint32_t v = get_u32(head.data() + 8); v != kFormatVersion) {
     ::close(fd);

@@ -25,7 +25,7 @@ constexpr util::Named<LearnStop> kStops[] = {
      "several trust-region steps in a row did not improve the objective by the tolerance"},
     {LearnStop::budget, "budget", "the oracle budget was spent"},
     {LearnStop::zero_objective, "zero-objective",
-     "a run met every requirement with J = 0, which no run can improve"},
+     "a run met every requirement with J = 0 (at most 1e-300), which no run can improve"},
 };
 
 constexpr util::Named<LearnModel> kModels[] = {
