@@ -306,6 +306,16 @@ void test_cap_drops_the_oldest() {
       static_cast<int>(std::lround((records.front().first.gains.kvc_V_s_per_m2 - 0.1) / 1000));
   CHECK(first + static_cast<int>(records.size()) == n);
   remove_archive(p);
+  // One batch of more runs than the cap holds: the newest kept, and every other one counted
+  // as dropped (before: 0, only the file's records were counted).
+  const fs::path q = fresh("cap_batch");
+  archive::Archive b(at(q, cap));
+  std::vector<std::pair<std::string, sim::SimulationResult>> batch;
+  for (int i = 0; i < 300; ++i) batch.emplace_back(key(i).bytes(), result(i));
+  b.add_all(batch);
+  CHECK(b.size() < 300 && b.find(key(299)).has_value());
+  CHECK(b.dropped_by_cap() == 300 - b.size());
+  remove_archive(q);
 }
 
 void test_clear_and_refusals() {

@@ -453,7 +453,6 @@ void Archive::compact_and_write(const std::string& incoming) {
       if (pos == std::string_view::npos) break;
     }
   }
-  const std::size_t old_count = all.size();
   for (std::size_t pos = 0; pos < incoming.size();) {
     auto r = record_at(incoming, pos);
     if (!r) throw std::logic_error("archive: a record built here does not parse");
@@ -474,18 +473,18 @@ void Archive::compact_and_write(const std::string& incoming) {
   }
   std::string content = header_bytes();
   content.reserve(total);
-  long old_kept = 0;
   for (auto it = kept.rbegin(); it != kept.rend(); ++it) {
     content += framed(all[*it].key, all[*it].result);
-    if (*it < old_count) ++old_kept;
   }
-  long old_distinct = 0;
+  // Every distinct run not kept, the file's and the incoming alike (counting the file's
+  // alone, a batch larger than the cap lost runs that dropped_by_cap() did not count).
+  long distinct = 0;
   {
     std::unordered_set<std::string_view> seen;
-    for (std::size_t i = 0; i < old_count; ++i) old_distinct += seen.insert(all[i].key).second;
+    for (const Parsed& r : all) distinct += seen.insert(r.key).second;
   }
   io::write_file_atomically(options_.path, content);
-  dropped_ += old_distinct - old_kept;
+  dropped_ += distinct - static_cast<long>(kept.size());
   reload();
 }
 
