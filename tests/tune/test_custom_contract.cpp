@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <string>
 
 using namespace flextune;
@@ -199,9 +200,42 @@ void batches_are_full_before_a_run_is_accepted() {
   CHECK(r.best.feasible && std::fabs(r.best.x[0] - 0.63) <= 0.01);
 }
 
+// J = k on a range four ulps wide: five gains exist, and each is run at most once
+// (before: the loop ran distinct cube points that round to one gain, twice and more).
+class UlpsWide final : public tune::Objective {
+ public:
+  UlpsWide() : Objective({"kvc"}) {}
+  tune::Evaluation evaluate(const double* g) const override {
+    count();
+    ++runs_of_[g[0]];
+    return {g[0], {}, true, ""};
+  }
+  mutable std::map<double, int> runs_of_;
+};
+
+void a_gain_is_run_once_in_a_tiny_range() {
+  for (const tune::LearnModel model : {tune::LearnModel::committee, tune::LearnModel::kriging}) {
+    const UlpsWide objective;
+    tune::LearnOptions o;
+    o.lower = {1};
+    o.upper = {
+        std::nextafter(std::nextafter(std::nextafter(std::nextafter(1.0, 2.0), 2.0), 2.0), 2.0)};
+    o.model = model;
+    const tune::LearnResult r = tune::learn_minimize(objective, o);
+    int most = 0;
+    for (const auto& [gain, runs] : objective.runs_of_) most = std::max(most, runs);
+    std::printf("%s, range of 4 ulps: %zu gains run, each at most %d times, stop %s\n",
+                std::string(tune::learn_model_name(model)).c_str(), objective.runs_of_.size(), most,
+                std::string(tune::learn_stop_name(r.stop)).c_str());
+    CHECK(most == 1);
+    CHECK(r.best.feasible && r.best.x[0] == objective.runs_of_.begin()->first);
+  }
+}
+
 }  // namespace
 
 int main() {
+  a_gain_is_run_once_in_a_tiny_range();
   batches_are_full_before_a_run_is_accepted();
   negative_objective_is_no_answer();
   stable_design_shown_when_nothing_settles();

@@ -444,11 +444,13 @@ class Loop {
     return false;
   }
 
-  static bool same_point(const std::vector<double>& a, const std::vector<double>& b) {
-    for (std::size_t i = 0; i < a.size(); ++i) {
-      if (std::fabs(a[i] - b[i]) > kSamePoint) return false;
-    }
-    return true;
+  // One point: within kSamePoint in the cube, or the same gains (in a range a few ulps
+  // wide, distinct cube points round to one gain: the loop ran such a point twice).
+  bool same_point(const std::vector<double>& a, const std::vector<double>& b) const {
+    bool close = true;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      close = close && std::fabs(a[i] - b[i]) <= kSamePoint;
+    return close || coordinates_.to_gains(a.data()) == coordinates_.to_gains(b.data());
   }
   bool known(const std::vector<double>& s) const {
     return std::any_of(runs_.begin(), runs_.end(),
