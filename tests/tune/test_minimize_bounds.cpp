@@ -63,5 +63,13 @@ int main() {
     // The grid's ends are the bounds themselves.
     if (std::string(optimizer) == "grid") CHECK(seen.front() == lower && seen.back() == upper);
   }
+  // A log coordinate whose span rounds to 0 (a range far below its offset) is the linear one,
+  // as the search's own coordinates are: 0/0 made search_coordinate NaN there.
+  MinimizeOptions tiny;
+  tiny.lower = {0};
+  tiny.upper = {5e-324};
+  tiny.log_offset = {1e3};
+  CHECK(flextune::tune::search_coordinate(tiny, 0, 5e-324) == 1.0);
+  CHECK(flextune::tune::search_coordinate(tiny, 0, 0.0) == 0.0);
   return flextune_test::report();
 }

@@ -664,7 +664,10 @@ std::vector<double> SearchCoordinates::to_gains(const double* s) const {
 double search_coordinate(const MinimizeOptions& o, std::size_t i, double g) {
   const double range = o.upper.at(i) - o.lower.at(i);
   const double c = o.log_offset.empty() ? 0.0 : o.log_offset.at(i);
-  if (c > 0) return std::log1p((g - o.lower[i]) / c) / std::log1p(range / c);
+  // As SearchCoordinates: linear where the log span rounds to 0 (a range far below the
+  // offset; 0/0 here left a tuned gain at its bound unnamed, at_bound empty).
+  const double span = c > 0 ? std::log1p(range / c) : 0.0;
+  if (span > 0) return std::log1p((g - o.lower[i]) / c) / span;
   return (g - o.lower[i]) / range;
 }
 
