@@ -1,7 +1,10 @@
-// A user's own objective through tune(): what it breaks of the Objective contract is never
-// an answer. A negative J is a failed point (and the report says how many there were); when
-// nothing settles, a stable design is shown before one that diverged; its evaluate_all is the
-// one the batches go to, and a batch answered with the wrong count is refused.
+// A user's own objective through tune() and the learning loop: what it breaks of the
+// Objective contract is never an answer. A negative J is a failed point (and the report says
+// how many there were); when nothing settles, a stable design is shown before one that
+// diverged; its evaluate_all is the one the batches go to, a batch answered with the wrong
+// count is refused, and batches fill before any run is accepted; in a range a few ulps wide
+// no gain is run twice. (Each case found by a hostile review; each check fails on the code
+// before its fix.)
 #include <flextune/tune/learn.hpp>
 #include <flextune/tune/tune.hpp>
 
