@@ -336,7 +336,7 @@ class Loop {
       Run r;
       r.s = batch[k];
       r.e = got[k];
-      r.settled = r.e.feasible && std::isfinite(r.e.objective) && r.e.objective >= 0;
+      r.settled = r.e.feasible && is_valid_objective(r.e.objective);
       if (r.settled) {
         if (r.e.requirement_values.size() != m_) {
           throw std::logic_error("the objective returned " +
@@ -405,16 +405,12 @@ class Loop {
     return pick;
   }
 
-  // Of the runs that did not settle: a stable one before one that diverged (a design shown
-  // as unstable tells the user that nothing in the bounds is stable), then the smallest J.
+  // Of the runs that did not settle, the first by unsettled_rank (minimize()'s order).
   int best_unsettled_index() const {
     int pick = -1;
-    const auto rank = [](const Evaluation& e) {
-      const double j = std::isnan(e.objective) ? kInf : e.objective;
-      return std::make_pair(e.stable() ? 0 : 1, j);
-    };
     for (std::size_t k = 0; k < runs_.size(); ++k) {
-      if (pick < 0 || rank(runs_[k].e) < rank(runs_[static_cast<std::size_t>(pick)].e)) {
+      if (pick < 0 ||
+          unsettled_rank(runs_[k].e) < unsettled_rank(runs_[static_cast<std::size_t>(pick)].e)) {
         pick = static_cast<int>(k);
       }
     }
@@ -781,8 +777,8 @@ class Loop {
     int pick = best_index();
     if (pick < 0) pick = least_violating_index();
     if (pick < 0) pick = best_unsettled_index();
-    if (pick < 0 && runs_.empty()) return r;
-    const Run& b = runs_[static_cast<std::size_t>(std::max(pick, 0))];
+    if (pick < 0) return r;  // no run at all
+    const Run& b = runs_[static_cast<std::size_t>(pick)];
     r.x = coordinates_.to_gains(b.s.data());
     r.objective = b.settled ? b.e.objective : kInf;
     r.requirement_values = b.e.requirement_values;

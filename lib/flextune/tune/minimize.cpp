@@ -197,7 +197,7 @@ class Search {
     }
     last_s_.assign(s, s + n_);
     last_excess_.assign(requirement_count(), 1.0);
-    const bool finite = std::isfinite(e.objective) && e.objective >= 0;
+    const bool finite = is_valid_objective(e.objective);
     const double log_j = finite ? std::log(std::max(e.objective, kSmallestObjective)) : 0.0;
     double value;
     if (e.feasible && finite) {
@@ -224,10 +224,9 @@ class Search {
     } else {
       const double base = std::isfinite(worst_feasible_) ? worst_feasible_ : 0.0;
       value = (finite ? std::max(log_j, base) : base) + kInfeasibleMargin;
-      // The answer when nothing settles: a stable run before one that diverged (the first
-      // run, shown unstable, told the user nothing in the bounds was stable), then smaller J.
-      const std::pair<int, double> rank{e.stable() ? 0 : 1,
-                                        std::isnan(e.objective) ? kInfinity : e.objective};
+      // The answer when nothing settles (the first run, shown unstable, had told the user
+      // nothing in the bounds was stable).
+      const std::pair<int, double> rank = unsettled_rank(e);
       if (fallback_.empty() || rank < fallback_rank_) {
         fallback_ = g;
         fallback_values_ = e.requirement_values;
@@ -605,6 +604,10 @@ double requirement_violation(const std::vector<double>& values, const std::vecto
   for (std::size_t j = 0; j < bounds.size(); ++j)
     violation += std::max(0.0, requirement_excess(values[j], bounds[j]));
   return violation;
+}
+
+std::pair<int, double> unsettled_rank(const Evaluation& e) {
+  return {e.stable() ? 0 : 1, std::isnan(e.objective) ? kInfinity : e.objective};
 }
 
 bool better_result(const MinimizeResult& a, const MinimizeResult& b) {

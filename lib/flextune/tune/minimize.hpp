@@ -19,6 +19,7 @@
 
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace flextune::tune {
@@ -108,6 +109,10 @@ double requirement_violation(const std::vector<double>& values, const std::vecto
 /// Whether a is the better answer: an accepted one beats one that is not; then the lower
 /// objective among accepted ones, the smaller violation among the rest.
 bool better_result(const MinimizeResult& a, const MinimizeResult& b);
+/// The order of runs that did not settle as answers (smaller first): a stable run before one
+/// that diverged (a design shown unstable says that nothing in the bounds is stable), then
+/// the smaller J (NaN last). minimize()'s and the learn loop's answer when nothing settles.
+std::pair<int, double> unsettled_rank(const Evaluation& e);
 
 /// One requirement's excess counts at most this much (an infinite settling time must not
 /// make the penalty infinite: DIRECT needs finite values).

@@ -12,6 +12,7 @@
 #include <flextune/util/units.hpp>
 
 #include <atomic>
+#include <cmath>
 #include <limits>
 #include <string>
 #include <vector>
@@ -61,6 +62,10 @@ struct Evaluation {
 /// run there cannot be improved, so the searches stop at it (minimize()'s NLopt methods and
 /// Brent's, the learn loop; a grid completes its sweep).
 inline constexpr double kSmallestObjective = 1e-300;
+/// Whether J keeps the contract (finite, ≥ 0): every other J is a failed point.
+inline bool is_valid_objective(double j) {
+  return std::isfinite(j) && j >= 0;
+}
 
 /// What tune() minimises: J(gains), and the metrics that requirements bound. A user's own
 /// objective derives from this and runs through every oracle strategy (and the surrogate

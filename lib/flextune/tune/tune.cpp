@@ -359,7 +359,7 @@ class Tuning {
       s.requirements.push_back(c);
     }
     // J >= 0 is the objective's contract (Evaluation::objective): a negative J is no answer.
-    const bool valid_objective = std::isfinite(s.objective_oracle) && s.objective_oracle >= 0;
+    const bool valid_objective = is_valid_objective(s.objective_oracle);
     s.feasible = s.settled && violated.empty() && valid_objective;
     if (s.settled && !valid_objective) {
       s.notes.push_back("the objective at the answer is " + util::number_text(s.objective_oracle) +
