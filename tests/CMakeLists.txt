@@ -115,4 +115,3 @@ foreach(dir IN LISTS test_dirs)
     add_subdirectory(${dir})
   endif()
 endforeach()
-
