@@ -32,6 +32,10 @@ void report_archive_damage(const archive::Archive& a) {
   }
 }
 
+void print_lock_wait(const std::string& message) {
+  std::fprintf(stderr, "flextune: %s\n", message.c_str());
+}
+
 std::string archive_source(const std::string& option_path) {
   if (!option_path.empty()) return "--archive";
   const char* env = std::getenv("FLEXTUNE_ARCHIVE");
@@ -56,6 +60,7 @@ std::unique_ptr<archive::Archive> open_archive(const ArchiveCliOptions& o) {
   if (!path) return nullptr;
   archive::ArchiveOptions options;
   options.path = *path;
+  options.on_lock_wait = print_lock_wait;
   std::unique_ptr<archive::Archive> a;
   try {
     a = std::make_unique<archive::Archive>(options);

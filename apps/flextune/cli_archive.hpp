@@ -37,4 +37,7 @@ std::string archive_source(const std::string& option_path);
 /// stderr notes of what the archive skipped: corrupt records, a torn tail.
 void report_archive_damage(const archive::Archive& archive);
 
+/// ArchiveOptions::on_lock_wait for every command: the sentence on stderr.
+void print_lock_wait(const std::string& message);
+
 }  // namespace flextune::cli

@@ -39,6 +39,7 @@ std::unique_ptr<archive::Archive> open(const std::filesystem::path& path, bool r
   archive::ArchiveOptions options;
   options.path = path;
   options.read_only = read_only;
+  options.on_lock_wait = print_lock_wait;
   try {
     return std::make_unique<archive::Archive>(options);
   } catch (const std::invalid_argument& e) {

@@ -9,15 +9,22 @@
 #include <flextune/tune/archived_objective.hpp>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 using namespace flextune;
 namespace fs = std::filesystem;
@@ -403,6 +410,49 @@ void test_threads() {
   remove_archive(p);
 }
 
+// A write that finds the lock held says so before it waits: here the lock is held on
+// another descriptor (as another process would), and the notice itself lets it go, so
+// the add then takes the lock and completes. A watchdog lets it go after 30 s if no
+// notice comes, so that a missing notice fails the checks instead of hanging the test.
+void test_lock_wait_notice() {
+  const fs::path p = fresh("held");
+  std::vector<std::string> notices;
+  int held_fd = -1;
+  std::mutex m;
+  std::condition_variable released;
+  bool notified = false;
+  archive::ArchiveOptions o = at(p);
+  o.on_lock_wait = [&](const std::string& message) {
+    notices.push_back(message);
+    const std::lock_guard<std::mutex> lock(m);
+    notified = true;
+    released.notify_all();
+  };
+  {
+    archive::Archive a(o);
+    a.add(key(1), result(1));
+    CHECK(notices.empty());  // nobody held it
+    held_fd = ::open(archive::lock_path(p).c_str(), O_RDWR | O_CLOEXEC);
+    CHECK(held_fd >= 0);
+    CHECK(::flock(held_fd, LOCK_EX | LOCK_NB) == 0);
+    std::thread holder([&] {
+      std::unique_lock<std::mutex> lock(m);
+      released.wait_for(lock, std::chrono::seconds(30), [&] { return notified; });
+      ::flock(held_fd, LOCK_UN);
+    });
+    a.add(key(2), result(2));
+    holder.join();
+    CHECK(notices.size() == 1);
+    if (!notices.empty()) {
+      CHECK(notices[0].find(archive::lock_path(p).string()) != std::string::npos);
+    }
+    CHECK(a.size() == 2);
+    ::close(held_fd);
+  }
+  CHECK(archive::Archive(at(p)).size() == 2);
+  remove_archive(p);
+}
+
 void test_choose_path() {
   for (const char* off : {"off", "OFF", " Off "}) {
     ::setenv("FLEXTUNE_ARCHIVE", off, 1);
@@ -485,6 +535,7 @@ int main() {
   test_clear_and_refusals();
   test_threads();
   test_lock_through_a_link();
+  test_lock_wait_notice();
   test_choose_path();
   test_archived_objective();
   return flextune_test::report();

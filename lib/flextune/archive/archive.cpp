@@ -178,19 +178,36 @@ class Archive::WriteLock {
                                  std::strerror(errno));
       }
     }
-    int rc = 0;
-    do {
-      rc = ::flock(a_.lock_fd_, LOCK_EX);
-    } while (rc != 0 && errno == EINTR);
-    if (rc != 0) {
-      throw std::runtime_error("cannot lock " + path.string() + ": " + std::strerror(errno));
+    // Tried without blocking first, every millisecond up to kLockNoticeDelayMs, so that a
+    // holder that does not let go is reported before the write waits for it.
+    for (int tried_ms = 0; tried_ms < kLockNoticeDelayMs; ++tried_ms) {
+      if (lock(LOCK_EX | LOCK_NB, path)) return;
+      ::usleep(1000);
     }
+    if (a_.options_.on_lock_wait) {
+      a_.options_.on_lock_wait("waiting for the archive " + a_.options_.path.string() +
+                               ": another run has held its lock " + path.string() + " for " +
+                               std::to_string(kLockNoticeDelayMs / 1000) +
+                               " s (a run stopped with Ctrl-Z holds it until it goes on or ends)");
+    }
+    lock(LOCK_EX, path);
   }
   ~WriteLock() { ::flock(a_.lock_fd_, LOCK_UN); }
   WriteLock(const WriteLock&) = delete;
   WriteLock& operator=(const WriteLock&) = delete;
 
  private:
+  // flock with `operation`; false when LOCK_NB finds it held, throws on any other failure.
+  bool lock(int operation, const std::filesystem::path& path) {
+    int rc = 0;
+    do {
+      rc = ::flock(a_.lock_fd_, operation);
+    } while (rc != 0 && errno == EINTR);
+    if (rc == 0) return true;
+    if (errno == EWOULDBLOCK && (operation & LOCK_NB) != 0) return false;
+    throw std::runtime_error("cannot lock " + path.string() + ": " + std::strerror(errno));
+  }
+
   Archive& a_;
 };
 

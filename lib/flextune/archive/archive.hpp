@@ -36,6 +36,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <mutex>
 #include <optional>
 #include <shared_mutex>
@@ -51,12 +52,23 @@ namespace flextune::archive {
 inline constexpr std::uint64_t kDefaultMaxBytes = 64ull << 20;
 /// The smallest cap accepted: room for a hundred records after a compaction.
 inline constexpr std::uint64_t kMinMaxBytes = 64ull << 10;
+/// How long a writer tries for the lock before ArchiveOptions::on_lock_wait is told: a
+/// batch's append holds it for tens of microseconds (docs/archive.md, Cost), so only a
+/// compaction of a large archive (rewriting up to half the cap) or a holder that has
+/// stopped holds it this long.
+inline constexpr int kLockNoticeDelayMs = 1000;
 
 struct ArchiveOptions {
   std::filesystem::path path;
   std::uint64_t max_bytes = kDefaultMaxBytes;  ///< in [kMinMaxBytes, 2^40]
   /// true: only read (list, export); a missing file is an empty archive, not created.
   bool read_only = false;
+  /// Called (from the writing thread, at most once per write) when another process has
+  /// held the archive's lock for kLockNoticeDelayMs and the write is about to wait for it
+  /// with no time limit, with a sentence naming the lock file; the CLI prints it on
+  /// stderr, so that a run held up by a stopped one (Ctrl-Z) does not look hung. Empty:
+  /// wait silently.
+  std::function<void(const std::string&)> on_lock_wait;
   /// Throws std::invalid_argument naming the field, its value and the rule.
   void validate() const;
 };
