@@ -1,5 +1,5 @@
 // flextune tune: the Kvc that minimises the criterion for a task, verified on the oracle;
-// with --study, the problem of a study file (cmd_study.cpp runs it).
+// with --study, the problem of a study file (any gains, requirements; cmd_study.cpp runs it).
 #include "cli_common.hpp"
 #include "commands.hpp"
 
@@ -154,7 +154,8 @@ int run_tune(const TuneCliOptions& o) {
 
 void add_tune_command(CLI::App& app) {
   auto o = std::make_shared<TuneCliOptions>();
-  CLI::App* cmd = app.add_subcommand("tune", "find the Kvc that minimises the criterion");
+  CLI::App* cmd = app.add_subcommand("tune", "find the Kvc that minimises the criterion (with --study: the study's gains, objective "
+      "and requirements)");
   add_task_options(*cmd, o->task);
   add_plant_options(*cmd, o->plant);
   CLI::Option* model =
@@ -167,7 +168,7 @@ void add_tune_command(CLI::App& app) {
       ->check(CLI::IsMember(tune::strategy_names()))
       ->capture_default_str();
   cmd->add_option("--optimizer", o->optimizer,
-                  "direct-l, crs2, mlsl, bobyqa, cobyla, lbfgs, ceres or grid (default: measured)")
+                  "the search's method (default: measured; docs/tuning.md compares them)")
       ->check(CLI::IsMember(tune::optimizer_names()));
   cmd->add_option("--kvc-min", o->kvc_min, "lower bound on Kvc")
       ->check(finite_number())
@@ -183,8 +184,9 @@ void add_tune_command(CLI::App& app) {
   CLI::Option* oracle_budget =
       cmd->add_option("--oracle-budget", o->oracle_budget,
                       "oracle evaluations of the oracle strategy (and of the fallback to it), the "
-                      "cap of the learn strategy's (2..400); default: automatic (16 for one "
-                      "gain; learn: 30)")
+                      "cap of the learn strategy's (2..400); default: automatic (16; learn: 30; "
+                      "a study file's oracle_budget: 40 a gain with several gains or "
+                      "requirements)")
           ->check(integer_in(1, tune::kMaxOracleBudget));
   CLI::Option* refine_budget =
       cmd->add_option("--refine-budget", o->refine_budget,

@@ -50,6 +50,10 @@ flextune_add_cli_failure_test(archive_both_options unit "--archive excludes --no
 flextune_add_cli_test(archive_list_missing unit
   "archive: .*nothing_here.ftarc \\(no such file yet\\)\nrecords: 0"
   archive list --archive ${work}/nothing_here.ftarc)
+# A mistyped folder is told apart from a file not made yet (a new user's review).
+flextune_add_cli_test(archive_list_missing_folder unit
+  "archive: .*no_such_folder/a.ftarc \\(no such file, and its folder does not exist: no command can create it there\\)\nrecords: 0"
+  archive list --archive ${work}/no_such_folder/a.ftarc)
 # A path from FLEXTUNE_ARCHIVE is named as that, not as an --archive the user never gave
 # (ENVIRONMENT_MODIFICATION comes after the suite's FLEXTUNE_ARCHIVE=off).
 flextune_add_cli_failure_test(archive_env_not_an_archive unit
@@ -58,7 +62,8 @@ set_tests_properties(archive_env_not_an_archive PROPERTIES
   ENVIRONMENT_MODIFICATION "FLEXTUNE_ARCHIVE=set:${data}/not_an_archive.json")
 foreach(t archive_unknown_action archive_export_needs_out archive_out_not_export
     archive_export_missing archive_not_an_archive archive_tune_not_an_archive
-    archive_both_options archive_list_missing archive_env_not_an_archive)
+    archive_both_options archive_list_missing archive_list_missing_folder
+    archive_env_not_an_archive)
   set_property(TEST ${t} APPEND PROPERTY LABELS archive)
 endforeach()
 # A folder is not an archive (bad input, 2); an archive in a folder that does not exist

@@ -166,7 +166,7 @@ flextune_add_cli_failure_test(cli_tune_learn_model_elsewhere unit
   tune --strategy oracle --learn-model kriging)
 # The option named as given, and no hint of a 0 the option refuses (hostile review).
 flextune_add_cli_failure_test(cli_tune_learn_budget_one unit
-  "error: --oracle-budget 1: the learn strategy needs at least 2 runs \\(its initial design and an infill point\\)\n"
+  "error: --oracle-budget 1: the learn strategy needs at least 2 runs \\(its models need two points; its initial design alone is \\(n\\+1\\)\\(n\\+2\\)/2 runs for n gains, 3 for one\\)\n"
   tune --strategy learn --oracle-budget 1)
 flextune_add_cli_failure_test(cli_tune_learn_budget_cap unit
   "error: --oracle-budget 401: the learn strategy runs at most 400 \\(it refits its models after every run"

@@ -492,6 +492,26 @@ void budget_and_seed() {
   bad = unit_box();
   bad.initial_points = 40;
   CHECK_THROWS_WITH(tune::learn_minimize(a, bad), "initial_points = 40: must be in 0..budget");
+  // Through tune(): a budget that leaves the model no point is said to, with the budget
+  // that would (a design of 3 for one gain); a budget of 4 is not.
+  for (const int budget : {2, 3, 4}) {
+    tune::TuneRequest r;
+    r.custom_oracle = &bowl;
+    r.gains = {"kvc"};
+    r.lower = {0};
+    r.upper = {1};
+    r.strategy = tune::Strategy::learn;
+    r.oracle_budget = budget;
+    const tune::TuneSummary s = tune::tune(r);
+    bool cut = false, no_point = false;
+    for (const std::string& n : s.notes) {
+      cut = cut || n.find("the design was cut to 2 runs") != std::string::npos;
+      no_point = no_point || n.find("the model chose no point (the answer is the design's best "
+                                    "run; a budget of 4 or more") != std::string::npos;
+    }
+    CHECK(cut == (budget == 2));
+    CHECK(no_point == (budget < 4));
+  }
 }
 
 // A batch of 3 per iteration: still the minimum, still nothing twice.

@@ -68,7 +68,7 @@ struct ArchiveOptions {
   /// with no time limit, with a sentence naming the lock file; the CLI prints it on
   /// stderr, so that a run held up by a stopped one (Ctrl-Z) does not look hung. Empty:
   /// wait silently.
-  std::function<void(const std::string&)> on_lock_wait;
+  std::function<void(const std::string&)> on_lock_wait = {};
   /// Throws std::invalid_argument naming the field, its value and the rule.
   void validate() const;
 };

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <sstream>
 
@@ -13,6 +14,11 @@ ArchiveSummary summarize(const Archive& a) {
   ArchiveSummary s;
   s.path = a.path().string();
   s.exists = a.exists();
+  if (!s.exists) {
+    std::error_code error;
+    const std::filesystem::path folder = a.path().parent_path();
+    s.folder_exists = folder.empty() || std::filesystem::is_directory(folder, error);
+  }
   s.records = a.size();
   s.corrupt_records = a.corrupt_records();
   s.file_bytes = a.file_bytes();
@@ -32,7 +38,13 @@ std::string ArchiveSummary::text() const {
   std::snprintf(size, sizeof size, "%.2f MiB of a %.0f MiB cap",
                 static_cast<double>(file_bytes) / (1 << 20),
                 static_cast<double>(max_bytes) / (1 << 20));
-  out << "archive: " << path << (exists ? "" : " (no such file yet)") << "\n";
+  out << "archive: " << path;
+  if (!exists) {
+    out << (folder_exists ? " (no such file yet)"
+                          : " (no such file, and its folder does not exist: no command can "
+                            "create it there)");
+  }
+  out << "\n";
   out << "records: " << records << " (" << size << ")\n";
   if (corrupt_records > 0) out << "corrupt records skipped: " << corrupt_records << "\n";
   if (torn_tail_bytes > 0) out << "torn tail ignored: " << torn_tail_bytes << " bytes\n";

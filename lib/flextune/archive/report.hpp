@@ -14,6 +14,9 @@ namespace flextune::archive {
 struct ArchiveSummary {
   std::string path;
   bool exists = false;
+  /// When the file does not exist: whether its folder does (no command can create an
+  /// archive in a missing folder: a mistyped path says so when listed).
+  bool folder_exists = true;
   long records = 0, corrupt_records = 0;
   std::uint64_t file_bytes = 0, max_bytes = 0, torn_tail_bytes = 0;
   struct Group {

@@ -40,7 +40,8 @@ std::vector<std::string> strategy_names() {
 
 std::string learn_budget_problem(int budget) {
   if (budget == 1) {
-    return "the learn strategy needs at least 2 runs (its initial design and an infill point)";
+    return "the learn strategy needs at least 2 runs (its models need two points; its "
+           "initial design alone is (n+1)(n+2)/2 runs for n gains, 3 for one)";
   }
   if (budget > kMaxLearnBudget) {
     return "the learn strategy runs at most " + std::to_string(kMaxLearnBudget) +

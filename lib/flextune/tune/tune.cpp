@@ -255,6 +255,16 @@ class Tuning {
     summary_.notes.push_back("the learning loop (" + std::string(learn_model_name(o.model)) +
                              ") stopped: " + std::string(learn_stop_description(r.stop)) + " (" +
                              std::to_string(r.best.evaluations) + " oracle evaluations)");
+    if (r.iterations == 0 && r.stop == LearnStop::budget) {
+      const int design = initial_design_size(o.lower.size());
+      summary_.notes.push_back(
+          "the budget of " + std::to_string(o.budget) + " runs is not more than the initial " +
+          "design's " + std::to_string(design) +
+          (o.budget < design ? ": the design was cut to " + std::to_string(o.budget) + " runs"
+                             : std::string()) +
+          " and the model chose no point (the answer is the design's best run; a budget of " +
+          std::to_string(design + 1) + " or more lets the loop learn)");
+    }
     return r.best;
   }
 
