@@ -186,6 +186,14 @@ int main(int argc, char** argv) {
   CLI::App app{"flextune: tune controller gains of a flexible arm by optimisation", "flextune"};
   app.require_subcommand(1);
   app.fallthrough(false);
+  // CLI11's own refusals ("--archive excludes --no-archive", "action is required") in the
+  // form of every other error: the command, "error:", where to look. Set before the
+  // commands are added, which copy it.
+  app.failure_message([](const CLI::App* parsed, const CLI::Error& e) {
+    std::string where = "flextune";
+    for (const CLI::App* command : parsed->get_subcommands()) where += " " + command->get_name();
+    return where + ": error: " + e.what() + " (" + where + " --help lists the options)\n";
+  });
   app.set_version_flag("--version", std::string("flextune ") + FLEXTUNE_VERSION,
                        "print flextune's version and exit");
   flextune::cli::add_simulate_command(app);

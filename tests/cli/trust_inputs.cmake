@@ -165,4 +165,6 @@ set_tests_properties(ti_empty_number_argument PROPERTIES LABELS unit
 add_test(NAME ti_empty_path_argument COMMAND ${FLEXTUNE_CLI} simulate --plant "")
 set_tests_properties(ti_empty_path_argument PROPERTIES LABELS unit
   PASS_REGULAR_EXPRESSION "--plant: an empty value is not allowed")
-flextune_add_cli_failure_test(ti_modes_fraction unit "--modes: .2\\.5. must be an integer\n" simulate --modes 2.5)
+flextune_add_cli_failure_test(ti_modes_fraction unit
+  "flextune simulate: error: --modes: .2\\.5. must be an integer \\(flextune simulate --help lists the options\\)\n"
+  simulate --modes 2.5)
