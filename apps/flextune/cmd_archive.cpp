@@ -19,7 +19,7 @@ struct ArchiveCommandOptions {
   bool json = false;
 };
 
-constexpr const char* kActions = "list, export, clear";
+constexpr const char* kActions = "list, export, compact, clear";
 
 // The archive this command works on: --archive, else $FLEXTUNE_ARCHIVE, else the default
 // (never none: there is no archive to list when it is off).
@@ -50,7 +50,7 @@ std::unique_ptr<archive::Archive> open(const std::filesystem::path& path, bool r
 }
 
 void run_archive(const ArchiveCommandOptions& o) {
-  if (o.action != "list" && o.action != "export" && o.action != "clear") {
+  if (o.action != "list" && o.action != "export" && o.action != "compact" && o.action != "clear") {
     throw std::invalid_argument("archive: unknown action '" + o.action + "' (actions: " + kActions +
                                 ")");
   }
@@ -90,13 +90,24 @@ void run_archive(const ArchiveCommandOptions& o) {
     std::printf("wrote %s: %ld records from %s\n", o.out.c_str(), a->size(), path.c_str());
     return;
   }
-  // clear
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) {
-    std::printf("archive %s: nothing to clear (no such file)\n", path.c_str());
+    std::printf("archive %s: nothing to %s (no such file)\n", path.c_str(), o.action.c_str());
     return;
   }
   const auto a = open(path, false, source);  // refuses a file that is not an archive: left alone
+  if (o.action == "compact") {
+    const long corrupt = a->corrupt_records();
+    const std::uint64_t torn = a->torn_tail_bytes(), before = a->file_bytes();
+    a->compact();
+    std::printf(
+        "compacted %s: %ld records kept, %ld corrupt record(s) and %llu torn bytes "
+        "dropped, %llu -> %llu bytes\n",
+        path.c_str(), a->size(), corrupt, static_cast<unsigned long long>(torn),
+        static_cast<unsigned long long>(before), static_cast<unsigned long long>(a->file_bytes()));
+    return;
+  }
+  // clear
   const long n = a->size();
   a->clear();
   std::printf("cleared %s: %ld records removed\n", path.c_str(), n);
@@ -108,7 +119,8 @@ void add_archive_command(CLI::App& app) {
   auto o = std::make_shared<ArchiveCommandOptions>();
   CLI::App* cmd = app.add_subcommand(
       "archive",
-      "the evaluation archive of oracle runs: list (summary), export --out file.csv, clear");
+      "the evaluation archive of oracle runs: list (summary), export --out file.csv, compact "
+      "(rewrite without damage and duplicates), clear");
   cmd->add_option("action", o->action, std::string("what to do: ") + kActions)->required();
   cmd->add_option("--archive", o->path,
                   "the archive file (default: $FLEXTUNE_ARCHIVE, else "

@@ -154,7 +154,9 @@ int run_tune(const TuneCliOptions& o) {
 
 void add_tune_command(CLI::App& app) {
   auto o = std::make_shared<TuneCliOptions>();
-  CLI::App* cmd = app.add_subcommand("tune", "find the Kvc that minimises the criterion (with --study: the study's gains, objective "
+  CLI::App* cmd = app.add_subcommand(
+      "tune",
+      "find the Kvc that minimises the criterion (with --study: the study's gains, objective "
       "and requirements)");
   add_task_options(*cmd, o->task);
   add_plant_options(*cmd, o->plant);

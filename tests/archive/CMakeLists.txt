@@ -31,7 +31,7 @@ flextune_add_archive_script(archive_kill_resume_learn archive_kill_resume.cmake 
 
 # Bad input to `flextune archive`: exit code 2, naming the option, the value and the rule.
 flextune_add_cli_failure_test(archive_unknown_action unit
-  "archive: unknown action 'purge' \\(actions: list, export, clear\\)" archive purge)
+  "archive: unknown action 'purge' \\(actions: list, export, compact, clear\\)" archive purge)
 flextune_add_cli_failure_test(archive_export_needs_out unit
   "archive export: --out file.csv is required" archive export --archive ${work}/none.ftarc)
 flextune_add_cli_failure_test(archive_out_not_export unit
@@ -50,6 +50,9 @@ flextune_add_cli_failure_test(archive_both_options unit "--archive excludes --no
 flextune_add_cli_test(archive_list_missing unit
   "archive: .*nothing_here.ftarc \\(no such file yet\\)\nrecords: 0"
   archive list --archive ${work}/nothing_here.ftarc)
+flextune_add_cli_test(archive_compact_missing unit
+  "archive .*nothing_here.ftarc: nothing to compact \\(no such file\\)"
+  archive compact --archive ${work}/nothing_here.ftarc)
 # A mistyped folder is told apart from a file not made yet (a new user's review).
 flextune_add_cli_test(archive_list_missing_folder unit
   "archive: .*no_such_folder/a.ftarc \\(no such file, and its folder does not exist: no command can create it there\\)\nrecords: 0"
@@ -63,7 +66,7 @@ set_tests_properties(archive_env_not_an_archive PROPERTIES
 foreach(t archive_unknown_action archive_export_needs_out archive_out_not_export
     archive_export_missing archive_not_an_archive archive_tune_not_an_archive
     archive_both_options archive_list_missing archive_list_missing_folder
-    archive_env_not_an_archive)
+    archive_compact_missing archive_env_not_an_archive)
   set_property(TEST ${t} APPEND PROPERTY LABELS archive)
 endforeach()
 # A folder is not an archive (bad input, 2); an archive in a folder that does not exist

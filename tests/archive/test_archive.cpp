@@ -268,6 +268,41 @@ void test_torn_tail_and_corrupt_record() {
   remove_archive(p);
 }
 
+// compact(): a damaged file (a corrupt record, a duplicate run, a torn tail) rewritten with
+// each valid run once, oldest first: nothing reported any more, every run found before
+// found after with its result, the file exactly header + those records.
+void test_compact() {
+  const fs::path p = fresh("compact");
+  {
+    archive::Archive a(at(p));
+    for (int i = 0; i < 5; ++i) a.add(key(i), result(i));
+  }
+  const std::string whole = read_all(p);
+  const std::size_t record = (whole.size() - 16) / 5;  // equal sizes: same shape of key
+  std::string damaged = whole;
+  damaged[16 + 1 * record + 40] ^= 0x10;                 // run 1 corrupt
+  damaged += whole.substr(16 + 3 * record, record);      // run 3 again
+  damaged += whole.substr(16 + 4 * record, record - 9);  // a torn copy of run 4
+  write_all(p, damaged);
+  {
+    archive::Archive a(at(p));
+    CHECK(a.size() == 4 && a.corrupt_records() == 1 && a.torn_tail_bytes() == record - 9);
+    a.compact();
+    CHECK(a.size() == 4 && a.corrupt_records() == 0 && a.torn_tail_bytes() == 0);
+  }
+  std::string expected = whole.substr(0, 16 + record);  // header, run 0
+  expected += whole.substr(16 + 2 * record);            // runs 2, 3, 4
+  CHECK(read_all(p) == expected);
+  archive::Archive a(at(p));
+  CHECK(a.corrupt_records() == 0 && a.torn_tail_bytes() == 0);
+  for (int i : {0, 2, 3, 4}) {
+    const auto r = a.find(key(i));
+    CHECK(r.has_value() && r->criteria.criterion == result(i).criteria.criterion);
+  }
+  CHECK(!a.find(key(1)).has_value());
+  remove_archive(p);
+}
+
 // An existing empty file is an archive with no records, read-only as a writer sees it
 // (a writer writes the header into it): listed, not refused, and left as it is.
 void test_empty_file() {
@@ -530,6 +565,7 @@ int main() {
   test_key_is_exact();
   test_lookup_and_partial_key();
   test_torn_tail_and_corrupt_record();
+  test_compact();
   test_empty_file();
   test_cap_drops_the_oldest();
   test_clear_and_refusals();

@@ -506,8 +506,9 @@ void budget_and_seed() {
     bool cut = false, no_point = false;
     for (const std::string& n : s.notes) {
       cut = cut || n.find("the design was cut to 2 runs") != std::string::npos;
-      no_point = no_point || n.find("the model chose no point (the answer is the design's best "
-                                    "run; a budget of 4 or more") != std::string::npos;
+      no_point = no_point || n.find(
+                                 "the model chose no point (the answer is the design's best "
+                                 "run; a budget of 4 or more") != std::string::npos;
     }
     CHECK(cut == (budget == 2));
     CHECK(no_point == (budget < 4));

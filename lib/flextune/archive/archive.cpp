@@ -428,7 +428,7 @@ void Archive::add_all(const std::vector<std::pair<std::string, sim::SimulationRe
   }
   if (buffer.empty()) return;
   if (file_bytes_ + buffer.size() > options_.max_bytes) {
-    compact_and_write(buffer);
+    compact_and_write(buffer, options_.max_bytes / 2);
     return;
   }
   std::size_t done = 0;
@@ -456,7 +456,7 @@ void Archive::add_all(const std::vector<std::pair<std::string, sim::SimulationRe
   }
 }
 
-void Archive::compact_and_write(const std::string& incoming) {
+void Archive::compact_and_write(const std::string& incoming, std::uint64_t target_bytes) {
   // Every valid record of the file as it is (we hold the lock), then the new ones.
   const std::string old = read_range(fd_, kHeaderBytes, size_of(fd_), options_.path.string());
   std::vector<Parsed> all;
@@ -476,17 +476,21 @@ void Archive::compact_and_write(const std::string& incoming) {
     all.push_back(*r);
     pos += r->size;
   }
-  // The newest distinct runs that fill half the cap.
-  const std::uint64_t target = options_.max_bytes / 2;
+  // Each run's first record (the one lookups use; a duplicate's result is the same), then
+  // the newest of those that fill the target (half the cap for a write).
+  std::vector<std::size_t> first;
+  {
+    std::unordered_set<std::string_view> seen;
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      if (seen.insert(all[i].key).second) first.push_back(i);
+    }
+  }
   std::uint64_t total = kHeaderBytes;
-  std::unordered_set<std::string_view> kept_keys;
   std::vector<std::size_t> kept;
-  for (std::size_t i = all.size(); i-- > 0;) {
-    if (kept_keys.count(all[i].key) != 0) continue;
-    if (total + all[i].size > target) break;
-    total += all[i].size;
-    kept_keys.insert(all[i].key);
-    kept.push_back(i);
+  for (auto it = first.rbegin(); it != first.rend(); ++it) {
+    if (total + all[*it].size > target_bytes) break;
+    total += all[*it].size;
+    kept.push_back(*it);
   }
   std::string content = header_bytes();
   content.reserve(total);
@@ -495,13 +499,8 @@ void Archive::compact_and_write(const std::string& incoming) {
   }
   // Every distinct run not kept, the file's and the incoming alike (counting the file's
   // alone, a batch larger than the cap lost runs that dropped_by_cap() did not count).
-  long distinct = 0;
-  {
-    std::unordered_set<std::string_view> seen;
-    for (const Parsed& r : all) distinct += seen.insert(r.key).second;
-  }
   io::write_file_atomically(options_.path, content);
-  dropped_ += distinct - static_cast<long>(kept.size());
+  dropped_ += static_cast<long>(first.size()) - static_cast<long>(kept.size());
   reload();
 }
 
@@ -511,6 +510,14 @@ void Archive::clear() {
   const WriteLock lock(*this);
   io::write_file_atomically(options_.path, header_bytes());
   reload();
+}
+
+void Archive::compact() {
+  if (options_.read_only) throw std::logic_error("archive opened read-only");
+  std::lock_guard<std::mutex> guard(write_mutex_);
+  const WriteLock lock(*this);
+  reload();  // the file as it is now: others may have appended to it or replaced it
+  compact_and_write("", options_.max_bytes);
 }
 
 bool Archive::exists() const {

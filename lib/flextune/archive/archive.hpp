@@ -22,11 +22,11 @@
 // more). Two processes may run one key at once; both records are kept, the first used.
 //
 // The cap (max_bytes, default 64 MiB, ~160 000 runs of 420 bytes): a write that would
-// take the file beyond it first compacts it to its newest records filling half the cap
-// (duplicates and corrupt records dropped). The oldest go because the newest are those a
-// running or interrupted study needs; half, so that compaction is rare (its cost,
-// rewriting the file, is spread over the many appends between two). The index lives in
-// memory (about twice the file's size), which is what bounds the cap's default.
+// take the file beyond it first compacts it to its newest runs filling half the cap
+// (each run's first record, the one lookups use; duplicates and corrupt records dropped). The
+// oldest go because the newest are those a running or interrupted study needs; half, so that
+// compaction is rare (its cost, rewriting the file, is spread over the many appends between two).
+// The index lives in memory (about twice the file's size), which is what bounds the cap's default.
 //
 // Thread-safe: lookups share a lock, writes are serialised.
 #pragma once
@@ -114,6 +114,11 @@ class Archive {
   void refresh();
   /// Empties the archive (one atomic replace, under the lock).
   void clear();
+  /// Rewrites the file with each valid run once, oldest first (one atomic replace, under
+  /// the lock): corrupt records, a torn tail and duplicates go, every run that a lookup
+  /// finds stays (up to the cap, as a compaction keeps the newest). What a damaged write
+  /// left is then no longer reported at every open.
+  void compact();
 
   const std::filesystem::path& path() const { return options_.path; }
   std::uint64_t max_bytes() const { return options_.max_bytes; }
@@ -139,7 +144,9 @@ class Archive {
   void open_file();
   void load_from(std::uint64_t offset);  // under write_mutex_
   bool replaced_on_disk() const;
-  void compact_and_write(const std::string& incoming);  // under the file lock
+  // Under the file lock: the file's valid records and `incoming`, the newest distinct
+  // runs filling `target_bytes`.
+  void compact_and_write(const std::string& incoming, std::uint64_t target_bytes);
   void reload();
 
   class WriteLock;
