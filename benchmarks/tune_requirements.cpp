@@ -391,11 +391,12 @@ int main(int argc, char** argv) {
       if (verbose) {
         static std::mutex m;
         std::lock_guard<std::mutex> lock(m);
-        std::printf("--- problem %2d, learn: regret %+.3f %%, %s, %ld runs, first within 1 %% "
-                    "after %.0f, stopped %s\n",
-                    k, 100 * outcomes[k].regret, summary.feasible ? "feasible" : "infeasible",
-                    summary.oracle_evaluations, outcomes[k].runs_to_one_percent,
-                    std::string(tune::learn_stop_name(summary.learn->stop)).c_str());
+        std::printf(
+            "--- problem %2d, learn: regret %+.3f %%, %s, %ld runs, first within 1 %% "
+            "after %.0f, stopped %s\n",
+            k, 100 * outcomes[k].regret, summary.feasible ? "feasible" : "infeasible",
+            summary.oracle_evaluations, outcomes[k].runs_to_one_percent,
+            std::string(tune::learn_stop_name(summary.learn->stop)).c_str());
       }
     });
     print_row("learn (" + std::string(tune::learn_model_name(learn_model)) + ")", outcomes);
