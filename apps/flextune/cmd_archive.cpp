@@ -1,4 +1,4 @@
-// flextune archive list|export|clear: the evaluation archive (docs/archive.md).
+// flextune archive list|export|compact|clear: the evaluation archive (docs/archive.md).
 #include "cli_archive.hpp"
 #include "cli_common.hpp"
 #include "commands.hpp"
