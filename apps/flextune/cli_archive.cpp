@@ -20,11 +20,23 @@ void add_archive_options(CLI::App& cmd, ArchiveCliOptions& o) {
 void report_archive_damage(const archive::Archive& a) {
   if (a.corrupt_records() > 0) {
     std::fprintf(stderr,
-                 "flextune: archive %s: %ld corrupt record(s) skipped (checksum or content "
+                 "flextune: archive %s: %ld damaged region(s) skipped (framing or checksum "
                  "wrong; never used)\n",
                  a.path().c_str(), a.corrupt_records());
   }
-  if (a.torn_tail_bytes() > 0) {
+  if (a.foreign_records() > 0) {
+    std::fprintf(stderr,
+                 "flextune: archive %s: %ld record(s) of another flextune version (their checksum "
+                 "holds, their layout is not this build's); kept, not used\n",
+                 a.path().c_str(), a.foreign_records());
+  }
+  if (a.scan_stopped()) {
+    std::fprintf(stderr,
+                 "flextune: archive %s: the last %llu bytes were not read (a region of record "
+                 "headers claiming more bytes than a scan may hash: damaged or hostile); any "
+                 "runs there are not used\n",
+                 a.path().c_str(), static_cast<unsigned long long>(a.torn_tail_bytes()));
+  } else if (a.torn_tail_bytes() > 0) {
     std::fprintf(stderr,
                  "flextune: archive %s: %llu bytes at the end are not a whole record (a write "
                  "cut short); ignored\n",

@@ -97,14 +97,18 @@ void run_archive(const ArchiveCommandOptions& o) {
   }
   const auto a = open(path, false, source);  // refuses a file that is not an archive: left alone
   if (o.action == "compact") {
-    const long corrupt = a->corrupt_records();
-    const std::uint64_t torn = a->torn_tail_bytes(), before = a->file_bytes();
-    a->compact();
+    const archive::CompactReport r = a->compact();
+    std::printf("compacted %s: %ld runs kept", path.c_str(), r.runs_kept);
+    if (r.foreign_kept > 0) {
+      std::printf(" and %ld record(s) of another flextune version", r.foreign_kept);
+    }
     std::printf(
-        "compacted %s: %ld records kept, %ld corrupt record(s) and %llu torn bytes "
-        "dropped, %llu -> %llu bytes\n",
-        path.c_str(), a->size(), corrupt, static_cast<unsigned long long>(torn),
-        static_cast<unsigned long long>(before), static_cast<unsigned long long>(a->file_bytes()));
+        "; dropped %ld duplicate record(s), %ld damaged region(s), %llu torn bytes; "
+        "%llu -> %llu bytes\n",
+        r.duplicates_dropped, r.damaged_regions_dropped,
+        static_cast<unsigned long long>(r.torn_bytes_dropped),
+        static_cast<unsigned long long>(r.bytes_before),
+        static_cast<unsigned long long>(r.bytes_after));
     return;
   }
   // clear

@@ -7,6 +7,7 @@
 #include <flextune/archive/report.hpp>
 #include <flextune/archive/run_result.hpp>
 #include <flextune/tune/archived_objective.hpp>
+#include <flextune/util/fnv1a.hpp>
 
 #include <atomic>
 #include <chrono>
@@ -287,7 +288,12 @@ void test_compact() {
   {
     archive::Archive a(at(p));
     CHECK(a.size() == 4 && a.corrupt_records() == 1 && a.torn_tail_bytes() == record - 9);
-    a.compact();
+    CHECK(a.duplicate_records() == 1);
+    const archive::CompactReport r = a.compact();
+    CHECK(r.runs_kept == 4 && r.foreign_kept == 0);
+    CHECK(r.duplicates_dropped == 1 && r.damaged_regions_dropped == 1);
+    CHECK(r.torn_bytes_dropped == record - 9);
+    CHECK(r.bytes_before == damaged.size() && r.bytes_after == 16 + 4 * record);
     CHECK(a.size() == 4 && a.corrupt_records() == 0 && a.torn_tail_bytes() == 0);
   }
   std::string expected = whole.substr(0, 16 + record);  // header, run 0
@@ -301,6 +307,104 @@ void test_compact() {
   }
   CHECK(!a.find(key(1)).has_value());
   remove_archive(p);
+}
+
+void append_u32(std::string& s, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) s.push_back(static_cast<char>((v >> (8 * i)) & 0xff));
+}
+
+// The record frame as archive.cpp writes it, around any payload (a hand-made record).
+std::string frame(const std::string& payload) {
+  std::string f;
+  append_u32(f, 0x43525446);  // "FTRC"
+  append_u32(f, static_cast<std::uint32_t>(payload.size()));
+  const std::uint64_t h = util::fnv1a_64(payload);
+  append_u32(f, static_cast<std::uint32_t>(h));
+  append_u32(f, static_cast<std::uint32_t>(h >> 32));
+  return f + payload;
+}
+
+// What a compaction cannot read, it does not destroy (hostile review): a region of record
+// headers that spends the scan's budget leaves compact() refused and a write beyond the
+// cap appended, the file's bytes kept; a record of another version (checksum right, layout
+// unknown) kept byte for byte, never used; a file beyond the cap compacted with every run.
+void test_compact_keeps_what_it_cannot_read() {
+  const fs::path p = fresh("compact_unread");
+  {
+    archive::Archive a(at(p));
+    for (int i = 0; i < 5; ++i) a.add(key(i), result(i));
+  }
+  const std::string whole = read_all(p);
+  const std::size_t record = (whole.size() - 16) / 5;
+  // 40 headers, each claiming the rest of the file, then 200 more runs: the 40 claims
+  // (each hashed in full) exceed the scan's budget of 8 times the file and 1 MiB, so the
+  // scan stops before the runs. The file is beyond the smallest cap, so a write with that
+  // cap tries a compaction.
+  const fs::path q = fresh("compact_unread_runs");
+  {
+    archive::Archive b(at(q));
+    for (int i = 100; i < 300; ++i) b.add(key(i), result(i));
+  }
+  const std::string runs = read_all(q).substr(16);
+  remove_archive(q);
+  std::string hostile = whole;
+  for (int k = 40; k > 0; --k) {
+    const auto claim = static_cast<std::uint32_t>(16 * (k - 1) + runs.size());
+    append_u32(hostile, 0x43525446);  // "FTRC"
+    append_u32(hostile, claim);
+    append_u32(hostile, 0);  // a checksum that fails
+    append_u32(hostile, 0);
+  }
+  hostile += runs;
+  CHECK(hostile.size() > archive::kMinMaxBytes);
+  write_all(p, hostile);
+  {
+    archive::Archive a(at(p));
+    CHECK(a.scan_stopped() && a.size() == 5);
+    CHECK_THROWS_WITH(a.compact(), "not compacted, nothing changed");
+  }
+  CHECK(read_all(p) == hostile);
+  {
+    archive::Archive a(at(p, archive::kMinMaxBytes));
+    a.add(key(9999), result(9999));  // beyond the cap: a compaction, which cannot read it all
+    const std::string after = read_all(p);
+    CHECK(after.size() > hostile.size() && after.compare(0, hostile.size(), hostile) == 0);
+  }
+  remove_archive(p);
+
+  // Another version's record between runs 1 and 2: counted, unused, kept by compact().
+  const std::string key_bytes = key(7).bytes();
+  std::string payload;
+  append_u32(payload, static_cast<std::uint32_t>(key_bytes.size()));
+  payload += key_bytes + "RES9 a layout of a later flextune";
+  const std::string foreign = frame(payload);
+  write_all(p, whole.substr(0, 16 + 2 * record) + foreign + whole.substr(16 + 2 * record));
+  {
+    archive::Archive a(at(p));
+    CHECK(a.size() == 5 && a.foreign_records() == 1 && a.corrupt_records() == 0);
+    CHECK(!a.find(key(7)).has_value());
+    const archive::CompactReport r = a.compact();
+    CHECK(r.runs_kept == 5 && r.foreign_kept == 1 && r.damaged_regions_dropped == 0);
+  }
+  CHECK(read_all(p).find(foreign) != std::string::npos);
+  remove_archive(p);
+
+  // A file beyond the cap (written with a larger one): compact() keeps every run.
+  {
+    archive::Archive a(at(p));
+    for (int i = 0; read_all(p).size() < 2 * archive::kMinMaxBytes; ++i) a.add(key(i), result(i));
+  }
+  {
+    archive::Archive a(at(p, archive::kMinMaxBytes));
+    const long n = a.size();
+    CHECK(a.compact().runs_kept == n);
+    CHECK(a.size() == n && a.dropped_by_cap() == 0);
+  }
+  remove_archive(p);
+
+  // The name of a lock file is not an archive's.
+  CHECK_THROWS_WITH(archive::Archive(at(fs::path(p.string() + ".lock"))),
+                    "ends in '.lock', the name of an archive's lock file");
 }
 
 // An existing empty file is an archive with no records, read-only as a writer sees it
@@ -566,6 +670,7 @@ int main() {
   test_lookup_and_partial_key();
   test_torn_tail_and_corrupt_record();
   test_compact();
+  test_compact_keeps_what_it_cannot_read();
   test_empty_file();
   test_cap_drops_the_oldest();
   test_clear_and_refusals();

@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -86,6 +87,24 @@ void regular_file_replaced_by_rename(const fs::path& dir) {
   CHECK((lstat_of(fresh).st_mode & 07777) == 0644);
   fs::remove(file);
   fs::remove(fresh);
+}
+
+// A replaced file keeps its owner and group where we may give them: as root (CI runs as
+// root), a file of user nobody's stays nobody's (root compacting a user's archive had
+// taken it over). Not root: fchown to another user is not ours to do, nothing to check.
+void owner_kept_when_root(const fs::path& dir) {
+  if (::geteuid() != 0) {
+    std::printf("owner_kept_when_root: not root, not checked\n");
+    return;
+  }
+  const fs::path file = dir / "owned.csv";
+  put(file, "old\n");
+  CHECK(::chown(file.c_str(), 65534, 65534) == 0);
+  flextune::io::write_file_atomically(file, "new\n");
+  const struct stat after = lstat_of(file);
+  CHECK(after.st_uid == 65534 && after.st_gid == 65534);
+  CHECK(slurp(file) == "new\n");
+  fs::remove(file);
 }
 
 void symlink_kept_and_target_written(const fs::path& dir) {
@@ -237,6 +256,7 @@ void missing_folder_and_empty_path(const fs::path& dir) {
 int main() {
   const fs::path dir = make_temp_dir();
   regular_file_replaced_by_rename(dir);
+  owner_kept_when_root(dir);
   symlink_kept_and_target_written(dir);
   fifo_written_in_place(dir);
   if (device_written_in_place(dir)) dev_null_stays_a_device();

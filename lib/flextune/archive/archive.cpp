@@ -62,10 +62,14 @@ std::uint64_t get_u64(const char* p) {
 }
 
 // A whole record at buf[pos], its checksum right and its content a key and a result:
-// its key and result bytes; else nothing.
+// its key and result bytes; else nothing. A record whose frame and checksum hold but whose
+// key or result this build cannot decode (written by another flextune version) is a
+// record all the same, `decoded` false: never used, but kept by a compaction.
 struct Parsed {
   std::string_view key, result;
-  std::size_t size = 0;  ///< framed size
+  std::string_view frame;  ///< the whole record as it is in the file
+  std::size_t size = 0;    ///< framed size
+  bool decoded = true;
 };
 // The bytes a scan of damaged data may hash. Resynchronising after damage tries every
 // offset holding the magic, and each candidate's claimed length is hashed: a file of
@@ -100,12 +104,13 @@ std::optional<Parsed> record_at(std::string_view buf, std::size_t pos,
   if (payload.size() < 4) return std::nullopt;
   const std::uint32_t key_len = get_u32(payload.data());
   if (payload.size() - 4 < key_len) return std::nullopt;
-  Parsed r{payload.substr(4, key_len), payload.substr(4 + key_len), kRecordHeaderBytes + len};
-  try {  // a record that checks but does not decode is not used either
+  Parsed r{payload.substr(4, key_len), payload.substr(4 + key_len),
+           buf.substr(pos, kRecordHeaderBytes + len), kRecordHeaderBytes + len};
+  try {  // a record that checks but does not decode is not used
     (void)RunKey::from_bytes(r.key);
     (void)result_from_bytes(r.result);
   } catch (const std::exception&) {
-    return std::nullopt;
+    r.decoded = false;
   }
   return r;
 }
@@ -213,6 +218,14 @@ class Archive::WriteLock {
 
 void ArchiveOptions::validate() const {
   if (path.empty()) throw std::invalid_argument("archive: empty path");
+  // An archive's lock file is never an archive: written to as one, it would be replaced,
+  // and two writers of its archive would lock different files (hostile review).
+  if (const std::string name = path.filename().string();
+      name.size() >= 5 && name.compare(name.size() - 5, 5, ".lock") == 0) {
+    throw std::invalid_argument("archive: " + path.string() +
+                                " ends in '.lock', the name of an archive's lock file "
+                                "(<archive>.lock): name the archive itself");
+  }
   if (max_bytes < kMinMaxBytes || max_bytes > (1ull << 40)) {
     throw std::invalid_argument("archive: max_bytes = " + std::to_string(max_bytes) +
                                 ": must be in [" + std::to_string(kMinMaxBytes) + ", 2^40]");
@@ -337,12 +350,16 @@ void Archive::load_from(std::uint64_t offset) {
   const std::string buf =
       size > offset ? read_range(fd_, offset, size, options_.path.string()) : std::string();
   std::vector<Parsed> found;
-  long corrupt = 0;
+  long corrupt = 0, foreign = 0;
   std::size_t pos = 0;
   ScanBudget budget = scan_budget(buf.size());
   while (pos < buf.size() && !budget.spent) {
     if (auto r = record_at(buf, pos, &budget)) {
-      found.push_back(*r);
+      if (r->decoded) {
+        found.push_back(*r);
+      } else {
+        ++foreign;
+      }
       pos += r->size;
       continue;
     }
@@ -357,11 +374,17 @@ void Archive::load_from(std::uint64_t offset) {
   std::unique_lock<std::shared_mutex> lock(index_mutex_);
   for (const Parsed& r : found) {
     auto [it, added] = index_.try_emplace(std::string(r.key));
-    if (added) it->second = Entry{std::string(r.result), next_sequence_++};
+    if (added) {
+      it->second = Entry{std::string(r.result), next_sequence_++};
+    } else {
+      ++duplicates_;
+    }
   }
   corrupt_ += corrupt;
+  foreign_ += foreign;
   loaded_offset_ = offset + pos;
   torn_ = buf.size() - pos;
+  scan_stopped_ = budget.spent;
   file_bytes_ = std::max<std::uint64_t>(size, offset + buf.size());
 }
 
@@ -379,6 +402,8 @@ void Archive::reload() {
     std::unique_lock<std::shared_mutex> lock(index_mutex_);
     index_.clear();
     corrupt_ = 0;
+    foreign_ = 0;
+    duplicates_ = 0;
     next_sequence_ = 0;
   }
   load_from(kHeaderBytes);
@@ -427,10 +452,12 @@ void Archive::add_all(const std::vector<std::pair<std::string, sim::SimulationRe
     }
   }
   if (buffer.empty()) return;
-  if (file_bytes_ + buffer.size() > options_.max_bytes) {
-    compact_and_write(buffer, options_.max_bytes / 2);
+  if (file_bytes_ + buffer.size() > options_.max_bytes &&
+      compact_and_write(buffer, options_.max_bytes / 2)) {
     return;
   }
+  // (Also when a compaction could not read the whole file: appended beyond the cap, so
+  // that nothing it did not read is lost.)
   std::size_t done = 0;
   while (done < buffer.size()) {
     const ssize_t n = ::write(fd_, buffer.data() + done, buffer.size() - done);
@@ -456,7 +483,7 @@ void Archive::add_all(const std::vector<std::pair<std::string, sim::SimulationRe
   }
 }
 
-void Archive::compact_and_write(const std::string& incoming, std::uint64_t target_bytes) {
+bool Archive::compact_and_write(const std::string& incoming, std::uint64_t target_bytes) {
   // Every valid record of the file as it is (we hold the lock), then the new ones.
   const std::string old = read_range(fd_, kHeaderBytes, size_of(fd_), options_.path.string());
   std::vector<Parsed> all;
@@ -470,6 +497,10 @@ void Archive::compact_and_write(const std::string& incoming, std::uint64_t targe
       if (pos == std::string_view::npos) break;
     }
   }
+  // A scan stopped by its budget has not read the rest, which may hold records (a region
+  // of headers claiming the whole file, then the runs: hostile review): rewriting would
+  // lose them, so nothing is rewritten.
+  if (budget.spent) return false;
   for (std::size_t pos = 0; pos < incoming.size();) {
     auto r = record_at(incoming, pos);
     if (!r) throw std::logic_error("archive: a record built here does not parse");
@@ -494,14 +525,13 @@ void Archive::compact_and_write(const std::string& incoming, std::uint64_t targe
   }
   std::string content = header_bytes();
   content.reserve(total);
-  for (auto it = kept.rbegin(); it != kept.rend(); ++it) {
-    content += framed(all[*it].key, all[*it].result);
-  }
+  for (auto it = kept.rbegin(); it != kept.rend(); ++it) content += all[*it].frame;
   // Every distinct run not kept, the file's and the incoming alike (counting the file's
   // alone, a batch larger than the cap lost runs that dropped_by_cap() did not count).
   io::write_file_atomically(options_.path, content);
   dropped_ += static_cast<long>(first.size()) - static_cast<long>(kept.size());
   reload();
+  return true;
 }
 
 void Archive::clear() {
@@ -512,12 +542,33 @@ void Archive::clear() {
   reload();
 }
 
-void Archive::compact() {
+CompactReport Archive::compact() {
   if (options_.read_only) throw std::logic_error("archive opened read-only");
   std::lock_guard<std::mutex> guard(write_mutex_);
   const WriteLock lock(*this);
   reload();  // the file as it is now: others may have appended to it or replaced it
-  compact_and_write("", options_.max_bytes);
+  CompactReport r;
+  r.bytes_before = file_bytes_;
+  r.duplicates_dropped = duplicates_;
+  r.damaged_regions_dropped = corrupt_;
+  r.torn_bytes_dropped = torn_;
+  // Every run kept, also in a file beyond the cap (a larger cap of another program's, or
+  // files joined by hand): compacting only shrinks it.
+  if (!compact_and_write("", std::max<std::uint64_t>(options_.max_bytes, file_bytes_))) {
+    throw std::runtime_error(
+        "archive " + options_.path.string() +
+        ": not compacted, nothing changed: its scan stopped " + std::to_string(torn_) +
+        " bytes before the end (a region of record headers claiming more bytes than a scan "
+        "may hash: a damaged or hostile file), and rewriting it would lose what the scan did "
+        "not read");
+  }
+  {
+    std::shared_lock<std::shared_mutex> read(index_mutex_);
+    r.runs_kept = static_cast<long>(index_.size());
+  }
+  r.foreign_kept = foreign_;
+  r.bytes_after = file_bytes_;
+  return r;
 }
 
 bool Archive::exists() const {
@@ -532,6 +583,21 @@ long Archive::size() const {
 std::uint64_t Archive::file_bytes() const {
   std::shared_lock<std::shared_mutex> lock(index_mutex_);
   return file_bytes_;
+}
+
+long Archive::foreign_records() const {
+  std::shared_lock<std::shared_mutex> lock(index_mutex_);
+  return foreign_;
+}
+
+long Archive::duplicate_records() const {
+  std::shared_lock<std::shared_mutex> lock(index_mutex_);
+  return duplicates_;
+}
+
+bool Archive::scan_stopped() const {
+  std::shared_lock<std::shared_mutex> lock(index_mutex_);
+  return scan_stopped_;
 }
 
 long Archive::corrupt_records() const {

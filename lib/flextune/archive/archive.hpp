@@ -89,6 +89,13 @@ std::filesystem::path lock_path(const std::filesystem::path& archive_path);
 std::optional<std::filesystem::path> choose_archive_path(
     const std::optional<std::filesystem::path>& option, bool disabled);
 
+/// What Archive::compact() did.
+struct CompactReport {
+  long runs_kept = 0, foreign_kept = 0;  ///< runs this build reads; another version's records
+  long duplicates_dropped = 0, damaged_regions_dropped = 0;
+  std::uint64_t torn_bytes_dropped = 0, bytes_before = 0, bytes_after = 0;
+};
+
 class Archive {
  public:
   /// Opens the archive at options.path and loads its index; creates the file (and, for
@@ -115,10 +122,12 @@ class Archive {
   /// Empties the archive (one atomic replace, under the lock).
   void clear();
   /// Rewrites the file with each valid run once, oldest first (one atomic replace, under
-  /// the lock): corrupt records, a torn tail and duplicates go, every run that a lookup
-  /// finds stays (up to the cap, as a compaction keeps the newest). What a damaged write
-  /// left is then no longer reported at every open.
-  void compact();
+  /// the lock): damaged regions, a torn tail and duplicates go; every run that a lookup
+  /// finds stays, also in a file beyond the cap, and so do the records of another flextune
+  /// version (foreign_records()). What a damaged write left is then no longer reported at
+  /// every open. Throws std::runtime_error, changing nothing, when the scan could not read
+  /// the whole file (scan_stopped()): rewriting it would lose what was not read.
+  CompactReport compact();
 
   const std::filesystem::path& path() const { return options_.path; }
   std::uint64_t max_bytes() const { return options_.max_bytes; }
@@ -126,8 +135,19 @@ class Archive {
   /// Distinct runs held.
   long size() const;
   std::uint64_t file_bytes() const;
-  /// Records skipped because their checksum or content failed (never used).
+  /// Damaged regions skipped: each a stretch between two valid records (or before the
+  /// first) where the framing or the checksum failed, one or several records' worth;
+  /// never used.
   long corrupt_records() const;
+  /// Records whose checksum holds but whose layout this build does not read (another
+  /// flextune version's): never used, kept by compactions.
+  long foreign_records() const;
+  /// Records of a run held by an earlier record too (two writers that ran one key at once,
+  /// or files joined by hand): the first is used.
+  long duplicate_records() const;
+  /// Whether loading stopped before the end because the scan's hashing budget was spent
+  /// (then torn_tail_bytes() were not read, not necessarily a torn write).
+  bool scan_stopped() const;
   /// Bytes at the end that are not (yet) a whole record: a torn last write.
   std::uint64_t torn_tail_bytes() const;
   /// Records dropped by the cap's compactions of this object.
@@ -145,8 +165,9 @@ class Archive {
   void load_from(std::uint64_t offset);  // under write_mutex_
   bool replaced_on_disk() const;
   // Under the file lock: the file's valid records and `incoming`, the newest distinct
-  // runs filling `target_bytes`.
-  void compact_and_write(const std::string& incoming, std::uint64_t target_bytes);
+  // runs filling `target_bytes`. False, with nothing written, when the scan of the file
+  // stopped before its end (its budget spent).
+  bool compact_and_write(const std::string& incoming, std::uint64_t target_bytes);
   void reload();
 
   class WriteLock;
@@ -156,8 +177,9 @@ class Archive {
   bool empty_file_ = false;          ///< read-only, on an existing empty file: no records
   std::uint64_t loaded_offset_ = 0;  ///< bytes parsed into the index
   std::uint64_t file_bytes_ = 0;
-  long corrupt_ = 0, dropped_ = 0, next_sequence_ = 0;
+  long corrupt_ = 0, foreign_ = 0, duplicates_ = 0, dropped_ = 0, next_sequence_ = 0;
   std::uint64_t torn_ = 0;
+  bool scan_stopped_ = false;
   mutable std::shared_mutex index_mutex_;
   std::mutex write_mutex_;
   std::unordered_map<std::string, Entry> index_;

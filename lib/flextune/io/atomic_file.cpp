@@ -113,7 +113,13 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view c
     fail(err, "cannot write ");
   }
   // mkstemp creates 0600; a replaced file keeps its permissions, a new one is readable
-  // like any other.
+  // like any other. A replaced file keeps its owner and group too where we may give them
+  // (root, or a group of ours): root compacting a user's archive had left it root's, and
+  // its owner locked out (hostile review). Elsewhere fchown fails and the file is ours, as
+  // any file we write is.
+  if (exists && (st.st_uid != ::geteuid() || st.st_gid != ::getegid())) {
+    (void)::fchown(fd, st.st_uid, st.st_gid);
+  }
   ::fchmod(fd, exists ? (st.st_mode & 07777) : 0644);
   if (::fsync(fd) != 0) {
     const int err = errno;
