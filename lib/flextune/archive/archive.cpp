@@ -12,12 +12,16 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <chrono>
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
+#include <thread>
 #include <unordered_set>
 
 namespace flextune::archive {
+
+using namespace std::chrono_literals;
 
 namespace {
 
@@ -183,11 +187,16 @@ class Archive::WriteLock {
                                  std::strerror(errno));
       }
     }
-    // Tried without blocking first, every millisecond up to kLockNoticeDelayMs, so that a
-    // holder that does not let go is reported before the write waits for it.
-    for (int tried_ms = 0; tried_ms < kLockNoticeDelayMs; ++tried_ms) {
+    // Tried without blocking first, for kLockNoticeDelayMs, so that a holder that does not
+    // let go is reported before the write waits for it. The pauses start at 20 µs and
+    // double up to 1 ms: an append holds the lock for tens of microseconds, so a writer
+    // behind another's append goes on about as soon as a blocking lock would have let it.
+    const auto deadline =
+        std::chrono::steady_clock::now() + std::chrono::milliseconds(kLockNoticeDelayMs);
+    for (auto pause = std::chrono::microseconds(20);; pause = std::min(2 * pause, 1000us)) {
       if (lock(LOCK_EX | LOCK_NB, path)) return;
-      ::usleep(1000);
+      if (std::chrono::steady_clock::now() >= deadline) break;
+      std::this_thread::sleep_for(pause);
     }
     if (a_.options_.on_lock_wait) {
       a_.options_.on_lock_wait("waiting for the archive " + a_.options_.path.string() +
