@@ -289,6 +289,7 @@ void test_compact() {
     archive::Archive a(at(p));
     CHECK(a.size() == 4 && a.corrupt_records() == 1 && a.torn_tail_bytes() == record - 9);
     CHECK(a.duplicate_records() == 1);
+    CHECK(archive::summarize(a).to_json()["duplicate_records"] == 1);
     const archive::CompactReport r = a.compact();
     CHECK(r.runs_kept == 4 && r.foreign_kept == 0);
     CHECK(r.duplicates_dropped == 1 && r.damaged_regions_dropped == 1);
@@ -361,6 +362,9 @@ void test_compact_keeps_what_it_cannot_read() {
   {
     archive::Archive a(at(p));
     CHECK(a.scan_stopped() && a.size() == 5);
+    const archive::ArchiveSummary summary = archive::summarize(a);
+    CHECK(summary.to_json()["scan_stopped"] == true);
+    CHECK(summary.text().find("not read (the scan stopped)") != std::string::npos);
     CHECK_THROWS_WITH(a.compact(), "not compacted, nothing changed");
   }
   CHECK(read_all(p) == hostile);
@@ -383,6 +387,7 @@ void test_compact_keeps_what_it_cannot_read() {
     archive::Archive a(at(p));
     CHECK(a.size() == 5 && a.foreign_records() == 1 && a.corrupt_records() == 0);
     CHECK(!a.find(key(7)).has_value());
+    CHECK(archive::summarize(a).to_json()["foreign_records"] == 1);
     const archive::CompactReport r = a.compact();
     CHECK(r.runs_kept == 5 && r.foreign_kept == 1 && r.damaged_regions_dropped == 0);
   }

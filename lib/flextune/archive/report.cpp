@@ -21,6 +21,9 @@ ArchiveSummary summarize(const Archive& a) {
   }
   s.records = a.size();
   s.corrupt_records = a.corrupt_records();
+  s.foreign_records = a.foreign_records();
+  s.duplicate_records = a.duplicate_records();
+  s.scan_stopped = a.scan_stopped();
   s.file_bytes = a.file_bytes();
   s.max_bytes = a.max_bytes();
   s.torn_tail_bytes = a.torn_tail_bytes();
@@ -47,7 +50,15 @@ std::string ArchiveSummary::text() const {
   out << "\n";
   out << "records: " << records << " (" << size << ")\n";
   if (corrupt_records > 0) out << "corrupt records skipped: " << corrupt_records << "\n";
-  if (torn_tail_bytes > 0) out << "torn tail ignored: " << torn_tail_bytes << " bytes\n";
+  if (foreign_records > 0) {
+    out << "records of another flextune version (kept, not used): " << foreign_records << "\n";
+  }
+  if (duplicate_records > 0) out << "duplicate records: " << duplicate_records << "\n";
+  if (scan_stopped) {
+    out << "not read (the scan stopped): " << torn_tail_bytes << " bytes\n";
+  } else if (torn_tail_bytes > 0) {
+    out << "torn tail ignored: " << torn_tail_bytes << " bytes\n";
+  }
   if (!groups.empty()) out << "by plant and law:\n";
   for (const auto& g : groups) {
     char line[64];
@@ -68,7 +79,10 @@ nlohmann::json ArchiveSummary::to_json() const {
           {"file_bytes", file_bytes},
           {"max_bytes", max_bytes},
           {"corrupt_records", corrupt_records},
+          {"foreign_records", foreign_records},
+          {"duplicate_records", duplicate_records},
           {"torn_tail_bytes", torn_tail_bytes},
+          {"scan_stopped", scan_stopped},
           {"groups", groups_json}};
 }
 

@@ -18,7 +18,9 @@ struct ArchiveSummary {
   /// archive in a missing folder: a mistyped path says so when listed).
   bool folder_exists = true;
   long records = 0, corrupt_records = 0;
+  long foreign_records = 0, duplicate_records = 0;  ///< Archive's counts of the same names
   std::uint64_t file_bytes = 0, max_bytes = 0, torn_tail_bytes = 0;
+  bool scan_stopped = false;  ///< the tail was not read (Archive::scan_stopped)
   struct Group {
     std::string plant, law;  ///< plant_text(), control::make_law name
     long records = 0;
