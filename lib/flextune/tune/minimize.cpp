@@ -623,6 +623,22 @@ double requirement_excess(double value, double bound) {
   return std::min(r, kMaxRequirementExcess);
 }
 
+namespace {
+
+// The search coordinate of gain g in [lo, hi] with log offset c (0: none), written once for
+// SearchCoordinates and search_coordinate(): log(1 + (g − lo)/c) / span, linear where the
+// span rounds to 0 (a range far below the offset: 0/0 there had left a tuned gain at its
+// bound unnamed).
+double log_span(double lo, double hi, double c) {
+  return c > 0 ? std::log1p((hi - lo) / c) : 0.0;
+}
+double coordinate(double lo, double hi, double c, double span, double g) {
+  if (span > 0) return std::log1p((g - lo) / c) / span;
+  return (g - lo) / (hi - lo);
+}
+
+}  // namespace
+
 SearchCoordinates::SearchCoordinates(std::vector<double> lower, std::vector<double> upper,
                                      std::vector<double> log_offset)
     : lower_(std::move(lower)),
@@ -630,8 +646,7 @@ SearchCoordinates::SearchCoordinates(std::vector<double> lower, std::vector<doub
       log_offset_(std::move(log_offset)),
       log_span_(lower_.size(), 0.0) {
   for (std::size_t i = 0; i < lower_.size() && !log_offset_.empty(); ++i) {
-    const double c = log_offset_[i];
-    if (c > 0) log_span_[i] = std::log1p((upper_[i] - lower_[i]) / c);
+    log_span_[i] = log_span(lower_[i], upper_[i], log_offset_[i]);
   }
 }
 
@@ -648,9 +663,8 @@ double SearchCoordinates::gain_of(std::size_t i, double s) const {
 }
 
 double SearchCoordinates::coordinate_of(std::size_t i, double g) const {
-  const double lo = lower_[i], hi = upper_[i];
-  if (log_span_[i] > 0) return std::log1p((g - lo) / log_offset_[i]) / log_span_[i];
-  return (g - lo) / (hi - lo);
+  const double c = log_offset_.empty() ? 0.0 : log_offset_[i];
+  return coordinate(lower_[i], upper_[i], c, log_span_[i], g);
 }
 
 double SearchCoordinates::slope(std::size_t i, double g) const {
@@ -665,13 +679,9 @@ std::vector<double> SearchCoordinates::to_gains(const double* s) const {
 }
 
 double search_coordinate(const MinimizeOptions& o, std::size_t i, double g) {
-  const double range = o.upper.at(i) - o.lower.at(i);
+  const double lo = o.lower.at(i), hi = o.upper.at(i);
   const double c = o.log_offset.empty() ? 0.0 : o.log_offset.at(i);
-  // As SearchCoordinates: linear where the log span rounds to 0 (a range far below the
-  // offset; 0/0 here left a tuned gain at its bound unnamed, at_bound empty).
-  const double span = c > 0 ? std::log1p(range / c) : 0.0;
-  if (span > 0) return std::log1p((g - o.lower[i]) / c) / span;
-  return (g - o.lower[i]) / range;
+  return coordinate(lo, hi, c, log_span(lo, hi, c), g);
 }
 
 MinimizeResult minimize(const Objective& objective, const MinimizeOptions& options) {
