@@ -105,6 +105,17 @@ tune::LearnOptions unit_box() {
   return o;
 }
 
+// The same box through tune(): the learn strategy on one gain, kvc in [0, 1].
+tune::TuneRequest unit_box_request(const tune::Objective& objective) {
+  tune::TuneRequest r;
+  r.custom_oracle = &objective;
+  r.gains = {"kvc"};
+  r.lower = {0};
+  r.upper = {1};
+  r.strategy = tune::Strategy::learn;
+  return r;
+}
+
 // No gains vector asked for twice: no two runs closer than 1e-9 of the box in every gain
 // (the loop's own test of "the same point", kSamePoint in learn.cpp, on the unit box).
 bool none_twice(const Counted& runs) {
@@ -364,13 +375,7 @@ void stops_at_a_zero_objective() {
   CHECK(tune::learn_stop_name(tune::LearnStop::zero_objective) == "zero-objective");
   // Through tune(): the stage's termination is the loop's convergence, not the budget.
   const ZeroBelowHalf zero(1.0);
-  tune::TuneRequest r;
-  r.custom_oracle = &zero;
-  r.gains = {"kvc"};
-  r.lower = {0};
-  r.upper = {1};
-  r.strategy = tune::Strategy::learn;
-  const tune::TuneSummary s = tune::tune(r);
+  const tune::TuneSummary s = tune::tune(unit_box_request(zero));
   CHECK(s.feasible && s.objective_oracle == 0);
   CHECK(s.learn->stop == tune::LearnStop::zero_objective);
   CHECK(s.stages.size() == 1 && s.stages[0].termination == tune::Termination::converged);
@@ -495,12 +500,7 @@ void budget_and_seed() {
   // Through tune(): a budget that leaves the model no point is said to, with the budget
   // that would (a design of 3 for one gain); a budget of 4 is not.
   for (const int budget : {2, 3, 4}) {
-    tune::TuneRequest r;
-    r.custom_oracle = &bowl;
-    r.gains = {"kvc"};
-    r.lower = {0};
-    r.upper = {1};
-    r.strategy = tune::Strategy::learn;
+    tune::TuneRequest r = unit_box_request(bowl);
     r.oracle_budget = budget;
     const tune::TuneSummary s = tune::tune(r);
     bool cut = false, no_point = false;
